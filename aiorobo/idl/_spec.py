@@ -83,8 +83,9 @@ class FieldType:
     def __str__(self) -> str:
         base = self.base
         if not self.is_primitive:
-            pkg, _, name = base.split("/")
-            base = f"{pkg}/{name}"
+            pkg, kind, name = base.split("/")
+            if kind == "msg":  # .msg text writes pkg/Type; srv/action types keep three parts
+                base = f"{pkg}/{name}"
         if self.string_bound is not None:
             base += f"<={self.string_bound}"
         if self.array is ArrayKind.FIXED:
@@ -109,11 +110,13 @@ class Field:
     type: FieldType
     default: object | None = None
     default_text: str = ""
+    line: int = field(default=0, compare=False)
+    column: int = field(default=0, compare=False)
 
 
 @dataclass(frozen=True, slots=True)
 class Constant:
-    """One constant: ``type NAME=value``; ``type`` is a primitive name, ``value`` its Python value."""
+    """One constant: ``type NAME=value``; ``type`` is a primitive name, ``value`` its value."""
 
     name: str
     type: str

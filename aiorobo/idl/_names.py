@@ -1,0 +1,92 @@
+"""Name rules of ROS 2 interfaces (rosidl's regexes) and canonical-name helpers."""
+
+from __future__ import annotations
+
+import re
+
+from aiorobo._errors import InterfaceError
+
+__all__ = [
+    "INTERFACE_KINDS",
+    "display_name",
+    "is_valid_constant_name",
+    "is_valid_field_name",
+    "is_valid_package_name",
+    "is_valid_type_name",
+    "split_canonical",
+]
+
+#: The three namespaces of an interface package, by file extension.
+INTERFACE_KINDS: dict[str, str] = {".msg": "msg", ".srv": "srv", ".action": "action"}
+
+_PACKAGE_OR_FIELD = re.compile(r"(?!.*__)(?!.*_$)[a-z][a-z0-9_]*")
+_TYPE = re.compile(r"[A-Z][A-Za-z0-9]*")
+#: Same language as rosidl's ``^[A-Z]([A-Z0-9_]?[A-Z0-9]+)*$`` without its exponential backtracking.
+_CONSTANT = re.compile(r"[A-Z](?:_?[A-Z0-9])*")
+#: rosidl strips one of these suffixes before checking a referenced type's name.
+_REFERENCE_SUFFIXES = ("_Request", "_Response", "_Goal", "_Result", "_Feedback")
+#: Suffixes a canonical (derived) type name may carry, possibly chained.
+_DERIVED_SUFFIX = re.compile(
+    r"(?:_(?:SendGoal|GetResult))?(?:_(?:Request|Response|Event))?"
+    r"|_(?:Goal|Result|Feedback|FeedbackMessage)"
+)
+
+
+def is_valid_package_name(name: str) -> bool:
+    """True for a valid package name (``std_msgs``)."""
+    return _PACKAGE_OR_FIELD.fullmatch(name) is not None
+
+
+def is_valid_field_name(name: str) -> bool:
+    """True for a valid field name: lowercase, digits, single inner underscores."""
+    return _PACKAGE_OR_FIELD.fullmatch(name) is not None
+
+
+def is_valid_constant_name(name: str) -> bool:
+    """True for a valid constant name (``STATUS_UNKNOWN``)."""
+    return _CONSTANT.fullmatch(name) is not None
+
+
+def is_valid_type_name(name: str, *, derived: bool = False) -> bool:
+    """True for a valid message type name.
+
+    As rosidl does for references, one suffix (``_Request``, ``_Goal``...) is stripped first.
+    With ``derived=True`` the whole chain of derived suffixes is accepted
+    (``Fibonacci_SendGoal_Event``), as canonical names of derived types need.
+    """
+    if derived:
+        match = _TYPE.match(name)
+        return match is not None and _DERIVED_SUFFIX.fullmatch(name, match.end()) is not None
+    for suffix in _REFERENCE_SUFFIXES:
+        if name.endswith(suffix):
+            name = name[: -len(suffix)]
+            break
+    return _TYPE.fullmatch(name) is not None
+
+
+def split_canonical(
+    name: str, kinds: tuple[str, ...] = ("msg", "srv", "action")
+) -> tuple[str, str, str]:
+    """Split and check a canonical name ``pkg/kind/Type``; InterfaceError when it is not one."""
+    parts = name.split("/") if isinstance(name, str) else []
+    if len(parts) != 3:
+        raise InterfaceError(f"type name {name!r} is not of the form 'pkg/{kinds[0]}/Name'")
+    package, kind, short = parts
+    if not is_valid_package_name(package):
+        raise InterfaceError(f"invalid package name {package!r} in type name {name!r}")
+    if kind not in kinds:
+        expected = " or ".join(repr(k) for k in kinds)
+        raise InterfaceError(f"type name {name!r}: namespace must be {expected}, not {kind!r}")
+    if not is_valid_type_name(short, derived=True):
+        raise InterfaceError(f"invalid type name {short!r} in {name!r}")
+    return package, kind, short
+
+
+def display_name(canonical: str) -> str:
+    """The name as .msg files and ``MSG:`` lines write it: ``pkg/Type`` for the msg namespace.
+
+    Types of the srv and action namespaces keep all three parts (``pkg/srv/X_Request``), since
+    a two-part name always means the msg namespace.
+    """
+    package, kind, short = canonical.split("/")
+    return f"{package}/{short}" if kind == "msg" else canonical
