@@ -1,0 +1,104 @@
+"""aiorobo: an asyncio-native robotics framework, ROS 2 compatible.
+
+Nodes talk through topics (publishers are async generators, subscriptions async iterators),
+services (awaitable calls) and actions (async iterators of feedback, cancelled by task
+cancellation), on anyio (asyncio or trio). Messages are pydantic models compiled from ROS 2
+interface files, byte-for-byte CDR compatible with ROS 2.
+
+Names are loaded on first use, so that ``import aiorobo`` stays fast.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+from aiorobo._errors import Abort as Abort
+from aiorobo._errors import AioroboError as AioroboError
+from aiorobo._errors import Canceled as Canceled
+from aiorobo._errors import ClosedError as ClosedError
+from aiorobo._errors import DecodeError as DecodeError
+from aiorobo._errors import GoalAborted as GoalAborted
+from aiorobo._errors import GoalCanceled as GoalCanceled
+from aiorobo._errors import GoalRejected as GoalRejected
+from aiorobo._errors import InterfaceError as InterfaceError
+from aiorobo._errors import InvalidNameError as InvalidNameError
+from aiorobo._errors import ParameterError as ParameterError
+from aiorobo._errors import QoSError as QoSError
+from aiorobo._errors import SealedMessageError as SealedMessageError
+from aiorobo._errors import ServiceError as ServiceError
+from aiorobo._errors import ServiceTimeout as ServiceTimeout
+from aiorobo._errors import ServiceUnavailable as ServiceUnavailable
+from aiorobo._errors import TransportError as TransportError
+from aiorobo._errors import WouldBlock as WouldBlock
+from aiorobo.qos import Durability as Durability
+from aiorobo.qos import History as History
+from aiorobo.qos import Liveliness as Liveliness
+from aiorobo.qos import Policy as Policy
+from aiorobo.qos import QoS as QoS
+from aiorobo.qos import Reliability as Reliability
+
+if TYPE_CHECKING:
+    from aiorobo._context import Context as Context
+    from aiorobo._message import Action as Action
+    from aiorobo._message import Message as Message
+    from aiorobo._message import Service as Service
+    from aiorobo._node import Node as Node
+    from aiorobo._node import Timer as Timer
+    from aiorobo._run import run as run
+    from aiorobo._run import run_async as run_async
+    from aiorobo._topic import GenericSubscription as GenericSubscription
+    from aiorobo._topic import Publisher as Publisher
+    from aiorobo._topic import RawMessage as RawMessage
+    from aiorobo._topic import Subscription as Subscription
+    from aiorobo._topic import SubscriptionStatistics as SubscriptionStatistics
+    from aiorobo.clock import Clock as Clock
+    from aiorobo.clock import Rate as Rate
+    from aiorobo.transport._base import DeadlineMissed as DeadlineMissed
+    from aiorobo.transport._base import IncompatibleQoS as IncompatibleQoS
+    from aiorobo.transport._base import IncompatibleType as IncompatibleType
+    from aiorobo.transport._base import LivelinessChanged as LivelinessChanged
+    from aiorobo.transport._base import LivelinessLost as LivelinessLost
+    from aiorobo.transport._base import Matched as Matched
+    from aiorobo.transport._base import MessageInfo as MessageInfo
+
+_LAZY: dict[str, str] = {
+    "Context": "aiorobo._context",
+    "Action": "aiorobo._message",
+    "Message": "aiorobo._message",
+    "Service": "aiorobo._message",
+    "Node": "aiorobo._node",
+    "Timer": "aiorobo._node",
+    "run": "aiorobo._run",
+    "run_async": "aiorobo._run",
+    "GenericSubscription": "aiorobo._topic",
+    "Publisher": "aiorobo._topic",
+    "RawMessage": "aiorobo._topic",
+    "Subscription": "aiorobo._topic",
+    "SubscriptionStatistics": "aiorobo._topic",
+    "Clock": "aiorobo.clock",
+    "Rate": "aiorobo.clock",
+    "DeadlineMissed": "aiorobo.transport._base",
+    "IncompatibleQoS": "aiorobo.transport._base",
+    "IncompatibleType": "aiorobo.transport._base",
+    "LivelinessChanged": "aiorobo.transport._base",
+    "LivelinessLost": "aiorobo.transport._base",
+    "Matched": "aiorobo.transport._base",
+    "MessageInfo": "aiorobo.transport._base",
+}
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'aiorobo' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_LAZY})
+
+
+__version__ = "0.1.0"

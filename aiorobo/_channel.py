@@ -1,0 +1,185 @@
+"""The bounded per-subscription queue that enforces a subscription's history QoS.
+
+One :class:`Channel` per subscription, owned by the event loop's thread (transports that call
+back on other threads hand items in through a bridge). Items are opaque to the channel.
+
+- KEEP_LAST: :meth:`Channel.push` never waits; a full queue drops its oldest item (counted).
+- KEEP_ALL: :meth:`Channel.put` waits for room (backpressure); :meth:`Channel.push` on a full
+  queue raises :class:`~aiorobo.WouldBlock`.
+
+Waiting uses one ``anyio.Event`` per wait, created only when a side must block, so a busy
+stream costs a deque operation per item. Receivers yield to the scheduler every
+:data:`CHECKPOINT_EVERY` items even when data is always ready, so that a hot stream never
+starves other tasks.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from typing import Generic, TypeVar
+
+import anyio
+import anyio.lowlevel
+
+from aiorobo._errors import ClosedError, WouldBlock
+
+__all__ = ["CHECKPOINT_EVERY", "Channel"]
+
+T = TypeVar("T")
+
+#: A receiver or a publisher that never has to wait yields to the scheduler this often.
+CHECKPOINT_EVERY = 256
+
+
+class Channel(Generic[T]):
+    """A bounded FIFO of ``depth`` items with KEEP_LAST or KEEP_ALL semantics."""
+
+    __slots__ = (
+        "_closed",
+        "_depth",
+        "_items",
+        "_keep_all",
+        "_reader",
+        "_ready_count",
+        "_room_waiters",
+        "dropped",
+        "received",
+    )
+
+    def __init__(self, depth: int, *, keep_all: bool = False) -> None:
+        self._depth = depth
+        self._keep_all = keep_all
+        self._items: deque[T] = deque()
+        self._reader: anyio.Event | None = None
+        self._room_waiters: deque[anyio.Event] = deque()
+        self._ready_count = 0
+        self._closed = False
+        #: items accepted into the queue (after a KEEP_LAST drop, the new item still counts)
+        self.received = 0
+        #: items dropped because the queue was full (KEEP_LAST) or refused after waiting
+        self.dropped = 0
+
+    @property
+    def depth(self) -> int:
+        """The queue's bound."""
+        return self._depth
+
+    @property
+    def keep_all(self) -> bool:
+        """True when the channel applies backpressure instead of dropping."""
+        return self._keep_all
+
+    @property
+    def closed(self) -> bool:
+        """True once :meth:`close` was called."""
+        return self._closed
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def has_room(self) -> bool:
+        """True when :meth:`push` would neither drop nor fail."""
+        return len(self._items) < self._depth
+
+    # -- producer side ------------------------------------------------------------------------
+
+    def push(self, item: T) -> None:
+        """Add ``item`` without waiting (KEEP_LAST drops the oldest when full)."""
+        if self._closed:
+            return
+        items = self._items
+        if len(items) >= self._depth:
+            if self._keep_all:
+                raise WouldBlock(
+                    f"the KEEP_ALL queue (depth {self._depth}) of a subscription is full; "
+                    "use `await publish()` to wait for room"
+                )
+            items.popleft()
+            self.dropped += 1
+        items.append(item)
+        self.received += 1
+        reader = self._reader
+        if reader is not None:
+            self._reader = None
+            reader.set()
+
+    def offer(self, item: T) -> bool:
+        """Add ``item`` if there is room (or under KEEP_LAST); return False if KEEP_ALL is full."""
+        if self._keep_all and len(self._items) >= self._depth and not self._closed:
+            return False
+        self.push(item)
+        return True
+
+    async def put(self, item: T) -> None:
+        """Add ``item``, waiting for room under KEEP_ALL (a closed channel discards it)."""
+        while self._keep_all and len(self._items) >= self._depth and not self._closed:
+            event = anyio.Event()
+            self._room_waiters.append(event)
+            try:
+                await event.wait()
+            except BaseException:
+                if event in self._room_waiters:
+                    self._room_waiters.remove(event)
+                elif self._room_waiters:
+                    # we were woken but leave: hand the wake-up on to the next waiter
+                    self._room_waiters.popleft().set()
+                raise
+        if self._closed:
+            return
+        self.push(item)
+
+    def count_drop(self, n: int = 1) -> None:
+        """Count items lost before reaching the queue (bridges, gaps in sequence numbers)."""
+        self.dropped += n
+
+    # -- consumer side ------------------------------------------------------------------------
+
+    def get_nowait(self) -> T:
+        """Take the oldest item; raise ``anyio.WouldBlock`` when empty (ClosedError if closed)."""
+        items = self._items
+        if not items:
+            if self._closed:
+                raise ClosedError("the subscription is closed")
+            raise anyio.WouldBlock
+        item = items.popleft()
+        if self._room_waiters:
+            self._room_waiters.popleft().set()
+        return item
+
+    async def get(self) -> T:
+        """Take the oldest item, waiting for one; ClosedError once closed and drained."""
+        items = self._items
+        while not items:
+            if self._closed:
+                raise ClosedError("the subscription is closed")
+            event = self._reader
+            if event is None:
+                event = self._reader = anyio.Event()
+            await event.wait()
+        self._ready_count += 1
+        if self._ready_count >= CHECKPOINT_EVERY:
+            self._ready_count = 0
+            await anyio.lowlevel.checkpoint()
+            if not items:
+                return await self.get()
+        item = items.popleft()
+        if self._room_waiters:
+            self._room_waiters.popleft().set()
+        return item
+
+    def drain(self) -> list[T]:
+        """Take every queued item at once."""
+        taken = list(self._items)
+        self._items.clear()
+        while self._room_waiters:
+            self._room_waiters.popleft().set()
+        return taken
+
+    def close(self) -> None:
+        """Stop accepting items; wake every waiter (readers get ClosedError once drained)."""
+        self._closed = True
+        if self._reader is not None:
+            self._reader.set()
+            self._reader = None
+        while self._room_waiters:
+            self._room_waiters.popleft().set()

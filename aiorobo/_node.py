@@ -1,0 +1,527 @@
+"""Node: a thin facade that owns endpoints, handler tasks, parameters, a clock and a logger.
+
+Declare endpoints with decorators (``@node.publisher``, ``@node.subscription``,
+``@node.timer``) or create them once the node runs (``node.create_publisher`` ...). A node runs
+inside ``async with node:`` (any backend), after ``await node.start()`` (asyncio, for
+notebooks), or under :func:`aiorobo.run`. It binds to its context when it starts: the one given
+to it, or the default context of the running event loop.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import inspect
+import logging
+from collections.abc import AsyncIterator, Awaitable, Callable, Coroutine, Mapping, Sequence
+from typing import Any, Literal, TypeVar
+
+import anyio
+import anyio.abc
+import sniffio
+
+from aiorobo import names
+from aiorobo._args import RosArgs, parse_ros_args
+from aiorobo._context import Context, default_context
+from aiorobo._errors import AioroboError, ClosedError
+from aiorobo._topic import GenericSubscription, Publisher, Subscription, _Endpoint
+from aiorobo.clock import Clock, ManualClock, Rate
+from aiorobo.graph import Graph
+from aiorobo.params import ParameterStore, load_parameter_file
+from aiorobo.qos import QoS, as_qos
+from aiorobo.transport._graph import NodeInfo
+
+__all__ = ["Node", "Timer"]
+
+M = TypeVar("M")
+F = TypeVar("F", bound=Callable[..., Any])
+NS = 1_000_000_000
+ErrorPolicy = Literal["log", "raise"]
+
+#: How long closing a node waits for its handlers before naming the ones that did not stop.
+DEFAULT_GRACE_PERIOD = 2.0
+
+
+class Timer:
+    """Calls a function every ``period`` seconds on the node's clock (``node.create_timer``).
+
+    The callback may be sync or async; ticks that pass while it runs are skipped and counted
+    in :attr:`missed`. ``cancel()`` stops it.
+    """
+
+    def __init__(self, node: Node, period: float, callback: Callable[[], Any], name: str) -> None:
+        if not period > 0:
+            raise ValueError(f"a timer period must be positive, not {period!r}")
+        self.node = node
+        self.period = period
+        self.callback = callback
+        self.name = name
+        self.rate: Rate | None = None
+        self._scope: anyio.CancelScope | None = None
+        self._canceled = False
+
+    @property
+    def missed(self) -> int:
+        """Ticks skipped because the callback overran."""
+        return self.rate.missed if self.rate else 0
+
+    @property
+    def calls(self) -> int:
+        """How many times the callback ran."""
+        return self.rate.ticks if self.rate else 0
+
+    async def _run(self) -> None:
+        self.rate = Rate(self.node.clock, 1.0 / self.period)
+        with anyio.CancelScope() as self._scope:
+            if self._canceled:
+                return
+            ticks = aiter(self.rate)
+            await anext(ticks)  # the first tick is due now; timers fire after one period
+            async for _ in ticks:
+                result = self.callback()
+                if inspect.isawaitable(result):
+                    await result
+
+    def cancel(self) -> None:
+        """Stop the timer."""
+        self._canceled = True
+        if self._scope is not None:
+            self._scope.cancel()
+
+
+class _Declaration:
+    """An endpoint declared with a decorator, created when the node starts."""
+
+    def __init__(self, kind: str, fn: Callable[..., Any], args: tuple[Any, ...]) -> None:
+        self.kind = kind
+        self.fn = fn
+        self.args = args
+        self.name = getattr(fn, "__qualname__", repr(fn))
+
+
+class Node:
+    """A ROS 2-style node: ``Node(name, namespace="", *, context=None, ...)``.
+
+    - ``parameter_overrides``: values that win over declared defaults;
+    - ``args``: ROS-style arguments (``["--ros-args", "-r", "chatter:=talk", "-p", "x:=1"]``);
+    - ``on_error``: ``"log"`` (default: a failing handler is logged with its name and the node
+      keeps its other handlers) or ``"raise"`` (any handler failure cancels the node and is
+      re-raised from ``async with`` / :func:`aiorobo.run`);
+    - ``use_sim_time``: follow ``/clock`` (also a parameter, as in rclpy).
+    """
+
+    def __init__(
+        self,
+        name: str,
+        namespace: str = "",
+        *,
+        context: Context | None = None,
+        parameter_overrides: Mapping[str, Any] | None = None,
+        args: Sequence[str] | None = None,
+        on_error: ErrorPolicy = "log",
+        use_sim_time: bool | None = None,
+        grace_period: float = DEFAULT_GRACE_PERIOD,
+    ) -> None:
+        if on_error not in ("log", "raise"):
+            raise ValueError(f"on_error must be 'log' or 'raise', not {on_error!r}")
+        self._ros_args: RosArgs = parse_ros_args(list(args) if args is not None else [])
+        self._name = names.validate_node_name(self._ros_args.node_name or name)
+        self._namespace = names.validate_namespace(self._ros_args.namespace or namespace)
+        self._explicit_context = context
+        self._context: Context | None = None
+        self.on_error: ErrorPolicy = on_error
+        self.grace_period = grace_period
+        self.logger = logging.getLogger(self.fqn.lstrip("/").replace("/", "."))
+        overrides: dict[str, Any] = {}
+        for path in self._ros_args.param_files:
+            overrides.update(load_parameter_file(path, self.fqn))
+        overrides.update(self._ros_args.params)
+        overrides.update(parameter_overrides or {})
+        self.parameters = ParameterStore(self.fqn, overrides)
+        sim = self.parameters.declare("use_sim_time", False if use_sim_time is None else use_sim_time)
+        self._use_sim_time = bool(sim)
+        self._clock: Clock | None = None
+        self._declarations: list[_Declaration] = []
+        self._timers: list[Timer] = []
+        self._endpoints: list[_Endpoint] = []
+        self._task_group: anyio.abc.TaskGroup | None = None
+        self._running_handlers: dict[int, str] = {}
+        self._state: Literal["new", "running", "closing", "closed"] = "new"
+        self._host_task: asyncio.Task[None] | None = None
+        self._stop_event: anyio.Event | None = None
+        self._failure: BaseException | None = None
+
+    # -- identity ----------------------------------------------------------------------------
+
+    @property
+    def name(self) -> str:
+        """The node's name."""
+        return self._name
+
+    @property
+    def namespace(self) -> str:
+        """The node's namespace (``/`` at the root)."""
+        return self._namespace
+
+    @property
+    def fqn(self) -> str:
+        """The fully qualified name, ``/namespace/name``."""
+        return names.fully_qualified_node_name(self._name, self._namespace)
+
+    @property
+    def context(self) -> Context:
+        """The context the node is bound to (only while it runs)."""
+        if self._context is None:
+            raise ClosedError(self._not_running_message())
+        return self._context
+
+    @property
+    def clock(self) -> Clock:
+        """The node's ROS clock: the context's clock, or sim time from ``/clock``."""
+        if self._clock is not None:
+            return self._clock
+        return self.context.clock
+
+    @property
+    def graph(self) -> Graph:
+        """What the node can see of the graph (nodes, topics, endpoints, changes)."""
+        return Graph(self.context.transport.graph, self)
+
+    @property
+    def running(self) -> bool:
+        """True between start and close."""
+        return self._state == "running"
+
+    def _not_running_message(self) -> str:
+        if self._state == "closed":
+            return f"node {self.fqn} is closed"
+        return (
+            f"node {self.fqn} is not running: use `async with node:` or `await node.start()` "
+            "first, or declare endpoints with decorators such as @node.publisher"
+        )
+
+    def resolve_topic_name(self, topic: str) -> str:
+        """Expand and remap a topic or service name as this node sees it."""
+        return names.resolve_name(topic, self._name, self._namespace, self._ros_args.remaps)
+
+    # -- declarative API ---------------------------------------------------------------------
+
+    def publisher(
+        self, msg_type: type[M], topic: str, *, qos: QoS | int | None = None
+    ) -> Callable[[F], F]:
+        """Decorate an async generator (each yielded message is published) or an
+        ``async def f(publisher)``. Returns the function unchanged."""
+        return self._declare("publisher", (msg_type, topic, qos))
+
+    def subscription(
+        self, msg_type: type[M], topic: str, *, qos: QoS | int | None = None
+    ) -> Callable[[F], F]:
+        """Decorate ``async def f(messages)``; ``messages`` is the :class:`Subscription`."""
+        return self._declare("subscription", (msg_type, topic, qos))
+
+    def timer(self, period: float) -> Callable[[F], F]:
+        """Decorate a function called every ``period`` seconds on the node's clock."""
+        return self._declare("timer", (period,))
+
+    def task(self) -> Callable[[F], F]:
+        """Decorate ``async def f()`` to run as one of the node's handler tasks."""
+        return self._declare("task", ())
+
+    def _declare(self, kind: str, args: tuple[Any, ...]) -> Callable[[F], F]:
+        def decorator(fn: F) -> F:
+            if kind in ("publisher", "subscription", "task") and not (
+                inspect.isasyncgenfunction(fn) or inspect.iscoroutinefunction(fn)
+            ):
+                raise TypeError(f"@node.{kind} needs an async function, not {fn!r}")
+            declaration = _Declaration(kind, fn, args)
+            self._declarations.append(declaration)
+            if self._state == "running":
+                self._realize(declaration)()
+            return fn
+
+        return decorator
+
+    def _realize(self, d: _Declaration) -> Callable[[], None]:
+        """Create the endpoint of a declaration; return what starts its handler."""
+        if d.kind == "publisher":
+            msg_type, topic, qos = d.args
+            pub = self.create_publisher(msg_type, topic, qos=qos)
+            return lambda: self._spawn_handler(_publish_from(d.fn, pub), d.name)
+        if d.kind == "subscription":
+            msg_type, topic, qos = d.args
+            sub = self.create_subscription(msg_type, topic, qos=qos)
+            return lambda: self._spawn_handler(_consume_with(d.fn, sub), d.name)
+        if d.kind == "timer":
+            timer = Timer(self, d.args[0], d.fn, d.name)
+            self._timers.append(timer)
+            return lambda: self._spawn_handler(timer._run, d.name)
+        return lambda: self._spawn_handler(d.fn, d.name)
+
+    # -- imperative API ----------------------------------------------------------------------
+
+    def create_publisher(
+        self, msg_type: type[M], topic: str, qos: QoS | int | None = None
+    ) -> Publisher[M]:
+        """A publisher of ``msg_type`` on ``topic`` (an int QoS is a KEEP_LAST depth)."""
+        self._require_running()
+        pub: Publisher[M] = Publisher(self, msg_type, self.resolve_topic_name(topic), as_qos(qos))
+        self._endpoints.append(pub)
+        return pub
+
+    def create_subscription(
+        self, msg_type: type[M], topic: str, qos: QoS | int | None = None
+    ) -> Subscription[M]:
+        """A subscription to ``topic``: an async iterator of ``msg_type`` messages."""
+        self._require_running()
+        sub: Subscription[M] = Subscription(
+            self, msg_type, self.resolve_topic_name(topic), as_qos(qos)
+        )
+        self._endpoints.append(sub)
+        return sub
+
+    def create_generic_subscription(
+        self, topic: str, type_name: str | None = None, qos: QoS | int | None = None
+    ) -> GenericSubscription:
+        """A subscription yielding raw CDR bytes and the type name, for any type."""
+        self._require_running()
+        sub = GenericSubscription(self, self.resolve_topic_name(topic), as_qos(qos), type_name)
+        self._endpoints.append(sub)
+        return sub
+
+    def create_timer(self, period: float, callback: Callable[[], Any]) -> Timer:
+        """Call ``callback`` (sync or async) every ``period`` seconds on the node's clock."""
+        self._require_running()
+        timer = Timer(self, period, callback, getattr(callback, "__qualname__", "timer"))
+        self._timers.append(timer)
+        self._spawn_handler(timer._run, timer.name)
+        return timer
+
+    def rate(self, hz: float) -> Rate:
+        """An async iterator ticking ``0, 1, 2, ...`` at ``hz`` on the node's clock."""
+        return Rate(self.clock, hz)
+
+    async def sleep(self, seconds: float) -> None:
+        """Sleep on the node's clock (sim time when ``use_sim_time`` is set)."""
+        await self.clock.sleep(seconds)
+
+    # -- parameters --------------------------------------------------------------------------
+
+    def declare_parameter(self, name: str, default: Any = None, **descriptor: Any) -> Any:
+        """Declare a parameter and return its value (an override wins over ``default``).
+
+        Keywords: ``description``, ``read_only``, ``range`` (``(lo, hi)`` or an
+        ``IntegerRange``/``FloatingPointRange``), ``type``, ``dynamic_typing``,
+        ``additional_constraints``.
+        """
+        return self.parameters.declare(name, default, **descriptor)
+
+    def get_parameter(self, name: str) -> Any:
+        """A declared parameter's value."""
+        return self.parameters.get(name)
+
+    def set_parameter(self, name: str, value: Any) -> None:
+        """Set a parameter; raises ParameterError with the reason when it is rejected."""
+        from aiorobo._errors import ParameterError
+
+        result = self.parameters.set(name, value)
+        if not result.successful:
+            raise ParameterError(f"cannot set parameter {name!r}: {result.reason}")
+
+    # -- lifecycle ---------------------------------------------------------------------------
+
+    async def __aenter__(self) -> Node:
+        if self._state != "new":
+            raise AioroboError(f"node {self.fqn} was already started; a node runs once")
+        context = self._explicit_context or default_context()
+        await context._attach(self)
+        self._context = context
+        self._task_group = anyio.create_task_group()
+        await self._task_group.__aenter__()
+        self._state = "running"
+        self.context.transport.add_node(self._node_info(), id(self))
+        try:
+            if self._use_sim_time:
+                self._start_sim_time()
+            starters = [self._realize(d) for d in self._declarations]
+        except BaseException as exc:
+            await self._shutdown(type(exc), exc, exc.__traceback__)
+            raise
+        for start in starters:
+            start()
+        return self
+
+    async def __aexit__(self, exc_type: Any, exc: Any, tb: Any) -> bool | None:
+        return await self._shutdown(exc_type, exc, tb)
+
+    async def _shutdown(self, exc_type: Any, exc: Any, tb: Any) -> bool | None:
+        if self._state in ("closing", "closed"):
+            return None
+        self._state = "closing"
+        assert self._task_group is not None
+        self._task_group.cancel_scope.cancel()
+        watchdog = self._start_watchdog()
+        try:
+            await self._task_group.__aexit__(exc_type, exc, tb)
+        except BaseExceptionGroup as group:
+            failures = [e for e in group.exceptions if not isinstance(e, anyio.get_cancelled_exc_class())]
+            if len(failures) == 1:
+                raise failures[0] from None
+            raise
+        finally:
+            watchdog.cancel()
+            self._release()
+            if self._context is not None:
+                await self._context._detach(self)
+        return None
+
+    def _release(self) -> None:
+        for endpoint in list(self._endpoints):
+            endpoint.close()
+        for timer in self._timers:
+            timer.cancel()
+        if self._context is not None:
+            self._context.transport.remove_node(self._node_info(), id(self))
+        self._state = "closed"
+
+    def _start_watchdog(self) -> anyio.CancelScope:
+        """After the grace period, name the handlers that did not stop (in a thread-free way:
+        a deadline on the event loop, via a shielded sibling scope)."""
+        scope = anyio.CancelScope()
+        running = self._running_handlers
+        logger = self.logger
+        grace = self.grace_period
+        fqn = self.fqn
+
+        async def watch() -> None:
+            with scope:
+                await anyio.sleep(grace)
+                if running:
+                    logger.error(
+                        "node %s: handler(s) %s did not stop within the %.1f s grace period",
+                        fqn, ", ".join(sorted(running.values())), grace,
+                    )
+
+        backend = sniffio.current_async_library()
+        if backend == "asyncio":
+            asyncio.get_running_loop().create_task(watch())
+        else:  # trio: a system task outlives nothing it should not
+            import trio
+
+            trio.lowlevel.spawn_system_task(watch)
+        return scope
+
+    def _node_info(self) -> NodeInfo:
+        return NodeInfo(self._name, self._namespace)
+
+    def _require_running(self) -> None:
+        if self._state != "running":
+            raise ClosedError(self._not_running_message())
+
+    def _forget(self, endpoint: _Endpoint) -> None:
+        if endpoint in self._endpoints:
+            self._endpoints.remove(endpoint)
+
+    async def start(self) -> Node:
+        """Start the node in the background (asyncio only: for notebooks and REPLs).
+
+        ``node = await Node("nb").start()`` ... ``await node.aclose()``. On trio, use
+        ``async with node:``.
+        """
+        if sniffio.current_async_library() != "asyncio":
+            raise AioroboError("Node.start() works on asyncio only; on trio use `async with node:`")
+        started = anyio.Event()
+        self._stop_event = anyio.Event()
+        stop = self._stop_event
+
+        async def host() -> None:
+            try:
+                async with self:
+                    started.set()
+                    await stop.wait()
+            except BaseException as exc:
+                self._failure = exc
+                started.set()
+                if not isinstance(exc, (asyncio.CancelledError, Exception)):
+                    raise
+                self.logger.error("node %s stopped: %r", self.fqn, exc)
+
+        self._host_task = asyncio.get_running_loop().create_task(host(), name=f"node {self.fqn}")
+        await started.wait()
+        if self._failure is not None:
+            raise self._failure
+        return self
+
+    async def aclose(self) -> None:
+        """Close the node: cancel its handlers, withdraw its endpoints, leave the context."""
+        if self._host_task is not None:
+            assert self._stop_event is not None
+            self._stop_event.set()
+            task, self._host_task = self._host_task, None
+            await asyncio.shield(task) if not task.done() else None
+            return
+        if self._state == "running" and self._task_group is not None:
+            # closed from outside its `async with` block: cancel the handlers; the block's exit
+            # finishes the job
+            self._task_group.cancel_scope.cancel()
+            self._release()
+            if self._context is not None:
+                await self._context._detach(self)
+
+    # -- tasks -------------------------------------------------------------------------------
+
+    def _spawn_handler(self, fn: Callable[[], Awaitable[Any]], name: str) -> None:
+        assert self._task_group is not None
+        self._task_group.start_soon(self._guard, fn, name, name=f"{self.fqn}:{name}")
+
+    def _spawn_monitor(self, coro: Coroutine[Any, Any, None], name: str) -> None:
+        async def run() -> None:
+            await coro
+
+        if self._task_group is None:
+            coro.close()
+            return
+        self._spawn_handler(run, name)
+
+    async def _guard(self, fn: Callable[[], Awaitable[Any]], name: str) -> None:
+        key = id(fn) ^ id(name)
+        self._running_handlers[key] = name
+        try:
+            await fn()
+        except Exception:
+            if self.on_error == "raise":
+                raise
+            self.logger.exception("handler %s of node %s failed", name, self.fqn)
+        finally:
+            self._running_handlers.pop(key, None)
+
+    def _start_sim_time(self) -> None:
+        """Follow ``/clock``: the node's clock becomes a ManualClock set by each message."""
+        from interfaces.rosgraph_msgs.msg import Clock as ClockMsg
+
+        clock = ManualClock(0)
+        self._clock = clock
+        sub = self.create_subscription(ClockMsg, "/clock", qos=QoS.clock())
+
+        async def follow() -> None:
+            async for msg in sub:
+                clock.set_ns(msg.clock.sec * NS + msg.clock.nanosec, allow_backwards=True)
+
+        self._spawn_handler(follow, "use_sim_time /clock")
+
+    def __repr__(self) -> str:
+        return f"<Node {self.fqn} {self._state}>"
+
+
+async def _publish_from(fn: Callable[..., Any], pub: Publisher[Any]) -> None:
+    if inspect.isasyncgenfunction(fn):
+        params = inspect.signature(fn).parameters
+        gen: AsyncIterator[Any] = fn(pub) if params else fn()
+        async for msg in gen:
+            await pub.publish(msg)
+    else:
+        await fn(pub)
+
+
+async def _consume_with(fn: Callable[..., Any], sub: Subscription[Any]) -> None:
+    await fn(sub)
+
+

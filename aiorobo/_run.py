@@ -1,0 +1,73 @@
+"""``aiorobo.run(*nodes)``: run nodes until SIGINT/SIGTERM, for scripts."""
+
+from __future__ import annotations
+
+import signal
+import sys
+from collections.abc import Sequence
+from contextlib import AsyncExitStack
+from typing import TYPE_CHECKING, Any
+
+import anyio
+
+from aiorobo._args import parse_ros_args
+
+if TYPE_CHECKING:
+    from aiorobo._context import Context
+    from aiorobo._node import Node
+
+__all__ = ["run", "run_async"]
+
+
+async def run_async(
+    *nodes: Node,
+    context: Context | None = None,
+    duration: float | None = None,
+    handle_signals: bool = True,
+) -> None:
+    """Run ``nodes`` until SIGINT/SIGTERM (or for ``duration`` seconds), then close them all.
+
+    Each node closes within its grace period; handlers that do not stop are named in the log.
+    """
+    async with AsyncExitStack() as stack:
+        if context is not None:
+            await stack.enter_async_context(context)
+        for node in nodes:
+            if context is not None and node._explicit_context is None:
+                node._explicit_context = context
+            await stack.enter_async_context(node)
+        with anyio.move_on_after(duration):
+            if handle_signals:
+                with anyio.open_signal_receiver(signal.SIGINT, signal.SIGTERM) as signals:
+                    async for signum in signals:
+                        name = signal.Signals(signum).name
+                        for node in nodes:
+                            node.logger.info("%s received: shutting down", name)
+                        break
+            else:
+                await anyio.sleep_forever()
+
+
+def run(
+    *nodes: Node,
+    args: Sequence[str] | None = None,
+    backend: str = "asyncio",
+    context: Context | None = None,
+    duration: float | None = None,
+    **backend_options: Any,
+) -> None:
+    """Run ``nodes`` until SIGINT/SIGTERM: the entry point of a script.
+
+    ROS-style arguments are read from ``sys.argv`` after ``--ros-args`` (or from ``args``) and
+    applied to every node: remaps, ``-p`` parameters, ``__ns``/``__node``.
+    """
+    argv = list(sys.argv[1:] if args is None else args)
+    ros_args = parse_ros_args(argv)
+    if ros_args.has_arguments:
+        for node in nodes:
+            node._apply_ros_args(ros_args)
+    anyio.run(
+        lambda: run_async(*nodes, context=context, duration=duration),
+        backend=backend,
+        backend_options=backend_options or None,
+    )

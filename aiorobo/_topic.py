@@ -1,0 +1,476 @@
+"""Publishers and subscriptions: the user-facing side of a topic.
+
+A :class:`Publisher` seals each message and hands one shared sample to the transport (zero
+copy in process). A :class:`Subscription` is an async iterator over its bounded channel;
+lifespan, deadline and liveliness QoS are applied here, on the node's clock.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import AsyncIterator, Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Generic, TypeVar
+
+import anyio
+import anyio.lowlevel
+
+from aiorobo._channel import CHECKPOINT_EVERY, Channel
+from aiorobo._errors import ClosedError, WouldBlock
+from aiorobo.qos import Liveliness, QoS
+from aiorobo.transport._base import (
+    DeadlineMissed,
+    EndpointEvent,
+    EndpointSpec,
+    IncompatibleQoS,
+    IncompatibleType,
+    LivelinessChanged,
+    LivelinessLost,
+    Matched,
+    MessageInfo,
+    Origin,
+    PublisherLink,
+    Sample,
+    SubscriptionLink,
+    new_gid,
+)
+from aiorobo.transport._graph import EndpointInfo, EndpointKind
+
+if TYPE_CHECKING:
+    from aiorobo._node import Node
+
+__all__ = [
+    "GenericSubscription",
+    "Publisher",
+    "RawMessage",
+    "Subscription",
+    "SubscriptionStatistics",
+]
+
+M = TypeVar("M")
+NS = 1_000_000_000
+_EVENT_QUEUE_DEPTH = 100
+
+
+@dataclass(frozen=True, slots=True)
+class SubscriptionStatistics:
+    """Counters of one subscription."""
+
+    received: int  #: messages that reached the queue
+    dropped: int  #: messages lost to a full KEEP_LAST queue (or counted as lost by a transport)
+    expired: int  #: messages discarded because their lifespan had passed
+    taken: int  #: messages handed to the application
+    queued: int  #: messages waiting in the queue now
+    deadline_missed: int  #: deadline periods that passed without a message
+    publishers: int  #: matched publishers now
+
+
+@dataclass(frozen=True, slots=True)
+class RawMessage:
+    """What a generic subscription yields: CDR bytes and the type name they carry."""
+
+    data: bytes
+    type_name: str
+
+
+class _Endpoint:
+    """What publishers and subscriptions share: graph identity, events and their monitors."""
+
+    kind: EndpointKind
+
+    def __init__(self, node: Node, msg_type: Any, name: str, qos: QoS, type_name: str) -> None:
+        self.node = node
+        self.msg_type = msg_type
+        self.qos = qos
+        self.gid = new_gid()
+        self.info = EndpointInfo(
+            kind=self.kind,
+            name=name,
+            type_name=type_name,
+            type_hash=getattr(msg_type, "__ros_hash__", "") if msg_type is not None else "",
+            qos=qos,
+            node_name=node.name,
+            node_namespace=node.namespace,
+            gid=self.gid,
+        )
+        self._events: Channel[EndpointEvent] = Channel(_EVENT_QUEUE_DEPTH)
+        self._closed = False
+        self.deadline_missed = 0
+        self.incompatible: list[EndpointEvent] = []
+
+    @property
+    def topic(self) -> str:
+        """The fully qualified topic name."""
+        return self.info.name
+
+    @property
+    def closed(self) -> bool:
+        """True once closed (explicitly, or with its node)."""
+        return self._closed
+
+    def _spec(self) -> EndpointSpec:
+        return EndpointSpec(self.info, self.msg_type, self._on_event)
+
+    def _on_event(self, event: EndpointEvent) -> None:
+        if isinstance(event, (IncompatibleQoS, IncompatibleType)):
+            self.incompatible.append(event)
+            self._log_incompatible(event)
+        self._events.push(event)
+        self._matched_changed(event)
+
+    def _matched_changed(self, event: EndpointEvent) -> None:
+        """Hook for subclasses."""
+
+    def _log_incompatible(self, event: IncompatibleQoS | IncompatibleType) -> None:
+        other = "subscription" if self.kind is EndpointKind.PUBLISHER else "publisher"
+        if isinstance(event, IncompatibleQoS):
+            why = f"incompatible QoS ({event.policy.name}: {event.reason})"
+        else:
+            why = f"another type ({event.remote.type_name})"
+        self.node.logger.warning(
+            "%s on %s found a %s of node %s with %s; they do not connect",
+            self.kind.value,
+            self.topic,
+            other,
+            event.remote.node_fqn,
+            why,
+        )
+
+    def events(self) -> AsyncIterator[EndpointEvent]:
+        """QoS events of this endpoint (matched, incompatible QoS/type, deadline, liveliness).
+
+        Events are kept in a KEEP_LAST(100) queue from the endpoint's creation on.
+        """
+        return self._iterate_events()
+
+    async def _iterate_events(self) -> AsyncIterator[EndpointEvent]:
+        while True:
+            try:
+                yield await self._events.get()
+            except ClosedError:
+                return
+
+    def _emit(self, event: EndpointEvent) -> None:
+        self._events.push(event)
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise ClosedError(f"the {self.kind.value} on {self.topic} is closed")
+
+    def _close_events(self) -> None:
+        self._closed = True
+        self._events.close()
+
+
+class Publisher(_Endpoint, Generic[M]):
+    """Publishes messages of one type on one topic (``node.create_publisher``)."""
+
+    kind = EndpointKind.PUBLISHER
+
+    def __init__(self, node: Node, msg_type: type[M], name: str, qos: QoS) -> None:
+        super().__init__(node, msg_type, name, qos, _type_name(msg_type))
+        self._now_ns: Callable[[], int] = node.context.clock.now_ns
+        self._origin = Origin(self.gid, round(qos.lifespan * NS) if qos.lifespan else 0)
+        self._seq = 0
+        self.last_publish_ns = self._now_ns()
+        self._link: PublisherLink = node.context.transport.create_publisher(self._spec())
+        if qos.deadline is not None:
+            node._spawn_monitor(self._watch_deadline(), f"deadline of publisher {name}")
+        if qos.liveliness is Liveliness.MANUAL_BY_TOPIC and qos.liveliness_lease_duration:
+            node._spawn_monitor(self._watch_lease(), f"liveliness of publisher {name}")
+
+    def _sample(self, msg: Any) -> Sample:
+        if msg.__class__ is not self.msg_type:
+            self._check_message(msg)
+        msg._seal()
+        self._seq += 1
+        now = self._now_ns()
+        self.last_publish_ns = now
+        return (msg, now, self._seq, self._origin)
+
+    def _check_message(self, msg: Any) -> None:
+        self._check_open()
+        if not isinstance(msg, self.msg_type):  # type: ignore[arg-type]
+            raise TypeError(
+                f"publisher on {self.topic} publishes {_type_name(self.msg_type)}, "
+                f"not {type(msg).__name__}"
+            )
+
+    async def publish(self, msg: M) -> None:
+        """Publish ``msg`` (sealing it). Waits only under KEEP_ALL backpressure."""
+        if self._closed:
+            self._check_open()
+        sample = self._sample(msg)
+        link = self._link
+        if link.blocking:
+            await link.send(sample)
+        else:
+            link.send_nowait(sample)
+        if not self._seq % CHECKPOINT_EVERY:
+            await anyio.lowlevel.checkpoint()
+
+    def publish_nowait(self, msg: M) -> None:
+        """Publish without waiting; raises :class:`~aiorobo.WouldBlock` if a KEEP_ALL
+        subscription is full (nothing is delivered then)."""
+        self._check_open()
+        try:
+            self._link.send_nowait(self._sample(msg))
+        except WouldBlock:
+            self._seq -= 1
+            raise
+
+    def assert_liveliness(self) -> None:
+        """Show that the publisher is alive without publishing (MANUAL_BY_TOPIC)."""
+        self.last_publish_ns = self._now_ns()
+
+    @property
+    def subscription_count(self) -> int:
+        """How many subscriptions are matched."""
+        return self._link.matched_count()
+
+    async def wait_for_subscribers(self, count: int = 1, timeout: float | None = None) -> bool:
+        """Wait until at least ``count`` subscriptions are matched; False on timeout."""
+        return await _wait_until(lambda: self.subscription_count >= count, self, timeout)
+
+    async def _watch_deadline(self) -> None:
+        assert self.qos.deadline is not None
+        await _watch_period(self, round(self.qos.deadline * NS), DeadlineMissed)
+
+    async def _watch_lease(self) -> None:
+        assert self.qos.liveliness_lease_duration is not None
+        await _watch_period(self, round(self.qos.liveliness_lease_duration * NS), LivelinessLost)
+
+    def close(self) -> None:
+        """Withdraw the publisher (also done when its node closes)."""
+        if not self._closed:
+            self._link.close()
+            self._close_events()
+            self.node._forget(self)
+
+    def __repr__(self) -> str:
+        return f"<Publisher {self.topic} [{self.info.type_name}] {self.qos!r}>"
+
+
+class Subscription(_Endpoint, Generic[M]):
+    """Receives the messages of one topic: an async iterator (``node.create_subscription``).
+
+    Use ``async with`` to close it at the end of a block, ``async for msg in sub``,
+    ``await sub.receive()``, ``sub.receive_nowait()`` or ``sub.with_info()``.
+    """
+
+    kind = EndpointKind.SUBSCRIPTION
+    _raw = False
+
+    def __init__(self, node: Node, msg_type: Any, name: str, qos: QoS) -> None:
+        type_name = "" if msg_type is None else _type_name(msg_type)
+        super().__init__(node, msg_type, name, qos, type_name)
+        self._now_ns: Callable[[], int] = node.context.clock.now_ns
+        self._channel: Channel[Sample] = Channel(qos.depth, keep_all=qos.keep_all)
+        self.expired = 0
+        self.taken = 0
+        self.last_receive_ns = self._now_ns()
+        self._alive = 0
+        self._link: SubscriptionLink = node.context.transport.create_subscription(
+            self._spec(), self._channel, raw=self._raw
+        )
+        if qos.deadline is not None:
+            node._spawn_monitor(self._watch_deadline(), f"deadline of subscription {name}")
+
+    # -- receiving ---------------------------------------------------------------------------
+
+    async def _take(self) -> Sample:
+        channel = self._channel
+        while True:
+            try:
+                sample = await channel.get()
+            except ClosedError:
+                raise ClosedError(f"the subscription on {self.topic} is closed") from None
+            if sample[3].lifespan_ns and self._expired(sample):
+                continue
+            self.taken += 1
+            return sample
+
+    def _expired(self, sample: Sample) -> bool:
+        if self._now_ns() - sample[1] > sample[3].lifespan_ns:
+            self.expired += 1
+            return True
+        return False
+
+    def _take_nowait(self) -> Sample:
+        while True:
+            try:
+                sample = self._channel.get_nowait()
+            except anyio.WouldBlock:
+                raise WouldBlock(f"no message is waiting on {self.topic}") from None
+            if sample[3].lifespan_ns and self._expired(sample):
+                continue
+            self.taken += 1
+            return sample
+
+    async def receive(self) -> M:
+        """The next message, waiting for one."""
+        return (await self._take())[0]  # type: ignore[no-any-return]
+
+    def receive_nowait(self) -> M:
+        """The next message if one is waiting; else raises :class:`~aiorobo.WouldBlock`."""
+        return self._take_nowait()[0]  # type: ignore[no-any-return]
+
+    def __aiter__(self) -> Subscription[M]:
+        return self
+
+    async def __anext__(self) -> M:
+        try:
+            return (await self._take())[0]  # type: ignore[no-any-return]
+        except ClosedError:
+            raise StopAsyncIteration from None
+
+    def with_info(self) -> AsyncIterator[tuple[M, MessageInfo]]:
+        """Iterate ``(message, info)`` pairs: source timestamp, publisher GID, sequence number."""
+        return self._iterate_with_info()
+
+    async def _iterate_with_info(self) -> AsyncIterator[tuple[M, MessageInfo]]:
+        while True:
+            try:
+                payload, stamp, seq, origin = await self._take()
+            except ClosedError:
+                return
+            yield payload, MessageInfo(stamp, self._now_ns(), origin.gid, seq)
+
+    # -- state -------------------------------------------------------------------------------
+
+    def statistics(self) -> SubscriptionStatistics:
+        """Counters: received, dropped, expired, taken, queued, deadline_missed, publishers."""
+        channel = self._channel
+        return SubscriptionStatistics(
+            received=channel.received,
+            dropped=channel.dropped,
+            expired=self.expired,
+            taken=self.taken,
+            queued=len(channel),
+            deadline_missed=self.deadline_missed,
+            publishers=self._link.matched_count(),
+        )
+
+    @property
+    def publisher_count(self) -> int:
+        """How many publishers are matched."""
+        return self._link.matched_count()
+
+    async def wait_for_publishers(self, count: int = 1, timeout: float | None = None) -> bool:
+        """Wait until at least ``count`` publishers are matched; False on timeout."""
+        return await _wait_until(lambda: self.publisher_count >= count, self, timeout)
+
+    def _matched_changed(self, event: EndpointEvent) -> None:
+        if isinstance(event, Matched):
+            self._alive = event.current_count
+            self._emit(LivelinessChanged(self._alive, 0, event.change, 0))
+
+    async def _watch_deadline(self) -> None:
+        assert self.qos.deadline is not None
+        period = round(self.qos.deadline * NS)
+        clock = self.node.context.clock
+        received = self._channel.received
+        due = clock.now_ns() + period
+        while not self._closed:
+            await clock.sleep_until_ns(due)
+            if self._channel.received == received:
+                self.deadline_missed += 1
+                self._emit(DeadlineMissed(self.deadline_missed, 1))
+            received = self._channel.received
+            due += period
+
+    def close(self) -> None:
+        """Stop receiving (also done when leaving ``async with`` or when the node closes)."""
+        if not self._closed:
+            self._link.close()
+            self._channel.close()
+            self._close_events()
+            self.node._forget(self)
+
+    async def __aenter__(self) -> Subscription[M]:
+        return self
+
+    async def __aexit__(self, *exc_info: object) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        return f"<Subscription {self.topic} [{self.info.type_name}] {self.qos!r}>"
+
+
+class GenericSubscription(Subscription[RawMessage]):
+    """A subscription to any topic that yields :class:`RawMessage` (CDR bytes + type name).
+
+    With no ``type_name`` it accepts every publisher on the topic; the type of each message is
+    the publishing endpoint's.
+    """
+
+    _raw = True
+
+    def __init__(self, node: Node, name: str, qos: QoS, type_name: str | None = None) -> None:
+        self._wanted_type = type_name or ""
+        super().__init__(node, None, name, qos)
+        self._types: dict[bytes, str] = {}
+
+    def _spec(self) -> EndpointSpec:
+        info = self.info
+        if self._wanted_type:
+            info = EndpointInfo(
+                info.kind, info.name, self._wanted_type, "", info.qos, info.node_name,
+                info.node_namespace, info.gid,
+            )
+            self.info = info
+        return EndpointSpec(info, None, self._on_event)
+
+    def _on_event(self, event: EndpointEvent) -> None:
+        if isinstance(event, Matched) and event.change > 0:
+            self._types[event.remote.gid] = event.remote.type_name
+        super()._on_event(event)
+
+    def type_of(self, publisher_gid: bytes) -> str:
+        """The type name a publisher sends (empty if it is unknown)."""
+        return self._types.get(publisher_gid, self._wanted_type)
+
+    async def _take(self) -> Sample:
+        payload, stamp, seq, origin = await super()._take()
+        return (RawMessage(payload, self.type_of(origin.gid)), stamp, seq, origin)
+
+    def _take_nowait(self) -> Sample:
+        payload, stamp, seq, origin = super()._take_nowait()
+        return (RawMessage(payload, self.type_of(origin.gid)), stamp, seq, origin)
+
+
+async def _watch_period(endpoint: Publisher[Any], period: int, event_type: type[Any]) -> None:
+    """Emit ``event_type`` for every ``period`` ns in which the publisher did not publish."""
+    clock = endpoint.node.context.clock
+    count = 0
+    due = clock.now_ns() + period
+    while not endpoint.closed:
+        await clock.sleep_until_ns(due)
+        if clock.now_ns() - endpoint.last_publish_ns >= period:
+            count += 1
+            if event_type is DeadlineMissed:
+                endpoint.deadline_missed = count
+            endpoint._emit(event_type(count, 1))
+        due += period
+
+
+async def _wait_until(
+    condition: Callable[[], bool], endpoint: _Endpoint, timeout: float | None
+) -> bool:
+    """Wait (polling on matching events) until ``condition()`` holds; False on timeout."""
+    with anyio.move_on_after(timeout):
+        while not condition():
+            endpoint._check_open()
+            await anyio.sleep(0.005)
+        return True
+    return False
+
+
+def _type_name(msg_type: Any) -> str:
+    name = getattr(msg_type, "__ros_type__", None)
+    if isinstance(name, str):
+        return name
+    return f"{msg_type.__module__}/{msg_type.__qualname__}"
+
+
+logging.getLogger(__name__).addHandler(logging.NullHandler())

@@ -1,0 +1,119 @@
+"""The bounded channel: KEEP_LAST drops, KEEP_ALL backpressure, fairness, closing."""
+
+from __future__ import annotations
+
+import anyio
+import pytest
+
+from aiorobo import WouldBlock
+from aiorobo._channel import CHECKPOINT_EVERY, Channel
+from aiorobo._errors import ClosedError
+
+pytestmark = pytest.mark.anyio
+
+
+async def test_keep_last_drops_oldest_and_counts() -> None:
+    channel: Channel[int] = Channel(3)
+    for i in range(10):
+        channel.push(i)
+    assert channel.dropped == 7
+    assert channel.received == 10
+    assert [await channel.get() for _ in range(3)] == [7, 8, 9]
+
+
+async def test_keep_all_push_on_full_raises() -> None:
+    channel: Channel[int] = Channel(2, keep_all=True)
+    channel.push(1)
+    channel.push(2)
+    with pytest.raises(WouldBlock):
+        channel.push(3)
+    assert channel.dropped == 0 and len(channel) == 2
+
+
+async def test_keep_all_put_waits_for_room() -> None:
+    channel: Channel[int] = Channel(2, keep_all=True)
+    done: list[int] = []
+
+    async def producer() -> None:
+        for i in range(6):
+            await channel.put(i)
+            done.append(i)
+
+    async with anyio.create_task_group() as tg:
+        tg.start_soon(producer)
+        for _ in range(5):
+            await anyio.sleep(0)
+        assert len(channel) == 2 and done == [0, 1]
+        got = [await channel.get() for _ in range(6)]
+    assert got == list(range(6))
+    assert channel.dropped == 0
+
+
+async def test_get_waits_then_receives() -> None:
+    channel: Channel[str] = Channel(5)
+    result: list[str] = []
+
+    async def reader() -> None:
+        result.append(await channel.get())
+
+    async with anyio.create_task_group() as tg:
+        tg.start_soon(reader)
+        await anyio.sleep(0.01)
+        channel.push("x")
+    assert result == ["x"]
+
+
+async def test_close_wakes_reader_with_closed_error() -> None:
+    channel: Channel[int] = Channel(5)
+
+    async def reader() -> None:
+        with pytest.raises(ClosedError):
+            await channel.get()
+
+    async with anyio.create_task_group() as tg:
+        tg.start_soon(reader)
+        await anyio.sleep(0.01)
+        channel.close()
+
+
+async def test_close_drains_first() -> None:
+    channel: Channel[int] = Channel(5)
+    channel.push(1)
+    channel.close()
+    channel.push(2)  # ignored once closed
+    assert await channel.get() == 1
+    with pytest.raises(ClosedError):
+        await channel.get()
+
+
+async def test_busy_reader_yields_to_other_tasks() -> None:
+    channel: Channel[int] = Channel(10 * CHECKPOINT_EVERY)
+    for i in range(10 * CHECKPOINT_EVERY):
+        channel.push(i)
+    ticks = 0
+
+    async def other() -> None:
+        nonlocal ticks
+        while True:
+            ticks += 1
+            await anyio.sleep(0)
+
+    async with anyio.create_task_group() as tg:
+        tg.start_soon(other)
+        await anyio.sleep(0)
+        before = ticks
+        for _ in range(10 * CHECKPOINT_EVERY):
+            await channel.get()
+        assert ticks - before >= 5
+        tg.cancel_scope.cancel()
+
+
+async def test_cancelled_put_passes_wakeup_on() -> None:
+    channel: Channel[int] = Channel(1, keep_all=True)
+    channel.push(0)
+    with anyio.move_on_after(0.01):
+        await channel.put(1)
+    assert len(channel) == 1
+    assert await channel.get() == 0
+    await channel.put(2)
+    assert await channel.get() == 2
