@@ -81,8 +81,8 @@ class _ArrayRepr:
 
     def __repr__(self) -> str:
         a = self.array
-        body = np.array2string(a, separator=", ", threshold=8, edgeitems=3, max_line_width=10**6)
-        size = f", size={a.size}" if a.size > 8 else ""
+        body = np.array2string(a, separator=", ", threshold=16, edgeitems=3, max_line_width=10**6)
+        size = f", size={a.size}" if a.size > 16 else ""
         return f"array({body}, dtype={a.dtype}{size})"
 
 

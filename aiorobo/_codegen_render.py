@@ -1,0 +1,476 @@
+"""Python source of Message/Service/Action classes from parsed specs (the codegen's renderer).
+
+One *module* is rendered per top-level interface (a .msg, .srv or .action file): the message
+class, or the service/action class with all its derived message classes. Types from other
+modules are referenced by a local name; the caller decides how that name gets bound (an import
+statement in generated files, a namespace entry in :func:`aiorobo.codegen.build_classes`).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+
+from aiorobo.idl._spec import (
+    ActionSpec,
+    ArrayKind,
+    Constant,
+    Field,
+    FieldType,
+    MessageSpec,
+    ServiceSpec,
+)
+
+__all__ = ["RenderedModule", "module_name_of", "render_module", "snake_case"]
+
+Spec = MessageSpec | ServiceSpec | ActionSpec
+
+#: Mixin classes giving builtin types their helpers: canonical name -> (module, class).
+MIXINS: dict[str, tuple[str, str]] = {
+    "builtin_interfaces/msg/Time": ("aiorobo.convert", "TimeMixin"),
+    "builtin_interfaces/msg/Duration": ("aiorobo.convert", "DurationMixin"),
+}
+
+_SCALAR_ALIAS = {
+    "bool": "Bool",
+    "byte": "Byte",
+    "char": "Char",
+    "int8": "Int8",
+    "uint8": "UInt8",
+    "int16": "Int16",
+    "uint16": "UInt16",
+    "int32": "Int32",
+    "uint32": "UInt32",
+    "int64": "Int64",
+    "uint64": "UInt64",
+    "float32": "Float32",
+    "float64": "Float64",
+    "string": "Str",
+    "wstring": "Str",
+}
+_PY_TYPE = {"bool": "bool", "byte": "bytes", "string": "str", "wstring": "str"}
+_ZERO = {"bool": "False", "byte": 'b"\\x00"', "string": '""', "wstring": '""'}
+_NUMPY_TYPE = {
+    "bool": "np.bool_",
+    "byte": "np.uint8",
+    "char": "np.uint8",
+    "float32": "np.float32",
+    "float64": "np.float64",
+}
+_DERIVED_SUFFIXES = (
+    "_SendGoal_Request",
+    "_SendGoal_Response",
+    "_SendGoal_Event",
+    "_GetResult_Request",
+    "_GetResult_Response",
+    "_GetResult_Event",
+    "_FeedbackMessage",
+    "_SendGoal",
+    "_GetResult",
+    "_Request",
+    "_Response",
+    "_Event",
+    "_Goal",
+    "_Result",
+    "_Feedback",
+)
+
+
+def snake_case(name: str) -> str:
+    """rosidl's module name of a type: ``PoseStamped`` -> ``pose_stamped``, ``TF2Error`` ->
+    ``tf2_error``."""
+    s = re.sub(r"(?<=[a-z0-9])([A-Z])", r"_\1", name)
+    s = re.sub(r"(?<=[A-Z])([A-Z][a-z])", r"_\1", s)
+    return s.lower()
+
+
+def module_name_of(canonical: str, prefix: str = "interfaces.") -> str:
+    """The module defining ``canonical`` (``pkg/msg/Name``, derived names included)."""
+    package, kind, name = canonical.split("/")
+    if kind != "msg":
+        for suffix in _DERIVED_SUFFIXES:
+            if name.endswith(suffix):
+                name = name[: -len(suffix)]
+                break
+    return f"{prefix}{package}.{kind}._{snake_case(name)}"
+
+
+def _is_numpy_array(t: FieldType) -> bool:
+    return t.is_array and t.is_primitive and t.base not in ("string", "wstring")
+
+
+def _float_literal(value: float) -> str:
+    if math.isnan(value):
+        return 'float("nan")'
+    if math.isinf(value):
+        return 'float("inf")' if value > 0 else 'float("-inf")'
+    return repr(float(value))
+
+
+def _literal(value: object, base: str) -> str:
+    if base in ("float32", "float64"):
+        return _float_literal(float(value))  # type: ignore[arg-type]
+    if isinstance(value, str):
+        return _string_literal(value)
+    return repr(value)
+
+
+def _string_literal(text: str) -> str:
+    """A double-quoted literal (deterministic, ruff-style)."""
+    body = repr(text)
+    if body.startswith("'") and '"' not in text:
+        body = '"' + body[1:-1].replace("\\'", "'") + '"'
+    return body
+
+
+def _text_block(text: str, indent: str) -> str:
+    lines = text.splitlines(keepends=True) or [""]
+    inner = "".join(f"{indent}    {_string_literal(line)}\n" for line in lines)
+    return f"(\n{inner}{indent})"
+
+
+@dataclass
+class RenderedModule:
+    """The source of one generated module and the external names it needs bound."""
+
+    source: str
+    #: local name -> canonical name of a type defined in another module.
+    external: dict[str, str] = field(default_factory=dict)
+    #: class names the module defines (exported from the package's ``__init__``).
+    exports: list[str] = field(default_factory=list)
+
+
+class _Renderer:
+    def __init__(self, local: dict[str, str]) -> None:
+        self.local = local  # canonical name -> class name, for types of this module
+        self.external: dict[str, str] = {}
+        self.uses_numpy = False
+        self.uses_sequence = False
+        self.aliases: set[str] = set()
+        self.helpers: set[str] = set()
+
+    def class_ref(self, canonical: str) -> str:
+        if canonical in self.local:
+            return self.local[canonical]
+        short = canonical.rsplit("/", 1)[-1]
+        taken = {v for k, v in self.external.items() if v != canonical} | set(self.local.values())
+        name = short if short not in taken else canonical.replace("/", "_")
+        self.external[name] = canonical
+        return name
+
+    # -- one field --------------------------------------------------------------------------------
+
+    def annotation(self, t: FieldType) -> str:
+        if _is_numpy_array(t):
+            self.uses_numpy = True
+            self.helpers.add("array_of")
+            size = ""
+            if t.array is ArrayKind.FIXED:
+                size = f", fixed={t.array_size}"
+            elif t.array is ArrayKind.BOUNDED:
+                size = f", bound={t.array_size}"
+            return f'Annotated[NDArray[{self.numpy_type(t.base)}], array_of("{t.base}"{size})]'
+        element = self.element_annotation(t)
+        return f"list[{element}]" if t.is_array else element
+
+    def element_annotation(self, t: FieldType) -> str:
+        if not t.is_primitive:
+            return self.class_ref(t.base)
+        if t.string_bound is not None:
+            self.helpers.add("bounded_str")
+            return f"Annotated[str, bounded_str({t.string_bound})]"
+        alias = _SCALAR_ALIAS[t.base]
+        self.aliases.add(alias)
+        return alias
+
+    @staticmethod
+    def numpy_type(base: str) -> str:
+        return _NUMPY_TYPE.get(base, f"np.{base}")
+
+    def default(self, f: Field) -> str:
+        t = f.type
+        if _is_numpy_array(t):
+            self.helpers.add("array_default")
+            if f.default is not None:
+                values = ", ".join(_literal(v, t.base) for v in f.default)  # type: ignore[attr-defined]
+                factory = f'array_default("{t.base}", ({values},))'
+            elif t.array is ArrayKind.FIXED:
+                factory = f'array_default("{t.base}", fixed={t.array_size})'
+            else:
+                factory = f'array_default("{t.base}")'
+            return f"pydantic.Field(default_factory={factory})"
+        if t.is_array:
+            sizes = ""
+            if t.array is ArrayKind.FIXED:
+                sizes = f", min_length={t.array_size}, max_length={t.array_size}"
+            elif t.array is ArrayKind.BOUNDED:
+                sizes = f", max_length={t.array_size}"
+            if f.default is not None:
+                items = ", ".join(_literal(v, t.base) for v in f.default)  # type: ignore[attr-defined]
+                factory = f"[{items}].copy"
+            elif t.array is ArrayKind.FIXED:
+                item = _ZERO[t.base] if t.is_primitive else f"{self.class_ref(t.base)}()"
+                factory = f"lambda: [{item} for _ in range({t.array_size})]"
+            else:
+                factory = "list"
+            return f"pydantic.Field(default_factory={factory}{sizes})"
+        if not t.is_primitive:
+            return f"pydantic.Field(default_factory={self.class_ref(t.base)})"
+        if f.default is not None:
+            return _literal(f.default, t.base)
+        if t.base in _ZERO:
+            return _ZERO[t.base]
+        return "0.0" if t.base.startswith("float") else "0"
+
+    def init_type(self, t: FieldType) -> str:
+        if _is_numpy_array(t):
+            self.uses_sequence = True
+            scalar = self.scalar_init_type(t.base)
+            extra = " | bytes" if t.base in ("byte", "char", "uint8", "int8") else ""
+            return f"Sequence[{scalar}] | NDArray[{self.numpy_type(t.base)}]{extra}"
+        element = self.class_ref(t.base) if not t.is_primitive else self.scalar_init_type(t.base)
+        if t.is_array:
+            self.uses_sequence = True
+            return f"Sequence[{element}]"
+        return element
+
+    @staticmethod
+    def scalar_init_type(base: str) -> str:
+        if base == "byte":
+            return "bytes | int"
+        if base in _PY_TYPE:
+            return _PY_TYPE[base]
+        return "float" if base.startswith("float") else "int"
+
+    # -- one class --------------------------------------------------------------------------------
+
+    def message_class(self, spec: MessageSpec, class_name: str, type_hash: str) -> str:
+        bases = "Message"
+        if spec.name in MIXINS:
+            bases = f"{MIXINS[spec.name][1]}, Message"
+        out = [f"class {class_name}({bases}):"]
+        out.append(f'    """The ROS 2 message type ``{spec.name}`` (generated)."""')
+        out.append("")
+        out.append(f'    __ros_type__: ClassVar[str] = "{spec.name}"')
+        out.append(f'    __ros_hash__: ClassVar[str] = "{type_hash}"')
+        out.append(f"    __ros_spec__: ClassVar[MessageSpec] = {self.spec_expr(spec, '    ')}")
+        if spec.constants:
+            out.append("")
+            for c in spec.constants:
+                py = self.scalar_init_type(c.type).split(" | ")[0]
+                out.append(f"    {c.name}: ClassVar[{py}] = {_literal(c.value, c.type)}")
+        if spec.fields:
+            out.append("")
+            for f in spec.fields:
+                out.append(f"    {f.name}: {self.annotation(f.type)} = {self.default(f)}")
+            out.append("")
+            out.append("    if TYPE_CHECKING:")
+            out.append("")
+            out.append("        def __init__(")
+            out.append("            self,")
+            out.append("            *,")
+            for f in spec.fields:
+                out.append(f"            {f.name}: {self.init_type(f.type)} = ...,")
+            out.append("        ) -> None: ...")
+        return "\n".join(out) + "\n"
+
+    def spec_expr(self, spec: MessageSpec, indent: str) -> str:
+        inner = indent + "    "
+        parts = [f"{inner}{_string_literal(spec.name)},"]
+        if spec.fields:
+            fields = "".join(f"{inner}    {self.field_expr(f)},\n" for f in spec.fields)
+            parts.append(f"{inner}fields=(\n{fields}{inner}),")
+        if spec.constants:
+            consts = "".join(f"{inner}    {self.constant_expr(c)},\n" for c in spec.constants)
+            parts.append(f"{inner}constants=(\n{consts}{inner}),")
+        parts.append(f"{inner}source={_text_block(spec.source, inner)},")
+        return "MessageSpec(\n" + "\n".join(parts) + f"\n{indent})"
+
+    @staticmethod
+    def field_type_expr(t: FieldType) -> str:
+        args = [_string_literal(t.base)]
+        if t.array is not ArrayKind.SCALAR:
+            args.append(f"ArrayKind.{t.array.name}")
+        if t.array_size is not None:
+            args.append(f"array_size={t.array_size}")
+        if t.string_bound is not None:
+            args.append(f"string_bound={t.string_bound}")
+        return f"FieldType({', '.join(args)})"
+
+    def field_expr(self, f: Field) -> str:
+        args = [_string_literal(f.name), self.field_type_expr(f.type)]
+        if f.default is not None:
+            args.append(f"default={_value_repr(f.default, f.type.base)}")
+            args.append(f"default_text={_string_literal(f.default_text)}")
+        return f"SpecField({', '.join(args)})"
+
+    @staticmethod
+    def constant_expr(c: Constant) -> str:
+        value = _value_repr(c.value, c.type)
+        text = _string_literal(c.value_text)
+        return f"Constant({_string_literal(c.name)}, {_string_literal(c.type)}, {value}, {text})"
+
+
+def _value_repr(value: object, base: str) -> str:
+    if isinstance(value, tuple):
+        inner = ", ".join(_literal(v, base) for v in value)
+        return f"({inner},)" if len(value) == 1 else f"({inner})"
+    return _literal(value, base)
+
+
+def _service_class(
+    name: str, spec: ServiceSpec, classes: tuple[str, str, str], type_hash: str
+) -> str:
+    request, response, event = classes
+    return (
+        f"class {name}(Service):\n"
+        f'    """The ROS 2 service type ``{spec.name}`` (generated)."""\n\n'
+        f'    __ros_type__: ClassVar[str] = "{spec.name}"\n'
+        f'    __ros_hash__: ClassVar[str] = "{type_hash}"\n'
+        f"    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(\n"
+        f'        "{spec.name}",\n'
+        f"        {request}.__ros_spec__,\n"
+        f"        {response}.__ros_spec__,\n"
+        f"        {event}.__ros_spec__,\n"
+        f"        source={_text_block(spec.source, '        ')},\n"
+        f"    )\n\n"
+        f"    Request = {request}\n"
+        f"    Response = {response}\n"
+        f"    Event = {event}\n"
+    )
+
+
+def _action_class(name: str, spec: ActionSpec, type_hash: str) -> str:
+    n = name
+    return (
+        f"class {n}(Action):\n"
+        f'    """The ROS 2 action type ``{spec.name}`` (generated)."""\n\n'
+        f'    __ros_type__: ClassVar[str] = "{spec.name}"\n'
+        f'    __ros_hash__: ClassVar[str] = "{type_hash}"\n'
+        f"    __ros_spec__: ClassVar[ActionSpec] = ActionSpec(\n"
+        f'        "{spec.name}",\n'
+        f"        {n}_Goal.__ros_spec__,\n"
+        f"        {n}_Result.__ros_spec__,\n"
+        f"        {n}_Feedback.__ros_spec__,\n"
+        f"        {n}_SendGoal.__ros_spec__,\n"
+        f"        {n}_GetResult.__ros_spec__,\n"
+        f"        {n}_FeedbackMessage.__ros_spec__,\n"
+        f"        source={_text_block(spec.source, '        ')},\n"
+        f"    )\n\n"
+        f"    Goal = {n}_Goal\n"
+        f"    Result = {n}_Result\n"
+        f"    Feedback = {n}_Feedback\n"
+        f"    SendGoal = {n}_SendGoal\n"
+        f"    GetResult = {n}_GetResult\n"
+        f"    FeedbackMessage = {n}_FeedbackMessage\n"
+    )
+
+
+def _messages_of(spec: Spec) -> list[MessageSpec]:
+    if isinstance(spec, MessageSpec):
+        return [spec]
+    return list(spec.messages())
+
+
+def render_module(
+    spec: Spec,
+    type_hash: Callable[[str], str],
+    import_prefix: Callable[[str], str] | None = None,
+) -> RenderedModule:
+    """Render the classes of one interface file; ``type_hash(name)`` gives each RIHS01 hash.
+
+    With ``import_prefix`` (canonical name -> package prefix such as ``"interfaces."``), types
+    of other modules are imported; without it the caller binds them in the module namespace.
+    """
+    messages = _messages_of(spec)
+    local = {m.name: m.short_name for m in messages}
+    local[spec.name] = spec.short_name
+    if isinstance(spec, ActionSpec):
+        local[spec.send_goal.name] = spec.send_goal.short_name
+        local[spec.get_result.name] = spec.get_result.short_name
+    r = _Renderer(local)
+    blocks: list[str] = []
+
+    def emit_service(service: ServiceSpec) -> None:
+        names = tuple(local[m.name] for m in service.messages())
+        for message in service.messages():
+            blocks.append(r.message_class(message, local[message.name], type_hash(message.name)))
+        blocks.append(
+            _service_class(
+                local[service.name],
+                service,
+                (names[0], names[1], names[2]),
+                type_hash(service.name),
+            )
+        )
+
+    if isinstance(spec, MessageSpec):
+        blocks.append(r.message_class(spec, local[spec.name], type_hash(spec.name)))
+    elif isinstance(spec, ServiceSpec):
+        emit_service(spec)
+    else:
+        for message in (spec.goal, spec.result, spec.feedback):
+            blocks.append(r.message_class(message, local[message.name], type_hash(message.name)))
+        emit_service(spec.send_goal)
+        emit_service(spec.get_result)
+        fm = spec.feedback_message
+        blocks.append(r.message_class(fm, local[fm.name], type_hash(fm.name)))
+        blocks.append(_action_class(spec.short_name, spec, type_hash(spec.name)))
+    header = _header(spec, r, import_prefix)
+    exports = sorted(set(local.values()))
+    source = header + "\n\n\n" + "\n\n".join(blocks)
+    return RenderedModule(source, dict(r.external), exports)
+
+
+def _header(spec: Spec, r: _Renderer, import_prefix: Callable[[str], str] | None) -> str:
+    kind = {MessageSpec: "message", ServiceSpec: "service", ActionSpec: "action"}[type(spec)]
+    lines = [f'"""The ROS 2 {kind} ``{spec.name}`` and its Python classes."""', ""]
+    typing_names = ["TYPE_CHECKING"]
+    if r.uses_numpy or r.helpers & {"bounded_str"}:
+        typing_names.append("Annotated")
+    typing_names.append("ClassVar")
+    lines.append(f"from typing import {', '.join(typing_names)}")
+    lines.append("")
+    if r.uses_numpy:
+        lines.append("import numpy as np")
+    lines.append("import pydantic")
+    if r.uses_numpy:
+        lines.append("from numpy.typing import NDArray")
+    lines.append("")
+    bases = {"Message"}
+    if isinstance(spec, ServiceSpec | ActionSpec):
+        bases.add("Service")
+    if isinstance(spec, ActionSpec):
+        bases.add("Action")
+    lines.append(f"from aiorobo._message import {', '.join(sorted(bases))}")
+    field_names = sorted(r.aliases | r.helpers)
+    if field_names:
+        lines.append(f"from aiorobo._message_fields import {', '.join(field_names)}")
+    spec_names = {"ArrayKind", "Constant", "FieldType", "MessageSpec", "Field as SpecField"}
+    if isinstance(spec, ServiceSpec | ActionSpec):
+        spec_names.add("ServiceSpec")
+    if isinstance(spec, ActionSpec):
+        spec_names.add("ActionSpec")
+    lines.append(f"from aiorobo.idl._spec import {', '.join(sorted(spec_names))}")
+    mixins = sorted({MIXINS[m.name] for m in _messages_of(spec) if m.name in MIXINS})
+    for module, cls in mixins:
+        lines.append(f"from {module} import {cls}")
+    if import_prefix is not None:
+        lines.extend(import_lines(r.external, import_prefix))
+    if r.uses_sequence:
+        lines.extend(["", "if TYPE_CHECKING:", "    from collections.abc import Sequence"])
+    lines.append("")
+    lines.append(
+        f"__all__ = [{', '.join(_string_literal(n) for n in sorted(set(r.local.values())))}]"
+    )
+    return "\n".join(lines)
+
+
+def import_lines(external: dict[str, str], prefix_of: Callable[[str], str]) -> Iterable[str]:
+    """``from <module> import <Class> [as <alias>]`` lines for a module's external names."""
+    for alias, canonical in sorted(external.items(), key=lambda kv: (module_name_of(kv[1]), kv[0])):
+        module = module_name_of(canonical, prefix_of(canonical))
+        short = canonical.rsplit("/", 1)[-1]
+        yield f"from {module} import {short}" + (f" as {alias}" if alias != short else "")
