@@ -1,0 +1,268 @@
+"""Generate a specialized little-endian CDR decoder for one message class.
+
+The generated function reads runs of fixed-size primitives with one precompiled
+``struct.Struct.unpack_from``, decodes strings straight from slices, returns numeric arrays as
+zero-copy ``np.frombuffer`` views (copied only when a view would be misaligned in memory) and
+builds messages bottom-up with ``cls._construct_trusted``. It does not explain failures: any
+exception it raises (``Bad``, ``struct.error``, ``IndexError``, ``UnicodeDecodeError``...)
+makes the caller rerun the checking reader, which raises the precise DecodeError. Counts are
+checked against the bytes left before any loop or allocation.
+"""
+
+from __future__ import annotations
+
+import codecs
+import struct
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from aiorobo.idl._spec import ArrayKind
+
+from ._emit import START, Emitter, Know, meet
+from ._plan import FieldPlan, Kind, MessagePlan
+
+__all__ = ["Bad", "build_decoder"]
+
+
+class Bad(Exception):  # noqa: N818 - a signal, not an error
+    """Raised by generated decoders: the bytes are wrong; the checking reader will say why."""
+
+
+_U32 = struct.Struct("<I")
+
+
+def _wstring_at(buf: Any, at: int) -> tuple[str, int]:
+    """Decode a little-endian wstring at offset ``at`` (its aligned count); return (text, end)."""
+    n = _U32.unpack_from(buf, at)[0]
+    units = np.frombuffer(buf, "<u4", n, at + 4)
+    if n and int(units.max()) > 0xFFFF:
+        raise Bad
+    return units.astype("<u2").tobytes().decode("utf-16-le"), at + 4 + 4 * n
+
+
+class _Dec(Emitter):
+    """Emits decoder code. Buffer offset = ``pos`` + ``k`` (``pos`` is 4 until first set)."""
+
+    def __init__(
+        self, ns: dict[str, Any], counter: list[int], know: Know, pos: bool, view: bool
+    ) -> None:
+        super().__init__(ns, counter)
+        self.know = know
+        self.k = 0
+        self.pos_defined = pos
+        self.view = view  # the input is a memoryview (no .decode on slices)
+        self.fmt: list[str] = []
+        self.vars: list[str] = []
+        self.run_k = 0
+
+    def off(self, k: int | None = None) -> str:
+        k = self.k if k is None else k
+        return f"pos + {k}" if self.pos_defined else str(4 + k)
+
+    def _advance(self, size: int) -> None:
+        self.k += size
+        self.know = self.know.advance(size)
+
+    def align(self, size: int) -> None:
+        pad = self.know.static_pad(size)
+        if pad is not None:
+            self.skip(pad)
+            return
+        self.flush()
+        if size == 8:
+            self.line(f"pos = ((pos + {self.k + 3}) & -8) + 4")
+        else:
+            self.line(f"pos = (pos + {self.k + size - 1}) & -{size}")
+        self.k = 0
+        self.know = Know(size, 0)
+
+    def skip(self, n: int) -> None:
+        """Pass ``n`` bytes that carry no value (padding, an empty message's dummy byte)."""
+        if n and self.fmt:
+            self.fmt.append(f"{n}x")
+        self._advance(n)
+
+    def value(self, code: str, size: int) -> str:
+        self.align(size)
+        if not self.fmt:
+            self.run_k = self.k
+        var = self.fresh("v")
+        self.fmt.append(code)
+        self.vars.append(var)
+        self._advance(size)
+        return var
+
+    def flush(self) -> None:
+        if self.vars:
+            s = self.struct("<" + "".join(self.fmt))
+            targets = ", ".join(self.vars)
+            self.line(f"{targets}, = {s}.unpack_from(buf, {self.off(self.run_k)})")
+        self.fmt, self.vars = [], []
+
+    def sync(self, expr: str | None = None) -> None:
+        """Set ``pos`` to the current offset (or to ``expr``)."""
+        self.line(f"pos = {expr if expr is not None else self.off()}")
+        self.pos_defined = True
+        self.k = 0
+
+    # -- fields ----------------------------------------------------------------------------
+    def message(self, plan: MessagePlan) -> str:
+        cls = self.const("C", plan.cls)
+        if plan.empty:
+            self.skip(1)
+            return f"{cls}._construct_trusted({{}})"
+        items = ", ".join(f"{fld.name!r}: {self.field(fld)}" for fld in plan.fields)
+        return f"{cls}._construct_trusted({{{items}}})"
+
+    def field(self, fld: FieldPlan) -> str:
+        if fld.array is ArrayKind.SCALAR:
+            return self.element(fld)
+        if fld.kind is Kind.PRIMITIVE:
+            return self.prim_array(fld)
+        return self.list_field(fld)
+
+    def element(self, fld: FieldPlan) -> str:
+        if fld.kind is Kind.PRIMITIVE:
+            assert fld.prim is not None
+            if fld.prim.name == "bool":
+                return f"_B[{self.value('B', 1)}]"
+            return self.value(fld.prim.code, fld.prim.size)
+        if fld.kind is Kind.STRING:
+            return self.string(fld.string_bound)
+        if fld.kind is Kind.WSTRING:
+            self.align(4)
+            self.flush()
+            w = self.fresh("w")
+            self.line(f"{w}, pos = _wstr(buf, {self.off()})")
+            self.pos_defined, self.k, self.know = True, 0, Know(4, 0)
+            self._bound(w, fld.string_bound)
+            return w
+        assert fld.nested is not None
+        return self.message(fld.nested)
+
+    def _bound(self, var: str, bound: int | None) -> None:
+        if bound is not None:
+            self.line(f"if len({var}) > {bound}: raise Bad")
+
+    def string(self, bound: int | None) -> str:
+        n = self.value("I", 4)
+        self.flush()
+        p, e, s = self.fresh("p"), self.fresh("e"), self.fresh("s")
+        self.line(f"{p} = {self.off()}")
+        self.line(f"{e} = {p} + {n} - 1")
+        self.line(f"if buf[{e}]: raise Bad")
+        if self.view:
+            self.line(f"{s} = _u8(buf[{p}:{e}], None, True)[0]")
+        else:
+            self.line(f"{s} = buf[{p}:{e}].decode()")
+        self._bound(s, bound)
+        self.sync(f"{e} + 1")
+        self.know = Know(1, 0)
+        return s
+
+    def _array_at(self, fld: FieldPlan, count: str, offset: str) -> str:
+        prim = fld.prim
+        assert prim is not None
+        a = self.fresh("a")
+        if prim.name == "bool":
+            self.line(f"{a} = _fb(buf, _U1, {count}, {offset})")
+            self.line(f"if {count} and {a}.max() > 1: raise Bad")
+            self.line(f"{a} = {a}.view(_BOOL)")
+        else:
+            dt = self.const("DT", prim.dtype)
+            self.line(f"{a} = _fb(buf, {dt}, {count}, {offset})")
+            if prim.size > 1:
+                self.line(f"if not {a}.flags.aligned: {a} = {a}.copy()")
+        return a
+
+    def prim_array(self, fld: FieldPlan) -> str:
+        prim = fld.prim
+        assert prim is not None
+        if fld.array is ArrayKind.FIXED:
+            assert fld.array_size is not None
+            self.align(prim.size)
+            self.flush()
+            a = self._array_at(fld, str(fld.array_size), self.off())
+            self._advance(fld.array_size * prim.size)
+            return a
+        n = self.value("I", 4)
+        self.flush()
+        self._bound(n, fld.array_size if fld.array is ArrayKind.BOUNDED else None)
+        after_count = self.know
+        p = self.fresh("p")
+        self.line(f"{p} = {self.off()}")
+        pad = self.know.static_pad(prim.size)
+        if pad != 0:
+            if prim.size == 8:
+                self.line(f"if {n}: {p} = (({p} + 3) & -8) + 4")
+            else:
+                self.line(f"if {n}: {p} = ({p} + {prim.size - 1}) & -{prim.size}")
+            know = meet(after_count, Know(prim.size, 0))
+        else:
+            know = after_count.advance_multiple(prim.size)
+        a = self._array_at(fld, n, p)
+        self.sync(f"{p} + {n} * {prim.size}" if prim.size > 1 else f"{p} + {n}")
+        self.know = know
+        return a
+
+    def list_field(self, fld: FieldPlan) -> str:
+        if fld.array is ArrayKind.FIXED:
+            n = str(fld.array_size)
+        else:
+            n = self.value("I", 4)
+            self.flush()
+            self._bound(n, fld.array_size if fld.array is ArrayKind.BOUNDED else None)
+            self.line(f"if {n} * {fld.element_min_size()} > len(buf) - ({self.off()}): raise Bad")
+        self.flush()
+        self.sync()
+        lst = self.fresh("L")
+        self.line(f"{lst} = []")
+        entry = self.know
+        while True:
+            body = _Dec(self.ns, self._counter, entry, True, self.view)
+            body.depth = self.depth + 1
+            expr = body.element(fld)
+            body.flush()
+            body.line(f"{lst}.append({expr})")
+            if body.k:
+                body.sync()
+            nxt = meet(entry, body.know)
+            if nxt == entry:
+                break
+            entry = nxt
+        self.line(f"for _ in range({n}):")
+        self.lines.extend(body.lines)
+        self.know = entry
+        return lst
+
+
+def build_decoder(plan: MessagePlan, *, view: bool) -> tuple[Callable[[Any], Any], str]:
+    """Compile the decoder of ``plan``: ``decode(buf) -> sealed message``; and its source.
+
+    ``buf`` holds the 4-byte header (already checked: little endian) and the body. ``view``
+    selects the variant for memoryview input.
+    """
+    ns: dict[str, Any] = {
+        "Bad": Bad,
+        "_B": (False, True),
+        "_fb": np.frombuffer,
+        "_U1": np.dtype(np.uint8),
+        "_BOOL": np.dtype(np.bool_),
+        "_u8": codecs.utf_8_decode,
+        "_wstr": _wstring_at,
+    }
+    dec = _Dec(ns, [0], START, False, view)
+    expr = dec.message(plan)
+    dec.flush()
+    dec.line(f"if not 0 <= len(buf) - ({dec.off()}) <= 3: raise Bad")
+    dec.line(f"r = {expr}")
+    dec.line("r._seal()")
+    dec.line("return r")
+    name = "decode_" + plan.name.replace("/", "_")
+    source = f"def {name}(buf):\n" + "\n".join(dec.lines) + "\n"
+    code = compile(source, f"<aiorobo.codec decoder {plan.name}>", "exec")
+    exec(code, ns)
+    func: Callable[[Any], Any] = ns[name]
+    return func, source
