@@ -7,7 +7,7 @@ import types
 import typing
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, TypeVar
+from typing import Any, Generic, TypeVar
 
 import pydantic
 from pydantic.fields import FieldInfo
@@ -17,7 +17,7 @@ from aiorobo._errors import ParameterError
 from aiorobo.params._descriptor import FloatingPointRange, IntegerRange
 from aiorobo.params._values import INT64_MAX, INT64_MIN, ParameterType
 
-__all__ = ["FieldPlan", "build_model", "model_reason", "plan_model"]
+__all__ = ["REQUIRED", "FieldPlan", "ModelBinding", "build_model", "model_reason", "plan_model"]
 
 _SCALARS: dict[object, ParameterType] = {
     bool: ParameterType.BOOL,
@@ -179,3 +179,36 @@ def model_reason(model: type[pydantic.BaseModel], error: pydantic.ValidationErro
         where = ".".join(str(part) for part in item["loc"]) or "(model)"
         parts.append(f"{where}: {item['msg']}")
     return f"rejected by {model.__name__}: " + "; ".join(parts)
+
+
+class ModelBinding(Generic[ModelT]):
+    """A model declared in a store: its field plans, and validation of changes through it."""
+
+    def __init__(self, model: type[ModelT] | ModelT, prefix: str) -> None:
+        instance = isinstance(model, pydantic.BaseModel)
+        self.model: type[ModelT] = type(model) if instance else model  # type: ignore[assignment]
+        self.prefix = prefix
+        given = model.model_dump() if isinstance(model, pydantic.BaseModel) else None
+        self.plans = plan_model(self.model, prefix, given)
+        self.names = frozenset(plan.name for plan in self.plans)
+
+    def build(self, values: Mapping[str, object]) -> ModelT:
+        """The model from flat values; ParameterError with pydantic's reason if it rejects."""
+        try:
+            return build_model(self.model, self.plans, values)
+        except pydantic.ValidationError as error:
+            reason = model_reason(self.model, error)
+            raise ParameterError(f"cannot declare {self.model.__name__}: {reason}") from None
+
+    def check(self, pairs: list[tuple[str, object]], current: Mapping[str, object]) -> str | None:
+        """Why the model rejects these changes to its ``current`` values, or None."""
+        relevant = [(name, value) for name, value in pairs if name in self.names]
+        if not relevant:
+            return None
+        candidate = {name: current[name] for name in self.names}
+        candidate.update(relevant)
+        try:
+            build_model(self.model, self.plans, candidate)
+        except pydantic.ValidationError as error:
+            return model_reason(self.model, error)
+        return None

@@ -5,7 +5,7 @@ from __future__ import annotations
 import dataclasses
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Literal, TypeVar, overload
+from typing import TYPE_CHECKING, Any, Literal, TypeVar, overload
 
 from aiorobo._errors import ParameterError
 from aiorobo.params._descriptor import (
@@ -28,7 +28,7 @@ from aiorobo.params._values import (
 if TYPE_CHECKING:
     import pydantic
 
-    from aiorobo.params._model import FieldPlan
+    from aiorobo.params._model import ModelBinding
 
 __all__ = ["ParameterList", "ParameterStore", "Validator"]
 
@@ -83,7 +83,7 @@ class ParameterStore:
         self._entries: dict[str, _Entry] = {}
         self._validators: list[Validator] = []
         self._model_checks: list[Validator] = []
-        self._models: dict[tuple[type[pydantic.BaseModel], str], list[FieldPlan]] = {}
+        self._models: dict[tuple[type[pydantic.BaseModel], str], ModelBinding[Any]] = {}
         self._owner: dict[str, str] = {}
         self._hub = EventHub()
 
@@ -190,67 +190,44 @@ class ParameterStore:
         fills the descriptor and ``ge``/``le`` become its range. Later changes to these
         parameters must also pass the model's validation (rejected with pydantic's reason).
         """
-        import pydantic
+        from aiorobo.params._model import REQUIRED, ModelBinding
 
-        from aiorobo.params._model import REQUIRED, build_model, model_reason, plan_model
-
-        cls: type[ModelT] = type(model) if isinstance(model, pydantic.BaseModel) else model
-        given = model.model_dump() if isinstance(model, pydantic.BaseModel) else None
         prefix = validate_parameter_name(prefix.rstrip(_SEPARATOR)) if prefix else ""
-        plans = plan_model(cls, prefix, given)
+        binding = ModelBinding(model, prefix)
         entries: dict[str, _Entry] = {}
-        for plan in plans:
+        for plan in binding.plans:
             if plan.default is REQUIRED and plan.name not in self._overrides:
                 raise ParameterError(
-                    f"{cls.__name__}.{'.'.join(plan.path)} has no default: give it one or an "
-                    f"override for parameter {plan.name!r}"
+                    f"{binding.model.__name__}.{'.'.join(plan.path)} has no default: give it "
+                    f"one or an override for parameter {plan.name!r}"
                 )
-            default = None if plan.default is REQUIRED else plan.default
             base = ParameterDescriptor(
                 name=validate_parameter_name(plan.name),
                 type=plan.type,
                 description=plan.description,
                 additional_constraints=plan.additional_constraints,
             )
+            default = None if plan.default is REQUIRED else plan.default
             entries[plan.name] = self._make_entry(
                 plan.name, default, base, plan.range, plan.type, False
             )
-        values = {name: public_value(entry.value) for name, entry in entries.items()}
-        try:
-            instance = build_model(cls, plans, values)
-        except pydantic.ValidationError as error:
-            reason = model_reason(cls, error)
-            raise ParameterError(f"cannot declare {cls.__name__}: {reason}") from None
+        instance = binding.build({name: public_value(e.value) for name, e in entries.items()})
         self._declare_entries(entries)
-        names = set(entries)
-
-        def check(pairs: list[tuple[str, object]]) -> str | None:
-            relevant = [(name, value) for name, value in pairs if name in names]
-            if not relevant:
-                return None
-            current = {name: public_value(self._entries[name].value) for name in names}
-            current.update(relevant)
-            try:
-                build_model(cls, plans, current)
-            except pydantic.ValidationError as error:
-                return model_reason(cls, error)
-            return None
-
-        self._model_checks.append(check)
-        self._models[(cls, prefix)] = plans
-        self._owner.update(dict.fromkeys(names, cls.__name__))
+        self._model_checks.append(lambda pairs: binding.check(pairs, self._current(binding)))
+        self._models[(binding.model, prefix)] = binding
+        self._owner.update(dict.fromkeys(binding.names, binding.model.__name__))
         return instance
+
+    def _current(self, binding: ModelBinding[Any]) -> dict[str, object]:
+        return {name: public_value(self._entries[name].value) for name in binding.names}
 
     def get_model(self, model: type[ModelT], *, prefix: str = "") -> ModelT:
         """The model rebuilt from the current values of parameters it declared."""
-        from aiorobo.params._model import build_model
-
-        prefix = prefix.rstrip(_SEPARATOR)
-        plans = self._models.get((model, prefix))
-        if plans is None:
+        binding = self._models.get((model, prefix.rstrip(_SEPARATOR)))
+        if binding is None:
             raise ParameterError(f"{model.__name__} (prefix {prefix!r}) was not declared")
-        values = {plan.name: public_value(self._entries[plan.name].value) for plan in plans}
-        return build_model(model, plans, values)
+        instance: ModelT = binding.build(self._current(binding))
+        return instance
 
     def declare_overrides(self) -> list[str]:
         """Declare every override not declared yet (rclpy's
