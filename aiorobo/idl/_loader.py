@@ -64,9 +64,16 @@ def parse_file(path: str | os.PathLike[str]) -> Spec:
 def _interface_files(package_dir: Path) -> list[Path]:
     files: list[Path] = []
     for kind, ext in _KIND_EXTENSIONS.items():
-        folder = package_dir / kind
-        if folder.is_dir():
-            files.extend(sorted(p for p in folder.iterdir() if p.suffix == ext and p.is_file()))
+        try:
+            with os.scandir(package_dir / kind) as entries:
+                names = sorted(e.name for e in entries if e.name.endswith(ext) and e.is_file())
+        except (FileNotFoundError, NotADirectoryError):
+            continue
+        except OSError as exc:
+            raise InterfaceError(
+                f"cannot list the folder: {exc.strerror or exc}", path=str(package_dir / kind)
+            ) from None
+        files.extend(package_dir / kind / name for name in names)
     return files
 
 
@@ -79,13 +86,12 @@ def load_package(path: str | os.PathLike[str]) -> list[Spec]:
 
 
 def _package_dirs(root: Path) -> list[Path]:
-    """Folders under ``root`` (itself included) holding msg/, srv/ or action/ files."""
+    """Folders under ``root`` (itself included) that have a msg/, srv/ or action/ folder."""
     found: list[Path] = []
     for dirpath, dirnames, _ in os.walk(root):
         dirnames[:] = sorted(d for d in dirnames if not d.startswith((".", "__")))
-        here = Path(dirpath)
-        if any((here / kind).is_dir() for kind in _KIND_EXTENSIONS) and _interface_files(here):
-            found.append(here)
+        if any(kind in dirnames for kind in _KIND_EXTENSIONS):
+            found.append(Path(dirpath))
             dirnames[:] = [d for d in dirnames if d not in _KIND_EXTENSIONS]
     return found
 

@@ -71,7 +71,12 @@ CASES = [
     ("uint8 A=300\n", 1, 9, "uint8 value"),
     ("---\n", 1, 1, "expected 'TYPE NAME'"),
     ("int32 x\n\t\tbad line here\n", 2, 3, "unknown primitive type 'bad'"),
-    ("int32 x 99999999999999999999999999999999999999999999999999999999999999999999999999999999999\n", 1, 9, "int32 value"),
+    (
+        "int32 x " + "9" * 90 + "\n",
+        1,
+        9,
+        "int32 value",
+    ),
 ]
 
 
@@ -113,9 +118,7 @@ def test_service_separator_errors(text: str, line: int, fragment: str) -> None:
     assert (info.value.path, info.value.line) == ("pkg/srv/S.srv", line)
 
 
-@pytest.mark.parametrize(
-    ("text", "line"), [("int32 a\n---\nint32 b\n", 3), ("---\n---\n---\n", 3)]
-)
+@pytest.mark.parametrize(("text", "line"), [("int32 a\n---\nint32 b\n", 3), ("---\n---\n---\n", 3)])
 def test_action_separator_errors(text: str, line: int) -> None:
     with pytest.raises(InterfaceError, match="exactly 2") as info:
         parse_action(text, "pkg/action/A", path="pkg/action/A.action")

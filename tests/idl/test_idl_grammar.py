@@ -125,7 +125,7 @@ def test_empty_message() -> None:
     ],
 )
 def test_default_values(line: str, default: object) -> None:
-    field_type, value = one_field(line)
+    value = one_field(line)[1]
     assert value == default
     assert type(value) is type(default)
 
@@ -154,7 +154,10 @@ def test_default_text_is_kept() -> None:
         ("byte B=7", Constant("B", "byte", b"\x07", "7")),
         ("char C=0x41", Constant("C", "char", 65, "0x41")),
         ("float32 F=1.5", Constant("F", "float32", 1.5, "1.5")),
-        ("uint64 U2_X=18446744073709551615", Constant("U2_X", "uint64", 2**64 - 1, "18446744073709551615")),
+        (
+            "uint64 U2_X=18446744073709551615",
+            Constant("U2_X", "uint64", 2**64 - 1, "18446744073709551615"),
+        ),
     ],
 )
 def test_constants(line: str, constant: Constant) -> None:

@@ -17,42 +17,29 @@ from aiorobo.idl import (
 )
 
 # Full reference hashes (notes, section 3, table and text).
-FULL = {
-    "builtin_interfaces/msg/Time": "b106235e25a4c5ed35098aa0a61a3ee9c9b18d197f398b0e4206cea9acf9c197",
-    "std_msgs/msg/Header": "f49fb3ae2cf070f793645ff749683ac6b06203e41c891e17701b1cb597ce6a01",
-    "std_msgs/msg/Empty": "20b625256f32d5dbc0d04fee44f43c41e51c70d3502f84b4a08e7a9c26a96312",
-    "std_msgs/msg/Char": "3ad2d04dd29ba19d04b16659afa3ccaedd691914b02a64e82e252f2fa6a586a9",
-    "service_msgs/msg/ServiceEventInfo": (
-        "41bcbbe07a75c9b52bc96bfd5c24d7f0fc0a08c0cb7921b3373c5732345a6f45"
-    ),
-    "unique_identifier_msgs/msg/UUID": (
-        "1b8e8aca958cbea28fe6ef60bf6c19b683c97a9ef60bb34752067d0f2f7ab437"
-    ),
-    "action_msgs/msg/GoalInfo": "6398fe763154554353930716b225947f93b672f0fb2e49fdd01bb7a7e37933e9",
-    "action_msgs/msg/GoalStatusArray": (
-        "6c1684b00f177d37438febe6e709fc4e2b0d4248dca4854946f9ed8b30cda83e"
-    ),
-    "action_msgs/srv/CancelGoal": "573d8b0a534451d7bc2ac8c5ffde8ac14b8593b7001175d0cd6516dcbeb8689a",
-    "std_srvs/srv/Empty": "5888399dedec5ccc85ea6451949fd2c9f97bfdf963f9a588821639fcd31b5d19",
-    "std_srvs/srv/SetBool": "abe9e4bb6b41b40e6789712c00ec8871923e089af3f667a79992a428cff2da0a",
-    "example_interfaces/srv/AddTwoInts": (
-        "e118de6bf5eeb66a2491b5bda11202e7b68f198d6f67922cf30364858239c81a"
-    ),
-    "example_interfaces/action/Fibonacci": (
-        "9508051da1ea4658de144b09bd0690ff3de52104683d847aed764d2915906f51"
-    ),
-    "action_tutorials_interfaces/action/Fibonacci": (
-        "525d2c3c8a3979003645ffa01186e360347194550426993cad2fb950058ab5a0"
-    ),
-    "tf2_msgs/action/LookupTransform": (
-        "0b8adf6bc0b5958879e3265b41a457e03558fe523890a81252c70eba97a82c5d"
-    ),
-    "example_interfaces/msg/WString": (
-        "32033e06d9dfe5468c5d6e1dc8b7a23c8910bad071cfd4e151a951d580e68dd8"
-    ),
-    "std_msgs/msg/String": "df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18",
-    "geometry_msgs/msg/Point": "6963084842a9b04494d6b2941d11444708d892da2f4b09843b9c43f42a7f6881",
-}
+_TABLE = """
+builtin_interfaces/msg/Time b106235e25a4c5ed35098aa0a61a3ee9c9b18d197f398b0e4206cea9acf9c197
+std_msgs/msg/Header f49fb3ae2cf070f793645ff749683ac6b06203e41c891e17701b1cb597ce6a01
+std_msgs/msg/Empty 20b625256f32d5dbc0d04fee44f43c41e51c70d3502f84b4a08e7a9c26a96312
+std_msgs/msg/Char 3ad2d04dd29ba19d04b16659afa3ccaedd691914b02a64e82e252f2fa6a586a9
+service_msgs/msg/ServiceEventInfo 41bcbbe07a75c9b52bc96bfd5c24d7f0fc0a08c0cb7921b3373c5732345a6f45
+unique_identifier_msgs/msg/UUID 1b8e8aca958cbea28fe6ef60bf6c19b683c97a9ef60bb34752067d0f2f7ab437
+action_msgs/msg/GoalInfo 6398fe763154554353930716b225947f93b672f0fb2e49fdd01bb7a7e37933e9
+action_msgs/msg/GoalStatusArray 6c1684b00f177d37438febe6e709fc4e2b0d4248dca4854946f9ed8b30cda83e
+action_msgs/srv/CancelGoal 573d8b0a534451d7bc2ac8c5ffde8ac14b8593b7001175d0cd6516dcbeb8689a
+std_srvs/srv/Empty 5888399dedec5ccc85ea6451949fd2c9f97bfdf963f9a588821639fcd31b5d19
+std_srvs/srv/SetBool abe9e4bb6b41b40e6789712c00ec8871923e089af3f667a79992a428cff2da0a
+example_interfaces/srv/AddTwoInts e118de6bf5eeb66a2491b5bda11202e7b68f198d6f67922cf30364858239c81a
+example_interfaces/action/Fibonacci 9508051da1ea4658de144b09bd0690ff3de52104683d847aed764d2915906f51
+action_tutorials_interfaces/action/Fibonacci
+    525d2c3c8a3979003645ffa01186e360347194550426993cad2fb950058ab5a0
+tf2_msgs/action/LookupTransform 0b8adf6bc0b5958879e3265b41a457e03558fe523890a81252c70eba97a82c5d
+example_interfaces/msg/WString 32033e06d9dfe5468c5d6e1dc8b7a23c8910bad071cfd4e151a951d580e68dd8
+std_msgs/msg/String df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18
+geometry_msgs/msg/Point 6963084842a9b04494d6b2941d11444708d892da2f4b09843b9c43f42a7f6881
+"""
+_WORDS = iter(_TABLE.split())
+FULL = dict(zip(_WORDS, _WORDS, strict=True))
 
 # Abbreviated reference hashes: (prefix, suffix).
 ABBREVIATED = {

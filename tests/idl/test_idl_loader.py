@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import pytest
@@ -159,9 +158,7 @@ def test_resolve_rejects_services_used_as_fields_and_cycles() -> None:
     )
     with pytest.raises(InterfaceError, match="p/msg/Self contains itself"):
         interfaces.resolve()
-    loop = InterfaceSet(
-        [parse_message("B[] b\n", "p/msg/A"), parse_message("A a\n", "p/msg/B")]
-    )
+    loop = InterfaceSet([parse_message("B[] b\n", "p/msg/A"), parse_message("A a\n", "p/msg/B")])
     with pytest.raises(InterfaceError, match="contains itself"):
         loop.resolve()
 
