@@ -9,6 +9,7 @@ the rule it breaks.
 
 from __future__ import annotations
 
+import functools
 import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
@@ -48,6 +49,12 @@ NAMESPACE_MAX_LENGTH = TOPIC_NAME_MAX_LENGTH - 2
 RemapKind = Literal["any", "topic", "service"]
 
 _SUBSTITUTION = re.compile(r"\{([^{}]*)\}")
+# Fast paths: names these match are valid; anything else goes through the checks that explain.
+_WORD = r"[A-Za-z_][A-Za-z0-9_]*"
+_TOKEN = rf"(?:[A-Za-z_]|\{{{_WORD}\}})(?:[A-Za-z0-9_]|\{{{_WORD}\}})*"
+_VALID_NODE = re.compile(_WORD)
+_VALID_FULL = re.compile(rf"(?:/{_WORD})+")
+_VALID_TOPIC = re.compile(rf"~(?:/{_TOKEN})*|/?{_TOKEN}(?:/{_TOKEN})*")
 _NODE_RULE = "__node"
 _NAMESPACE_RULE = "__ns"
 _URL_PREFIXES: dict[str, RemapKind] = {"rostopic://": "topic", "rosservice://": "service"}
@@ -74,6 +81,12 @@ def _require_str(kind: str, name: object) -> str:
 def validate_node_name(name: str) -> str:
     """Check a node name (one token: letters, digits, ``_``; no leading digit); return it."""
     name = _require_str("node name", name)
+    if _VALID_NODE.fullmatch(name) and len(name) <= NODE_NAME_MAX_LENGTH:
+        return name
+    return _check_node_name(name)
+
+
+def _check_node_name(name: str) -> str:
     if not name:
         _fail("node name", name, "must not be empty")
     for index, char in enumerate(name):
@@ -90,6 +103,12 @@ def validate_node_name(name: str) -> str:
 def validate_full_name(name: str, *, kind: str = "topic name") -> str:
     """Check a fully qualified topic/service name (rmw's rule); return it unchanged."""
     name = _require_str(kind, name)
+    if _VALID_FULL.fullmatch(name) and len(name) <= TOPIC_NAME_MAX_LENGTH:
+        return name
+    return _check_full_name(name, kind)
+
+
+def _check_full_name(name: str, kind: str) -> str:
     if not name:
         _fail(kind, name, "must not be empty")
     if name[0] != "/":
@@ -140,6 +159,12 @@ def validate_topic_name(name: str, *, kind: str = "topic name") -> str:
     followed by ``/``) and ``{substitutions}`` are allowed.
     """
     name = _require_str(kind, name)
+    if _VALID_TOPIC.fullmatch(name):
+        return name
+    return _check_topic_name(name, kind)
+
+
+def _check_topic_name(name: str, kind: str) -> str:
     if not name:
         _fail(kind, name, "must not be empty")
     if name[0].isdigit():
@@ -206,6 +231,23 @@ def expand_topic_name(
     ``{ns}`` and ``{namespace}`` (and any extra ``substitutions``) are replaced; a name still
     relative then gets the namespace in front. The result is validated.
     """
+    if substitutions is None and type(name) is type(node_name) is type(namespace) is str:
+        return _expand_cached(name, node_name, namespace, kind)
+    return _expand(name, node_name, namespace, substitutions, kind)
+
+
+@functools.lru_cache(maxsize=4096)
+def _expand_cached(name: str, node_name: str, namespace: str, kind: str) -> str:
+    return _expand(name, node_name, namespace, None, kind)
+
+
+def _expand(
+    name: str,
+    node_name: str,
+    namespace: str,
+    substitutions: Mapping[str, str] | None,
+    kind: str,
+) -> str:
     validate_topic_name(name, kind=kind)
     validate_node_name(node_name)
     namespace = validate_namespace(namespace)

@@ -171,3 +171,10 @@ def test_node_name_and_namespace_remaps() -> None:
     assert resolve_node("listener", "", rules) == ("listener", "/x")
     assert resolve_node("other", "robot1/", rules) == ("other", "/robot1")
     assert remap_namespace("n", "", _rules("__ns:=/a", "__ns:=/b")) == "/a"
+
+
+def test_expansion_reports_non_string_inputs_clearly() -> None:
+    with pytest.raises(InvalidNameError, match="must be a str, not list"):
+        expand_topic_name(["x"], "n", "/")  # type: ignore[arg-type]
+    with pytest.raises(InvalidNameError, match="must be a str, not int"):
+        expand_topic_name("x", 5, "/")  # type: ignore[arg-type]

@@ -47,3 +47,24 @@ def test_a_rule_written_relative_matches_its_expansion(
 @given(name=paths)
 def test_hidden_iff_a_token_starts_with_underscore(name: str) -> None:
     assert hidden("/" + name) == any(token.startswith("_") for token in name.split("/"))
+
+
+name_soup = st.text(alphabet="ab1_/~{}-", max_size=12)
+
+
+@given(text=name_soup)
+def test_fast_paths_accept_only_what_the_full_checks_accept(text: str) -> None:
+    from aiorobo import names
+
+    for fast, check in (
+        (names._VALID_TOPIC, lambda t: names._check_topic_name(t, "topic name")),
+        (names._VALID_FULL, lambda t: names._check_full_name(t, "topic name")),
+        (names._VALID_NODE, names._check_node_name),
+    ):
+        try:
+            check(text)
+            accepted = True
+        except names.InvalidNameError:
+            accepted = False
+        if fast.fullmatch(text):
+            assert accepted, text
