@@ -43,6 +43,7 @@ class Channel(Generic[T]):
         "_ready_count",
         "_room_waiters",
         "dropped",
+        "last",
         "received",
     )
 
@@ -58,6 +59,8 @@ class Channel(Generic[T]):
         self.received = 0
         #: items dropped because the queue was full (KEEP_LAST) or refused after waiting
         self.dropped = 0
+        #: the newest item accepted (even if already taken or dropped), None before the first
+        self.last: T | None = None
 
     @property
     def depth(self) -> int:
@@ -98,6 +101,7 @@ class Channel(Generic[T]):
             self.dropped += 1
         items.append(item)
         self.received += 1
+        self.last = item
         reader = self._reader
         if reader is not None:
             self._reader = None
@@ -134,6 +138,20 @@ class Channel(Generic[T]):
 
     # -- consumer side ------------------------------------------------------------------------
 
+    def poll(self) -> T | None:
+        """Take the oldest item if one is ready and the fairness budget allows, else None.
+
+        The fast path of a receiver: ``item = ch.poll()`` then ``await ch.get()`` if None.
+        """
+        items = self._items
+        if items and self._ready_count < CHECKPOINT_EVERY:
+            self._ready_count += 1
+            item = items.popleft()
+            if self._room_waiters:
+                self._room_waiters.popleft().set()
+            return item
+        return None
+
     def get_nowait(self) -> T:
         """Take the oldest item; raise ``anyio.WouldBlock`` when empty (ClosedError if closed)."""
         items = self._items
@@ -149,19 +167,21 @@ class Channel(Generic[T]):
     async def get(self) -> T:
         """Take the oldest item, waiting for one; ClosedError once closed and drained."""
         items = self._items
-        while not items:
-            if self._closed:
-                raise ClosedError("the subscription is closed")
-            event = self._reader
-            if event is None:
-                event = self._reader = anyio.Event()
-            await event.wait()
-        self._ready_count += 1
-        if self._ready_count >= CHECKPOINT_EVERY:
+        if not items:
+            while not items:
+                if self._closed:
+                    raise ClosedError("the subscription is closed")
+                event = self._reader
+                if event is None:
+                    event = self._reader = anyio.Event()
+                await event.wait()
+            self._ready_count = 0  # we suspended: the fairness budget starts again
+        elif self._ready_count >= CHECKPOINT_EVERY:
             self._ready_count = 0
             await anyio.lowlevel.checkpoint()
             if not items:
                 return await self.get()
+        self._ready_count += 1
         item = items.popleft()
         if self._room_waiters:
             self._room_waiters.popleft().set()

@@ -10,6 +10,7 @@ to it, or the default context of the running event loop.
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 import inspect
 import logging
 from collections.abc import AsyncIterator, Awaitable, Callable, Coroutine, Mapping, Sequence
@@ -26,7 +27,7 @@ from aiorobo._errors import AioroboError, ClosedError
 from aiorobo._topic import GenericSubscription, Publisher, Subscription, _Endpoint
 from aiorobo.clock import Clock, ManualClock, Rate
 from aiorobo.graph import Graph
-from aiorobo.params import ParameterStore, load_parameter_file
+from aiorobo.params import ParameterStore
 from aiorobo.qos import QoS, as_qos
 from aiorobo.transport._graph import NodeInfo
 
@@ -124,20 +125,23 @@ class Node:
         if on_error not in ("log", "raise"):
             raise ValueError(f"on_error must be 'log' or 'raise', not {on_error!r}")
         self._ros_args: RosArgs = parse_ros_args(list(args) if args is not None else [])
-        self._name = names.validate_node_name(self._ros_args.node_name or name)
-        self._namespace = names.validate_namespace(self._ros_args.namespace or namespace)
+        self._base_name = names.validate_node_name(name)
+        self._base_namespace = names.validate_namespace(namespace)
+        self._name, self._namespace = self._ros_args.resolve_node(
+            self._base_name, self._base_namespace
+        )
         self._explicit_context = context
         self._context: Context | None = None
         self.on_error: ErrorPolicy = on_error
         self.grace_period = grace_period
         self.logger = logging.getLogger(self.fqn.lstrip("/").replace("/", "."))
-        overrides: dict[str, Any] = {}
-        for path in self._ros_args.param_files:
-            overrides.update(load_parameter_file(path, self.fqn))
-        overrides.update(self._ros_args.params)
-        overrides.update(parameter_overrides or {})
+        self._explicit_overrides = dict(parameter_overrides or {})
+        overrides = self._ros_args.parameter_overrides(self.fqn)
+        overrides.update(self._explicit_overrides)
         self.parameters = ParameterStore(self.fqn, overrides)
-        sim = self.parameters.declare("use_sim_time", False if use_sim_time is None else use_sim_time)
+        sim = self.parameters.declare(
+            "use_sim_time", False if use_sim_time is None else use_sim_time
+        )
         self._use_sim_time = bool(sim)
         self._clock: Clock | None = None
         self._declarations: list[_Declaration] = []
@@ -245,11 +249,11 @@ class Node:
         if d.kind == "publisher":
             msg_type, topic, qos = d.args
             pub = self.create_publisher(msg_type, topic, qos=qos)
-            return lambda: self._spawn_handler(_publish_from(d.fn, pub), d.name)
+            return lambda: self._spawn_handler(lambda: _publish_from(d.fn, pub), d.name)
         if d.kind == "subscription":
             msg_type, topic, qos = d.args
             sub = self.create_subscription(msg_type, topic, qos=qos)
-            return lambda: self._spawn_handler(_consume_with(d.fn, sub), d.name)
+            return lambda: self._spawn_handler(lambda: _consume_with(d.fn, sub), d.name)
         if d.kind == "timer":
             timer = Timer(self, d.args[0], d.fn, d.name)
             self._timers.append(timer)
@@ -362,7 +366,9 @@ class Node:
         try:
             await self._task_group.__aexit__(exc_type, exc, tb)
         except BaseExceptionGroup as group:
-            failures = [e for e in group.exceptions if not isinstance(e, anyio.get_cancelled_exc_class())]
+            failures = [
+                e for e in group.exceptions if not isinstance(e, anyio.get_cancelled_exc_class())
+            ]
             if len(failures) == 1:
                 raise failures[0] from None
             raise
@@ -397,7 +403,9 @@ class Node:
                 if running:
                     logger.error(
                         "node %s: handler(s) %s did not stop within the %.1f s grace period",
-                        fqn, ", ".join(sorted(running.values())), grace,
+                        fqn,
+                        ", ".join(sorted(running.values())),
+                        grace,
                     )
 
         backend = sniffio.current_async_library()
@@ -408,6 +416,32 @@ class Node:
 
             trio.lowlevel.spawn_system_task(watch)
         return scope
+
+    def _apply_ros_args(self, ros_args: RosArgs) -> None:
+        """Apply command-line arguments given to :func:`aiorobo.run` (before the node starts):
+        remaps, ``__node``/``__ns``, and parameter overrides (which also update parameters
+        already declared)."""
+        if self._state != "new":
+            raise AioroboError(f"node {self.fqn} already started; arguments come too late")
+        old = self._ros_args
+        combined = dataclasses.replace(
+            old,
+            remaps=old.remaps + ros_args.remaps,
+            parameters=old.parameters + ros_args.parameters,
+            params_files=old.params_files + ros_args.params_files,
+        )
+        self._ros_args = combined
+        self._name, self._namespace = combined.resolve_node(self._base_name, self._base_namespace)
+        self.logger = logging.getLogger(self.fqn.lstrip("/").replace("/", "."))
+        overrides = combined.parameter_overrides(self.fqn)
+        overrides.update(self._explicit_overrides)
+        for name, value in overrides.items():
+            if self.parameters.has(name):
+                self.set_parameter(name, value)
+            else:
+                self.parameters._overrides[name] = value
+        if self.parameters.has("use_sim_time"):
+            self._use_sim_time = bool(self.parameters.get("use_sim_time"))
 
     def _node_info(self) -> NodeInfo:
         return NodeInfo(self._name, self._namespace)
@@ -523,5 +557,3 @@ async def _publish_from(fn: Callable[..., Any], pub: Publisher[Any]) -> None:
 
 async def _consume_with(fn: Callable[..., Any], sub: Subscription[Any]) -> None:
     await fn(sub)
-
-

@@ -63,7 +63,7 @@ def run(
     """
     argv = list(sys.argv[1:] if args is None else args)
     ros_args = parse_ros_args(argv)
-    if ros_args.has_arguments:
+    if ros_args.remaps or ros_args.parameters or ros_args.params_files:
         for node in nodes:
             node._apply_ros_args(ros_args)
     anyio.run(

@@ -8,6 +8,7 @@ lifespan, deadline and liveliness QoS are applied here, on the node's clock.
 from __future__ import annotations
 
 import logging
+import time
 from collections.abc import AsyncIterator, Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Generic, TypeVar
@@ -17,6 +18,7 @@ import anyio.lowlevel
 
 from aiorobo._channel import CHECKPOINT_EVERY, Channel
 from aiorobo._errors import ClosedError, WouldBlock
+from aiorobo.clock import Clock, SystemClock
 from aiorobo.qos import Liveliness, QoS
 from aiorobo.transport._base import (
     DeadlineMissed,
@@ -161,6 +163,10 @@ class _Endpoint:
         self._closed = True
         self._events.close()
 
+    def close(self) -> None:
+        """Withdraw the endpoint (also done when its node closes)."""
+        raise NotImplementedError
+
 
 class Publisher(_Endpoint, Generic[M]):
     """Publishes messages of one type on one topic (``node.create_publisher``)."""
@@ -169,7 +175,7 @@ class Publisher(_Endpoint, Generic[M]):
 
     def __init__(self, node: Node, msg_type: type[M], name: str, qos: QoS) -> None:
         super().__init__(node, msg_type, name, qos, _type_name(msg_type))
-        self._now_ns: Callable[[], int] = node.context.clock.now_ns
+        self._now_ns = _now_function(node.context.clock)
         self._origin = Origin(self.gid, round(qos.lifespan * NS) if qos.lifespan else 0)
         self._seq = 0
         self.last_publish_ns = self._now_ns()
@@ -180,12 +186,11 @@ class Publisher(_Endpoint, Generic[M]):
             node._spawn_monitor(self._watch_lease(), f"liveliness of publisher {name}")
 
     def _sample(self, msg: Any) -> Sample:
-        if msg.__class__ is not self.msg_type:
+        if msg.__class__ is not self.msg_type or self._closed:
             self._check_message(msg)
         msg._seal()
         self._seq += 1
-        now = self._now_ns()
-        self.last_publish_ns = now
+        now = self.last_publish_ns = self._now_ns()
         return (msg, now, self._seq, self._origin)
 
     def _check_message(self, msg: Any) -> None:
@@ -198,15 +203,19 @@ class Publisher(_Endpoint, Generic[M]):
 
     async def publish(self, msg: M) -> None:
         """Publish ``msg`` (sealing it). Waits only under KEEP_ALL backpressure."""
-        if self._closed:
-            self._check_open()
-        sample = self._sample(msg)
+        # the hot path: kept flat on purpose (one frame, no helper calls when all is well)
+        if msg.__class__ is not self.msg_type or self._closed:
+            self._check_message(msg)
+        msg._seal()  # type: ignore[attr-defined]
+        seq = self._seq = self._seq + 1
+        now = self.last_publish_ns = self._now_ns()
+        sample = (msg, now, seq, self._origin)
         link = self._link
-        if link.blocking:
-            await link.send(sample)
-        else:
+        if not link.blocking:
             link.send_nowait(sample)
-        if not self._seq % CHECKPOINT_EVERY:
+        elif not link.try_send(sample):
+            await link.send(sample)
+        if not seq % CHECKPOINT_EVERY:
             await anyio.lowlevel.checkpoint()
 
     def publish_nowait(self, msg: M) -> None:
@@ -234,11 +243,13 @@ class Publisher(_Endpoint, Generic[M]):
 
     async def _watch_deadline(self) -> None:
         assert self.qos.deadline is not None
-        await _watch_period(self, round(self.qos.deadline * NS), DeadlineMissed)
+        period = round(self.qos.deadline * NS)
+        await _watch_period(self, period, DeadlineMissed, lambda: self.last_publish_ns)
 
     async def _watch_lease(self) -> None:
         assert self.qos.liveliness_lease_duration is not None
-        await _watch_period(self, round(self.qos.liveliness_lease_duration * NS), LivelinessLost)
+        period = round(self.qos.liveliness_lease_duration * NS)
+        await _watch_period(self, period, LivelinessLost, lambda: self.last_publish_ns)
 
     def close(self) -> None:
         """Withdraw the publisher (also done when its node closes)."""
@@ -264,7 +275,7 @@ class Subscription(_Endpoint, Generic[M]):
     def __init__(self, node: Node, msg_type: Any, name: str, qos: QoS) -> None:
         type_name = "" if msg_type is None else _type_name(msg_type)
         super().__init__(node, msg_type, name, qos, type_name)
-        self._now_ns: Callable[[], int] = node.context.clock.now_ns
+        self._now_ns = _now_function(node.context.clock)
         self._channel: Channel[Sample] = Channel(qos.depth, keep_all=qos.keep_all)
         self.expired = 0
         self.taken = 0
@@ -319,10 +330,18 @@ class Subscription(_Endpoint, Generic[M]):
         return self
 
     async def __anext__(self) -> M:
-        try:
-            return (await self._take())[0]  # type: ignore[no-any-return]
-        except ClosedError:
-            raise StopAsyncIteration from None
+        # the hot path: a ready item costs one sync call
+        channel = self._channel
+        sample = channel.poll()
+        if sample is None:
+            try:
+                sample = await channel.get()
+            except ClosedError:
+                raise StopAsyncIteration from None
+        if sample[3].lifespan_ns and self._expired(sample):
+            return await self.__anext__()
+        self.taken += 1
+        return sample[0]  # type: ignore[no-any-return]
 
     def with_info(self) -> AsyncIterator[tuple[M, MessageInfo]]:
         """Iterate ``(message, info)`` pairs: source timestamp, publisher GID, sequence number."""
@@ -367,17 +386,13 @@ class Subscription(_Endpoint, Generic[M]):
 
     async def _watch_deadline(self) -> None:
         assert self.qos.deadline is not None
-        period = round(self.qos.deadline * NS)
-        clock = self.node.context.clock
-        received = self._channel.received
-        due = clock.now_ns() + period
-        while not self._closed:
-            await clock.sleep_until_ns(due)
-            if self._channel.received == received:
-                self.deadline_missed += 1
-                self._emit(DeadlineMissed(self.deadline_missed, 1))
-            received = self._channel.received
-            due += period
+        start = self._now_ns()
+        await _watch_period(
+            self,
+            round(self.qos.deadline * NS),
+            DeadlineMissed,
+            lambda: start if self._channel.last is None else self._channel.last[1],
+        )
 
     def close(self) -> None:
         """Stop receiving (also done when leaving ``async with`` or when the node closes)."""
@@ -415,8 +430,14 @@ class GenericSubscription(Subscription[RawMessage]):
         info = self.info
         if self._wanted_type:
             info = EndpointInfo(
-                info.kind, info.name, self._wanted_type, "", info.qos, info.node_name,
-                info.node_namespace, info.gid,
+                info.kind,
+                info.name,
+                self._wanted_type,
+                "",
+                info.qos,
+                info.node_name,
+                info.node_namespace,
+                info.gid,
             )
             self.info = info
         return EndpointSpec(info, None, self._on_event)
@@ -439,18 +460,26 @@ class GenericSubscription(Subscription[RawMessage]):
         return (RawMessage(payload, self.type_of(origin.gid)), stamp, seq, origin)
 
 
-async def _watch_period(endpoint: Publisher[Any], period: int, event_type: type[Any]) -> None:
-    """Emit ``event_type`` for every ``period`` ns in which the publisher did not publish."""
+async def _watch_period(
+    endpoint: _Endpoint, period: int, event_type: type[Any], last_activity: Callable[[], int]
+) -> None:
+    """Emit ``event_type`` each time ``period`` ns pass with no activity (DDS deadline and
+    lease semantics: the period restarts at every message)."""
     clock = endpoint.node.context.clock
     count = 0
-    due = clock.now_ns() + period
+    missed_since = last_activity()
+    due = missed_since + period
     while not endpoint.closed:
         await clock.sleep_until_ns(due)
-        if clock.now_ns() - endpoint.last_publish_ns >= period:
-            count += 1
-            if event_type is DeadlineMissed:
-                endpoint.deadline_missed = count
-            endpoint._emit(event_type(count, 1))
+        last = last_activity()
+        if last > missed_since:
+            missed_since = last
+            due = last + period
+            continue
+        count += 1
+        if event_type is DeadlineMissed:
+            endpoint.deadline_missed = count
+        endpoint._emit(event_type(count, 1))
         due += period
 
 
@@ -464,6 +493,13 @@ async def _wait_until(
             await anyio.sleep(0.005)
         return True
     return False
+
+
+def _now_function(clock: Clock) -> Callable[[], int]:
+    """The cheapest callable that reads ``clock`` (the builtin itself for the system clock)."""
+    if type(clock) is SystemClock:
+        return time.time_ns
+    return clock.now_ns
 
 
 def _type_name(msg_type: Any) -> str:

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from aiorobo._channel import Channel
+from aiorobo._errors import WouldBlock
 from aiorobo.qos import Policy
 from aiorobo.transport._graph import EndpointInfo, GraphCache, NodeInfo
 
@@ -124,7 +125,12 @@ class LivelinessLost:
 
 
 EndpointEvent = (
-    IncompatibleQoS | IncompatibleType | Matched | LivelinessChanged | DeadlineMissed | LivelinessLost
+    IncompatibleQoS
+    | IncompatibleType
+    | Matched
+    | LivelinessChanged
+    | DeadlineMissed
+    | LivelinessLost
 )
 
 
@@ -162,6 +168,14 @@ class PublisherLink(abc.ABC):
     @abc.abstractmethod
     async def send(self, sample: Sample) -> None:
         """Deliver, waiting for room in KEEP_ALL subscriptions (backpressure)."""
+
+    def try_send(self, sample: Sample) -> bool:
+        """Deliver if that needs no waiting and return True; else deliver nothing, return False."""
+        try:
+            self.send_nowait(sample)
+        except WouldBlock:
+            return False
+        return True
 
     @abc.abstractmethod
     def matched_count(self) -> int:

@@ -100,6 +100,13 @@ class _MemoryPublisher(PublisherLink):
             for channel in self.raw_channels:
                 channel.push(raw)
 
+    def try_send(self, sample: Sample) -> bool:
+        for channel in self.keep_all_channels:
+            if not channel.has_room():
+                return False
+        self.send_nowait(sample)
+        return True
+
     async def send(self, sample: Sample) -> None:
         sample = self._prepare(sample)
         if self.keep_all_channels:

@@ -1,0 +1,1 @@
+"""Reusable logic behind the command line (usable without it)."""
