@@ -24,6 +24,7 @@ from aiorobo import names
 from aiorobo._args import RosArgs, parse_ros_args
 from aiorobo._context import Context, default_context
 from aiorobo._errors import AioroboError, ClosedError
+from aiorobo._node_services import ServicesMixin
 from aiorobo._topic import GenericSubscription, Publisher, Subscription, _Endpoint
 from aiorobo.clock import Clock, ManualClock, Rate
 from aiorobo.graph import Graph
@@ -99,7 +100,7 @@ class _Declaration:
         self.name = getattr(fn, "__qualname__", repr(fn))
 
 
-class Node:
+class Node(ServicesMixin):
     """A ROS 2-style node: ``Node(name, namespace="", *, context=None, ...)``.
 
     - ``parameter_overrides``: values that win over declared defaults;
@@ -232,7 +233,7 @@ class Node:
 
     def _declare(self, kind: str, args: tuple[Any, ...]) -> Callable[[F], F]:
         def decorator(fn: F) -> F:
-            if kind in ("publisher", "subscription", "task") and not (
+            if kind in ("publisher", "subscription", "task", "service", "action") and not (
                 inspect.isasyncgenfunction(fn) or inspect.iscoroutinefunction(fn)
             ):
                 raise TypeError(f"@node.{kind} needs an async function, not {fn!r}")
@@ -258,6 +259,9 @@ class Node:
             timer = Timer(self, d.args[0], d.fn, d.name)
             self._timers.append(timer)
             return lambda: self._spawn_handler(timer._run, d.name)
+        extra = self._realize_extra(d)
+        if extra is not None:
+            return extra
         return lambda: self._spawn_handler(d.fn, d.name)
 
     # -- imperative API ----------------------------------------------------------------------
@@ -345,6 +349,7 @@ class Node:
         try:
             if self._use_sim_time:
                 self._start_sim_time()
+            self._start_builtin_services()
             starters = [self._realize(d) for d in self._declarations]
         except BaseException as exc:
             await self._shutdown(type(exc), exc, exc.__traceback__)
