@@ -53,11 +53,9 @@ _SCALAR_ALIAS = {
 _PY_TYPE = {"bool": "bool", "byte": "bytes", "string": "str", "wstring": "str"}
 _ZERO = {"bool": "False", "byte": 'b"\\x00"', "string": '""', "wstring": '""'}
 _NUMPY_TYPE = {
-    "bool": "np.bool_",
-    "byte": "np.uint8",
-    "char": "np.uint8",
-    "float32": "np.float32",
-    "float64": "np.float64",
+    "bool": "bool_",
+    "byte": "uint8",
+    "char": "uint8",
 }
 _DERIVED_SUFFIXES = (
     "_SendGoal_Request",
@@ -150,6 +148,7 @@ class _Renderer:
         self.uses_sequence = False
         self.aliases: set[str] = set()
         self.helpers: set[str] = set()
+        self.used: set[str] = set()
 
     def class_ref(self, canonical: str) -> str:
         if canonical in self.local:
@@ -166,12 +165,15 @@ class _Renderer:
         if _is_numpy_array(t):
             self.uses_numpy = True
             self.helpers.add("array_of")
+            self.used.update(("Annotated", "NDArray"))
             size = ""
             if t.array is ArrayKind.FIXED:
                 size = f", fixed={t.array_size}"
             elif t.array is ArrayKind.BOUNDED:
                 size = f", bound={t.array_size}"
-            return f'Annotated[NDArray[{self.numpy_type(t.base)}], array_of("{t.base}"{size})]'
+            numpy_type = self.numpy_type(t.base)
+            array_of = _S("array_of")
+            return f'{_S("Annotated")}[{_S("NDArray")}[{numpy_type}], {array_of}("{t.base}"{size})]'
         element = self.element_annotation(t)
         return f"list[{element}]" if t.is_array else element
 
@@ -180,14 +182,15 @@ class _Renderer:
             return self.class_ref(t.base)
         if t.string_bound is not None:
             self.helpers.add("bounded_str")
-            return f"Annotated[str, bounded_str({t.string_bound})]"
+            self.used.add("Annotated")
+            return f"{_S('Annotated')}[str, {_S('bounded_str')}({t.string_bound})]"
         alias = _SCALAR_ALIAS[t.base]
         self.aliases.add(alias)
-        return alias
+        return _S(alias)
 
     @staticmethod
     def numpy_type(base: str) -> str:
-        return _NUMPY_TYPE.get(base, f"np.{base}")
+        return f"{_S('np')}.{_NUMPY_TYPE.get(base, base)}"
 
     def default(self, f: Field) -> str:
         t = f.type
@@ -195,12 +198,12 @@ class _Renderer:
             self.helpers.add("array_default")
             if f.default is not None:
                 values = ", ".join(_literal(v, t.base) for v in f.default)  # type: ignore[attr-defined]
-                factory = f'array_default("{t.base}", ({values},))'
+                factory = f'{_S("array_default")}("{t.base}", ({values},))'
             elif t.array is ArrayKind.FIXED:
-                factory = f'array_default("{t.base}", fixed={t.array_size})'
+                factory = f'{_S("array_default")}("{t.base}", fixed={t.array_size})'
             else:
-                factory = f'array_default("{t.base}")'
-            return f"pydantic.Field(default_factory={factory})"
+                factory = f'{_S("array_default")}("{t.base}")'
+            return f"{_S('pydantic')}.Field(default_factory={factory})"
         if t.is_array:
             sizes = ""
             if t.array is ArrayKind.FIXED:
@@ -215,9 +218,9 @@ class _Renderer:
                 factory = f"lambda: [{item} for _ in range({t.array_size})]"
             else:
                 factory = "list"
-            return f"pydantic.Field(default_factory={factory}{sizes})"
+            return f"{_S('pydantic')}.Field(default_factory={factory}{sizes})"
         if not t.is_primitive:
-            return f"pydantic.Field(default_factory={self.class_ref(t.base)})"
+            return f"{_S('pydantic')}.Field(default_factory={self.class_ref(t.base)})"
         if f.default is not None:
             return _literal(f.default, t.base)
         if t.base in _ZERO:
@@ -229,11 +232,12 @@ class _Renderer:
             self.uses_sequence = True
             scalar = self.scalar_init_type(t.base)
             extra = " | bytes" if t.base in ("byte", "char", "uint8", "int8") else ""
-            return f"Sequence[{scalar}] | NDArray[{self.numpy_type(t.base)}]{extra}"
+            numpy_type = self.numpy_type(t.base)
+            return f"{_S('Sequence')}[{scalar}] | {_S('NDArray')}[{numpy_type}]{extra}"
         element = self.class_ref(t.base) if not t.is_primitive else self.scalar_init_type(t.base)
         if t.is_array:
             self.uses_sequence = True
-            return f"Sequence[{element}]"
+            return f"{_S('Sequence')}[{element}]"
         return element
 
     @staticmethod
@@ -247,26 +251,27 @@ class _Renderer:
     # -- one class --------------------------------------------------------------------------------
 
     def message_class(self, spec: MessageSpec, class_name: str, type_hash: str) -> str:
-        bases = "Message"
+        bases = _S("Message")
         if spec.name in MIXINS:
-            bases = f"{MIXINS[spec.name][1]}, Message"
+            bases = f"{_S(MIXINS[spec.name][1])}, {bases}"
         out = [f"class {class_name}({bases}):"]
         out.append(f'    """The ROS 2 message type ``{spec.name}`` (generated)."""')
         out.append("")
-        out.append(f'    __ros_type__: ClassVar[str] = "{spec.name}"')
-        out.append(f'    __ros_hash__: ClassVar[str] = "{type_hash}"')
-        out.append(f"    __ros_spec__: ClassVar[MessageSpec] = {self.spec_expr(spec, '    ')}")
+        cv = _S("ClassVar")
+        out.append(f'    __ros_type__: {cv}[str] = "{spec.name}"')
+        out.append(f'    __ros_hash__: {cv}[str] = "{type_hash}"')
+        out.append(f"    __ros_spec__: {cv}[_s.MessageSpec] = {self.spec_expr(spec, '    ')}")
         if spec.constants:
             out.append("")
             for c in spec.constants:
                 py = self.scalar_init_type(c.type).split(" | ")[0]
-                out.append(f"    {c.name}: ClassVar[{py}] = {_literal(c.value, c.type)}")
+                out.append(f"    {c.name}: {cv}[{py}] = {_literal(c.value, c.type)}")
         if spec.fields:
             out.append("")
             for f in spec.fields:
                 out.append(f"    {f.name}: {self.annotation(f.type)} = {self.default(f)}")
             out.append("")
-            out.append("    if TYPE_CHECKING:")
+            out.append(f"    if {_S('TYPE_CHECKING')}:")
             out.append("")
             out.append("        def __init__(")
             out.append("            self,")
@@ -286,31 +291,31 @@ class _Renderer:
             consts = "".join(f"{inner}    {self.constant_expr(c)},\n" for c in spec.constants)
             parts.append(f"{inner}constants=(\n{consts}{inner}),")
         parts.append(f"{inner}source={_text_block(spec.source, inner)},")
-        return "MessageSpec(\n" + "\n".join(parts) + f"\n{indent})"
+        return "_s.MessageSpec(\n" + "\n".join(parts) + f"\n{indent})"
 
     @staticmethod
     def field_type_expr(t: FieldType) -> str:
         args = [_string_literal(t.base)]
         if t.array is not ArrayKind.SCALAR:
-            args.append(f"ArrayKind.{t.array.name}")
+            args.append(f"_s.ArrayKind.{t.array.name}")
         if t.array_size is not None:
             args.append(f"array_size={t.array_size}")
         if t.string_bound is not None:
             args.append(f"string_bound={t.string_bound}")
-        return f"FieldType({', '.join(args)})"
+        return f"_s.FieldType({', '.join(args)})"
 
     def field_expr(self, f: Field) -> str:
         args = [_string_literal(f.name), self.field_type_expr(f.type)]
         if f.default is not None:
             args.append(f"default={_value_repr(f.default, f.type.base)}")
             args.append(f"default_text={_string_literal(f.default_text)}")
-        return f"SpecField({', '.join(args)})"
+        return f"_s.Field({', '.join(args)})"
 
     @staticmethod
     def constant_expr(c: Constant) -> str:
         value = _value_repr(c.value, c.type)
         text = _string_literal(c.value_text)
-        return f"Constant({_string_literal(c.name)}, {_string_literal(c.type)}, {value}, {text})"
+        return f"_s.Constant({_string_literal(c.name)}, {_string_literal(c.type)}, {value}, {text})"
 
 
 def _value_repr(value: object, base: str) -> str:
@@ -324,12 +329,13 @@ def _service_class(
     name: str, spec: ServiceSpec, classes: tuple[str, str, str], type_hash: str
 ) -> str:
     request, response, event = classes
+    cv = _S("ClassVar")
     return (
-        f"class {name}(Service):\n"
+        f"class {name}({_S('Service')}):\n"
         f'    """The ROS 2 service type ``{spec.name}`` (generated)."""\n\n'
-        f'    __ros_type__: ClassVar[str] = "{spec.name}"\n'
-        f'    __ros_hash__: ClassVar[str] = "{type_hash}"\n'
-        f"    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(\n"
+        f'    __ros_type__: {cv}[str] = "{spec.name}"\n'
+        f'    __ros_hash__: {cv}[str] = "{type_hash}"\n'
+        f"    __ros_spec__: {cv}[_s.ServiceSpec] = _s.ServiceSpec(\n"
         f'        "{spec.name}",\n'
         f"        {request}.__ros_spec__,\n"
         f"        {response}.__ros_spec__,\n"
@@ -344,12 +350,13 @@ def _service_class(
 
 def _action_class(name: str, spec: ActionSpec, type_hash: str) -> str:
     n = name
+    cv = _S("ClassVar")
     return (
-        f"class {n}(Action):\n"
+        f"class {n}({_S('Action')}):\n"
         f'    """The ROS 2 action type ``{spec.name}`` (generated)."""\n\n'
-        f'    __ros_type__: ClassVar[str] = "{spec.name}"\n'
-        f'    __ros_hash__: ClassVar[str] = "{type_hash}"\n'
-        f"    __ros_spec__: ClassVar[ActionSpec] = ActionSpec(\n"
+        f'    __ros_type__: {cv}[str] = "{spec.name}"\n'
+        f'    __ros_hash__: {cv}[str] = "{type_hash}"\n'
+        f"    __ros_spec__: {cv}[_s.ActionSpec] = _s.ActionSpec(\n"
         f'        "{spec.name}",\n'
         f"        {n}_Goal.__ros_spec__,\n"
         f"        {n}_Result.__ros_spec__,\n"
@@ -419,8 +426,12 @@ def render_module(
         blocks.append(r.message_class(fm, local[fm.name], type_hash(fm.name)))
         blocks.append(_action_class(spec.short_name, spec, type_hash(spec.name)))
     header = _header(spec, r, import_prefix)
+    taken = set(r.local.values()) | set(r.external)
+    for message in messages:
+        taken.update(f.name for f in message.fields)
+        taken.update(c.name for c in message.constants)
     exports = sorted(set(local.values()))
-    source = header + "\n\n\n" + "\n\n".join(blocks)
+    source = _resolve_symbols(header + "\n\n\n" + "\n\n".join(blocks), taken)
     return RenderedModule(source, dict(r.external), exports)
 
 
@@ -428,44 +439,78 @@ def _header(spec: Spec, r: _Renderer, import_prefix: Callable[[str], str] | None
     kind = {MessageSpec: "message", ServiceSpec: "service", ActionSpec: "action"}[type(spec)]
     lines = [f'"""The ROS 2 {kind} ``{spec.name}`` and its Python classes."""', ""]
     typing_names = ["TYPE_CHECKING"]
-    if r.uses_numpy or r.helpers & {"bounded_str"}:
+    if "Annotated" in r.used:
         typing_names.append("Annotated")
     typing_names.append("ClassVar")
-    lines.append(f"from typing import {', '.join(typing_names)}")
+    lines.append(f"from typing import {', '.join(_imported(n) for n in typing_names)}")
     lines.append("")
     if r.uses_numpy:
-        lines.append("import numpy as np")
-    lines.append("import pydantic")
+        lines.append(f"import numpy{_as('np')}")
+    lines.append(f"import pydantic{_as('pydantic')}")
     if r.uses_numpy:
-        lines.append("from numpy.typing import NDArray")
+        lines.append(f"from numpy.typing import {_imported('NDArray')}")
     lines.append("")
-    bases = {"Message"}
+    bases = ["Message"]
     if isinstance(spec, ServiceSpec | ActionSpec):
-        bases.add("Service")
+        bases.append("Service")
     if isinstance(spec, ActionSpec):
-        bases.add("Action")
-    lines.append(f"from aiorobo._message import {', '.join(sorted(bases))}")
+        bases.insert(0, "Action")
+    lines.append(f"from aiorobo._message import {', '.join(_imported(n) for n in bases)}")
     field_names = sorted(r.aliases | r.helpers)
     if field_names:
-        lines.append(f"from aiorobo._message_fields import {', '.join(field_names)}")
-    spec_names = {"ArrayKind", "Constant", "FieldType", "MessageSpec", "Field as SpecField"}
-    if isinstance(spec, ServiceSpec | ActionSpec):
-        spec_names.add("ServiceSpec")
-    if isinstance(spec, ActionSpec):
-        spec_names.add("ActionSpec")
-    lines.append(f"from aiorobo.idl._spec import {', '.join(sorted(spec_names))}")
+        names = ", ".join(_imported(n) for n in field_names)
+        lines.append(f"from aiorobo._message_fields import {names}")
+    lines.append("from aiorobo.idl import _spec as _s")
     mixins = sorted({MIXINS[m.name] for m in _messages_of(spec) if m.name in MIXINS})
     for module, cls in mixins:
-        lines.append(f"from {module} import {cls}")
+        lines.append(f"from {module} import {_imported(cls)}")
     if import_prefix is not None:
         lines.extend(import_lines(r.external, import_prefix))
     if r.uses_sequence:
-        lines.extend(["", "if TYPE_CHECKING:", "    from collections.abc import Sequence"])
+        lines += [
+            "",
+            f"if {_S('TYPE_CHECKING')}:",
+            f"    from collections.abc import {_imported('Sequence')}",
+        ]
     lines.append("")
     lines.append(
         f"__all__ = [{', '.join(_string_literal(n) for n in sorted(set(r.local.values())))}]"
     )
     return "\n".join(lines)
+
+
+def _S(name: str) -> str:
+    """A placeholder for a module-level helper name, resolved by :func:`_resolve_symbols`."""
+    return f"\x00{name}\x00"
+
+
+def _imported(name: str) -> str:
+    """``Name`` or ``Name as _Name`` in an import list (placeholder form)."""
+    return f"{name}\x01{name}\x01"
+
+
+def _as(name: str) -> str:
+    return f"\x02{name}\x02"
+
+
+def _resolve_symbols(source: str, taken: set[str]) -> str:
+    """Replace placeholders: a helper whose name a class, field or constant of the module uses
+    is imported under a leading-underscore alias instead."""
+
+    def final(name: str) -> str:
+        return f"_{name}" if name in taken else name
+
+    def imported(match: re.Match[str]) -> str:
+        name = match.group(1)
+        return f"{name} as _{name}" if name in taken else name
+
+    def module_alias(match: re.Match[str]) -> str:
+        name = match.group(1)
+        return f" as {final(name)}" if name in taken or name == "np" else ""
+
+    source = re.sub("\x00(\\w+)\x00", lambda m: final(m.group(1)), source)
+    source = re.sub("(\\w+)\x01\\w+\x01", imported, source)
+    return re.sub("\x02(\\w+)\x02", module_alias, source)
 
 
 def import_lines(external: dict[str, str], prefix_of: Callable[[str], str]) -> Iterable[str]:

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.builtin_interfaces.msg._time import Time
 from interfaces.unique_identifier_msgs.msg._uuid import UUID
 
@@ -18,11 +18,11 @@ class GoalInfo(Message):
 
     __ros_type__: ClassVar[str] = "action_msgs/msg/GoalInfo"
     __ros_hash__: ClassVar[str] = "RIHS01_6398fe763154554353930716b225947f93b672f0fb2e49fdd01bb7a7e37933e9"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "action_msgs/msg/GoalInfo",
         fields=(
-            SpecField("goal_id", FieldType("unique_identifier_msgs/msg/UUID")),
-            SpecField("stamp", FieldType("builtin_interfaces/msg/Time")),
+            _s.Field("goal_id", _s.FieldType("unique_identifier_msgs/msg/UUID")),
+            _s.Field("stamp", _s.FieldType("builtin_interfaces/msg/Time")),
         ),
         source=(
             "unique_identifier_msgs/UUID goal_id\n"

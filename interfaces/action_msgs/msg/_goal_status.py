@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Int8
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.action_msgs.msg._goal_info import GoalInfo
 
 __all__ = ["GoalStatus"]
@@ -18,20 +18,20 @@ class GoalStatus(Message):
 
     __ros_type__: ClassVar[str] = "action_msgs/msg/GoalStatus"
     __ros_hash__: ClassVar[str] = "RIHS01_32f4cfd717735d17657e1178f24431c1ce996c878c515230f6c5b3476819dbb9"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "action_msgs/msg/GoalStatus",
         fields=(
-            SpecField("goal_info", FieldType("action_msgs/msg/GoalInfo")),
-            SpecField("status", FieldType("int8")),
+            _s.Field("goal_info", _s.FieldType("action_msgs/msg/GoalInfo")),
+            _s.Field("status", _s.FieldType("int8")),
         ),
         constants=(
-            Constant("STATUS_UNKNOWN", "int8", 0, "0"),
-            Constant("STATUS_ACCEPTED", "int8", 1, "1"),
-            Constant("STATUS_EXECUTING", "int8", 2, "2"),
-            Constant("STATUS_CANCELING", "int8", 3, "3"),
-            Constant("STATUS_SUCCEEDED", "int8", 4, "4"),
-            Constant("STATUS_CANCELED", "int8", 5, "5"),
-            Constant("STATUS_ABORTED", "int8", 6, "6"),
+            _s.Constant("STATUS_UNKNOWN", "int8", 0, "0"),
+            _s.Constant("STATUS_ACCEPTED", "int8", 1, "1"),
+            _s.Constant("STATUS_EXECUTING", "int8", 2, "2"),
+            _s.Constant("STATUS_CANCELING", "int8", 3, "3"),
+            _s.Constant("STATUS_SUCCEEDED", "int8", 4, "4"),
+            _s.Constant("STATUS_CANCELED", "int8", 5, "5"),
+            _s.Constant("STATUS_ABORTED", "int8", 6, "6"),
         ),
         source=(
             "int8 STATUS_UNKNOWN=0\n"

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.action_msgs.msg._goal_status import GoalStatus
 
 if TYPE_CHECKING:
@@ -20,10 +20,10 @@ class GoalStatusArray(Message):
 
     __ros_type__: ClassVar[str] = "action_msgs/msg/GoalStatusArray"
     __ros_hash__: ClassVar[str] = "RIHS01_6c1684b00f177d37438febe6e709fc4e2b0d4248dca4854946f9ed8b30cda83e"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "action_msgs/msg/GoalStatusArray",
         fields=(
-            SpecField("status_list", FieldType("action_msgs/msg/GoalStatus", ArrayKind.UNBOUNDED)),
+            _s.Field("status_list", _s.FieldType("action_msgs/msg/GoalStatus", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "GoalStatus[] status_list\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message, Service
 from aiorobo._message_fields import Int8
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.action_msgs.msg._goal_info import GoalInfo
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 
@@ -22,10 +22,10 @@ class CancelGoal_Request(Message):
 
     __ros_type__: ClassVar[str] = "action_msgs/srv/CancelGoal_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_3d3c84653c1f96918086887e1dcb236faec88b81a5b14fd4cf4840065bcdf8af"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "action_msgs/srv/CancelGoal_Request",
         fields=(
-            SpecField("goal_info", FieldType("action_msgs/msg/GoalInfo")),
+            _s.Field("goal_info", _s.FieldType("action_msgs/msg/GoalInfo")),
         ),
         source=(
             "GoalInfo goal_info\n"
@@ -48,17 +48,17 @@ class CancelGoal_Response(Message):
 
     __ros_type__: ClassVar[str] = "action_msgs/srv/CancelGoal_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_35e682cf3f510e83c70a82a4aac888496dedee56773bf9d8e5e0aa81f9e1c960"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "action_msgs/srv/CancelGoal_Response",
         fields=(
-            SpecField("return_code", FieldType("int8")),
-            SpecField("goals_canceling", FieldType("action_msgs/msg/GoalInfo", ArrayKind.UNBOUNDED)),
+            _s.Field("return_code", _s.FieldType("int8")),
+            _s.Field("goals_canceling", _s.FieldType("action_msgs/msg/GoalInfo", _s.ArrayKind.UNBOUNDED)),
         ),
         constants=(
-            Constant("ERROR_NONE", "int8", 0, "0"),
-            Constant("ERROR_REJECTED", "int8", 1, "1"),
-            Constant("ERROR_UNKNOWN_GOAL_ID", "int8", 2, "2"),
-            Constant("ERROR_GOAL_TERMINATED", "int8", 3, "3"),
+            _s.Constant("ERROR_NONE", "int8", 0, "0"),
+            _s.Constant("ERROR_REJECTED", "int8", 1, "1"),
+            _s.Constant("ERROR_UNKNOWN_GOAL_ID", "int8", 2, "2"),
+            _s.Constant("ERROR_GOAL_TERMINATED", "int8", 3, "3"),
         ),
         source=(
             "int8 ERROR_NONE=0\n"
@@ -93,12 +93,12 @@ class CancelGoal_Event(Message):
 
     __ros_type__: ClassVar[str] = "action_msgs/srv/CancelGoal_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_178f81615ce6be41ad328211d7a56b08b00e73f41f0b8aec256b2f3ff97a5e7e"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "action_msgs/srv/CancelGoal_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("action_msgs/srv/CancelGoal_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("action_msgs/srv/CancelGoal_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("action_msgs/srv/CancelGoal_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("action_msgs/srv/CancelGoal_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -127,7 +127,7 @@ class CancelGoal(Service):
 
     __ros_type__: ClassVar[str] = "action_msgs/srv/CancelGoal"
     __ros_hash__: ClassVar[str] = "RIHS01_573d8b0a534451d7bc2ac8c5ffde8ac14b8593b7001175d0cd6516dcbeb8689a"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "action_msgs/srv/CancelGoal",
         CancelGoal_Request.__ros_spec__,
         CancelGoal_Response.__ros_spec__,

@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Action, Message, Service
 from aiorobo._message_fields import Bool, Int32, Int8, array_default, array_of
-from aiorobo.idl._spec import ActionSpec, ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.builtin_interfaces.msg._time import Time
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 from interfaces.unique_identifier_msgs.msg._uuid import UUID
@@ -25,10 +25,10 @@ class Fibonacci_Goal(Message):
 
     __ros_type__: ClassVar[str] = "action_tutorials_interfaces/action/Fibonacci_Goal"
     __ros_hash__: ClassVar[str] = "RIHS01_1777164fa0531c60597c89fa7f70d22944bb360df049a77689100b1360c43960"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "action_tutorials_interfaces/action/Fibonacci_Goal",
         fields=(
-            SpecField("order", FieldType("int32")),
+            _s.Field("order", _s.FieldType("int32")),
         ),
         source=(
             "int32 order\n"
@@ -51,10 +51,10 @@ class Fibonacci_Result(Message):
 
     __ros_type__: ClassVar[str] = "action_tutorials_interfaces/action/Fibonacci_Result"
     __ros_hash__: ClassVar[str] = "RIHS01_6158c1af5630cccfabec7f0c4b75a11fa39e313a4231d8eae6e5ce921c739ab0"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "action_tutorials_interfaces/action/Fibonacci_Result",
         fields=(
-            SpecField("sequence", FieldType("int32", ArrayKind.UNBOUNDED)),
+            _s.Field("sequence", _s.FieldType("int32", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "int32[] sequence\n"
@@ -77,10 +77,10 @@ class Fibonacci_Feedback(Message):
 
     __ros_type__: ClassVar[str] = "action_tutorials_interfaces/action/Fibonacci_Feedback"
     __ros_hash__: ClassVar[str] = "RIHS01_e852234f7e7085fc3e14da27175b5b56a59463eea51e9146e8da58a5115f5f3d"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "action_tutorials_interfaces/action/Fibonacci_Feedback",
         fields=(
-            SpecField("partial_sequence", FieldType("int32", ArrayKind.UNBOUNDED)),
+            _s.Field("partial_sequence", _s.FieldType("int32", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "int32[] partial_sequence\n"
@@ -103,11 +103,11 @@ class Fibonacci_SendGoal_Request(Message):
 
     __ros_type__: ClassVar[str] = "action_tutorials_interfaces/action/Fibonacci_SendGoal_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_cf867fa8462d62fc5436ec5605ff7894053a03a856d4bbaaef97808389ded602"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "action_tutorials_interfaces/action/Fibonacci_SendGoal_Request",
         fields=(
-            SpecField("goal_id", FieldType("unique_identifier_msgs/msg/UUID")),
-            SpecField("goal", FieldType("action_tutorials_interfaces/action/Fibonacci_Goal")),
+            _s.Field("goal_id", _s.FieldType("unique_identifier_msgs/msg/UUID")),
+            _s.Field("goal", _s.FieldType("action_tutorials_interfaces/action/Fibonacci_Goal")),
         ),
         source=(
             "unique_identifier_msgs/UUID goal_id\n"
@@ -133,11 +133,11 @@ class Fibonacci_SendGoal_Response(Message):
 
     __ros_type__: ClassVar[str] = "action_tutorials_interfaces/action/Fibonacci_SendGoal_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_7fbc4b8abac3cd2a14e146c4b635ecee917cb7ffcad38868d8afa4a31115b542"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "action_tutorials_interfaces/action/Fibonacci_SendGoal_Response",
         fields=(
-            SpecField("accepted", FieldType("bool")),
-            SpecField("stamp", FieldType("builtin_interfaces/msg/Time")),
+            _s.Field("accepted", _s.FieldType("bool")),
+            _s.Field("stamp", _s.FieldType("builtin_interfaces/msg/Time")),
         ),
         source=(
             "bool accepted\n"
@@ -163,12 +163,12 @@ class Fibonacci_SendGoal_Event(Message):
 
     __ros_type__: ClassVar[str] = "action_tutorials_interfaces/action/Fibonacci_SendGoal_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_5b678059c34ec92067418f6fb8a2c0b10c97c95be90222184b48a803012db255"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "action_tutorials_interfaces/action/Fibonacci_SendGoal_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("action_tutorials_interfaces/action/Fibonacci_SendGoal_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("action_tutorials_interfaces/action/Fibonacci_SendGoal_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("action_tutorials_interfaces/action/Fibonacci_SendGoal_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("action_tutorials_interfaces/action/Fibonacci_SendGoal_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -197,7 +197,7 @@ class Fibonacci_SendGoal(Service):
 
     __ros_type__: ClassVar[str] = "action_tutorials_interfaces/action/Fibonacci_SendGoal"
     __ros_hash__: ClassVar[str] = "RIHS01_a0603060ed69fe2dfbd1a6f3b982a1749957ef346e4a4d2b311a05e305ec37bb"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "action_tutorials_interfaces/action/Fibonacci_SendGoal",
         Fibonacci_SendGoal_Request.__ros_spec__,
         Fibonacci_SendGoal_Response.__ros_spec__,
@@ -221,10 +221,10 @@ class Fibonacci_GetResult_Request(Message):
 
     __ros_type__: ClassVar[str] = "action_tutorials_interfaces/action/Fibonacci_GetResult_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_b200a8bd0b94170de44d257a5147443fb863c3e608fcda16399e090018b1af0d"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "action_tutorials_interfaces/action/Fibonacci_GetResult_Request",
         fields=(
-            SpecField("goal_id", FieldType("unique_identifier_msgs/msg/UUID")),
+            _s.Field("goal_id", _s.FieldType("unique_identifier_msgs/msg/UUID")),
         ),
         source=(
             "unique_identifier_msgs/UUID goal_id\n"
@@ -247,11 +247,11 @@ class Fibonacci_GetResult_Response(Message):
 
     __ros_type__: ClassVar[str] = "action_tutorials_interfaces/action/Fibonacci_GetResult_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_b3385a6fc65e215c75cd72821baaf303335df6ead7c7be343d2f2ff94bdf29b6"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "action_tutorials_interfaces/action/Fibonacci_GetResult_Response",
         fields=(
-            SpecField("status", FieldType("int8")),
-            SpecField("result", FieldType("action_tutorials_interfaces/action/Fibonacci_Result")),
+            _s.Field("status", _s.FieldType("int8")),
+            _s.Field("result", _s.FieldType("action_tutorials_interfaces/action/Fibonacci_Result")),
         ),
         source=(
             "int8 status\n"
@@ -277,12 +277,12 @@ class Fibonacci_GetResult_Event(Message):
 
     __ros_type__: ClassVar[str] = "action_tutorials_interfaces/action/Fibonacci_GetResult_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_70baad1de4eba7676689a38b35ab35f93d6520269c22175764bf04a2abc31cc6"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "action_tutorials_interfaces/action/Fibonacci_GetResult_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("action_tutorials_interfaces/action/Fibonacci_GetResult_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("action_tutorials_interfaces/action/Fibonacci_GetResult_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("action_tutorials_interfaces/action/Fibonacci_GetResult_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("action_tutorials_interfaces/action/Fibonacci_GetResult_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -311,7 +311,7 @@ class Fibonacci_GetResult(Service):
 
     __ros_type__: ClassVar[str] = "action_tutorials_interfaces/action/Fibonacci_GetResult"
     __ros_hash__: ClassVar[str] = "RIHS01_8b47e383f1e31f6d8df6417ab54957e7d5ea24dad315646ad711ac3fdea81d58"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "action_tutorials_interfaces/action/Fibonacci_GetResult",
         Fibonacci_GetResult_Request.__ros_spec__,
         Fibonacci_GetResult_Response.__ros_spec__,
@@ -334,11 +334,11 @@ class Fibonacci_FeedbackMessage(Message):
 
     __ros_type__: ClassVar[str] = "action_tutorials_interfaces/action/Fibonacci_FeedbackMessage"
     __ros_hash__: ClassVar[str] = "RIHS01_50fc26b9cac313652ecbeab3adf9b5414d59fd4d4d5f9058ddcc7525169927f1"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "action_tutorials_interfaces/action/Fibonacci_FeedbackMessage",
         fields=(
-            SpecField("goal_id", FieldType("unique_identifier_msgs/msg/UUID")),
-            SpecField("feedback", FieldType("action_tutorials_interfaces/action/Fibonacci_Feedback")),
+            _s.Field("goal_id", _s.FieldType("unique_identifier_msgs/msg/UUID")),
+            _s.Field("feedback", _s.FieldType("action_tutorials_interfaces/action/Fibonacci_Feedback")),
         ),
         source=(
             "unique_identifier_msgs/UUID goal_id\n"
@@ -364,7 +364,7 @@ class Fibonacci(Action):
 
     __ros_type__: ClassVar[str] = "action_tutorials_interfaces/action/Fibonacci"
     __ros_hash__: ClassVar[str] = "RIHS01_525d2c3c8a3979003645ffa01186e360347194550426993cad2fb950058ab5a0"
-    __ros_spec__: ClassVar[ActionSpec] = ActionSpec(
+    __ros_spec__: ClassVar[_s.ActionSpec] = _s.ActionSpec(
         "action_tutorials_interfaces/action/Fibonacci",
         Fibonacci_Goal.__ros_spec__,
         Fibonacci_Result.__ros_spec__,

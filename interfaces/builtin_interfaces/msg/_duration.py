@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Int32, UInt32
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from aiorobo.convert import DurationMixin
 
 __all__ = ["Duration"]
@@ -18,11 +18,11 @@ class Duration(DurationMixin, Message):
 
     __ros_type__: ClassVar[str] = "builtin_interfaces/msg/Duration"
     __ros_hash__: ClassVar[str] = "RIHS01_e8d009f659816f758b75334ee1a9ca5b5c0b859843261f14c7f937349599d93b"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "builtin_interfaces/msg/Duration",
         fields=(
-            SpecField("sec", FieldType("int32")),
-            SpecField("nanosec", FieldType("uint32")),
+            _s.Field("sec", _s.FieldType("int32")),
+            _s.Field("nanosec", _s.FieldType("uint32")),
         ),
         source=(
             "int32 sec\n"

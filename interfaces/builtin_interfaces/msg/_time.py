@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Int32, UInt32
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from aiorobo.convert import TimeMixin
 
 __all__ = ["Time"]
@@ -18,11 +18,11 @@ class Time(TimeMixin, Message):
 
     __ros_type__: ClassVar[str] = "builtin_interfaces/msg/Time"
     __ros_hash__: ClassVar[str] = "RIHS01_b106235e25a4c5ed35098aa0a61a3ee9c9b18d197f398b0e4206cea9acf9c197"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "builtin_interfaces/msg/Time",
         fields=(
-            SpecField("sec", FieldType("int32")),
-            SpecField("nanosec", FieldType("uint32")),
+            _s.Field("sec", _s.FieldType("int32")),
+            _s.Field("nanosec", _s.FieldType("uint32")),
         ),
         source=(
             "int32 sec\n"

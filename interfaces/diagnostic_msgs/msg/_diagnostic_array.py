@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.diagnostic_msgs.msg._diagnostic_status import DiagnosticStatus
 from interfaces.std_msgs.msg._header import Header
 
@@ -21,11 +21,11 @@ class DiagnosticArray(Message):
 
     __ros_type__: ClassVar[str] = "diagnostic_msgs/msg/DiagnosticArray"
     __ros_hash__: ClassVar[str] = "RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "diagnostic_msgs/msg/DiagnosticArray",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("status", FieldType("diagnostic_msgs/msg/DiagnosticStatus", ArrayKind.UNBOUNDED)),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("status", _s.FieldType("diagnostic_msgs/msg/DiagnosticStatus", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "std_msgs/Header header\n"

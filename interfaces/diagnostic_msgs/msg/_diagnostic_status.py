@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Byte, Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.diagnostic_msgs.msg._key_value import KeyValue
 
 if TYPE_CHECKING:
@@ -21,20 +21,20 @@ class DiagnosticStatus(Message):
 
     __ros_type__: ClassVar[str] = "diagnostic_msgs/msg/DiagnosticStatus"
     __ros_hash__: ClassVar[str] = "RIHS01_b0e3e692ea2d54a8af2f4ef1930e81556a2db55216b771f8a7d2724ed47bf0e4"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "diagnostic_msgs/msg/DiagnosticStatus",
         fields=(
-            SpecField("level", FieldType("byte")),
-            SpecField("name", FieldType("string")),
-            SpecField("message", FieldType("string")),
-            SpecField("hardware_id", FieldType("string")),
-            SpecField("values", FieldType("diagnostic_msgs/msg/KeyValue", ArrayKind.UNBOUNDED)),
+            _s.Field("level", _s.FieldType("byte")),
+            _s.Field("name", _s.FieldType("string")),
+            _s.Field("message", _s.FieldType("string")),
+            _s.Field("hardware_id", _s.FieldType("string")),
+            _s.Field("values", _s.FieldType("diagnostic_msgs/msg/KeyValue", _s.ArrayKind.UNBOUNDED)),
         ),
         constants=(
-            Constant("OK", "byte", b'\x00', "0"),
-            Constant("WARN", "byte", b'\x01', "1"),
-            Constant("ERROR", "byte", b'\x02', "2"),
-            Constant("STALE", "byte", b'\x03', "3"),
+            _s.Constant("OK", "byte", b'\x00', "0"),
+            _s.Constant("WARN", "byte", b'\x01', "1"),
+            _s.Constant("ERROR", "byte", b'\x02', "2"),
+            _s.Constant("STALE", "byte", b'\x03', "3"),
         ),
         source=(
             "byte OK=0\n"

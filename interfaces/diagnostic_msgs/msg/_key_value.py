@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["KeyValue"]
 
@@ -17,11 +17,11 @@ class KeyValue(Message):
 
     __ros_type__: ClassVar[str] = "diagnostic_msgs/msg/KeyValue"
     __ros_hash__: ClassVar[str] = "RIHS01_d68081eaa540288c5440753baecef0c4e16e81a5f78ad68902ded5100413bb42"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "diagnostic_msgs/msg/KeyValue",
         fields=(
-            SpecField("key", FieldType("string")),
-            SpecField("value", FieldType("string")),
+            _s.Field("key", _s.FieldType("string")),
+            _s.Field("value", _s.FieldType("string")),
         ),
         source=(
             "string key\n"

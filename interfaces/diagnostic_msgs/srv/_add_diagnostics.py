@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message, Service
 from aiorobo._message_fields import Bool, Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 
 if TYPE_CHECKING:
@@ -21,10 +21,10 @@ class AddDiagnostics_Request(Message):
 
     __ros_type__: ClassVar[str] = "diagnostic_msgs/srv/AddDiagnostics_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_e0b6572a07c2b3ca2c4f2acf742297661f6ceb50f5baa4f9305b6094cf950146"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "diagnostic_msgs/srv/AddDiagnostics_Request",
         fields=(
-            SpecField("load_namespace", FieldType("string")),
+            _s.Field("load_namespace", _s.FieldType("string")),
         ),
         source=(
             "string load_namespace\n"
@@ -47,11 +47,11 @@ class AddDiagnostics_Response(Message):
 
     __ros_type__: ClassVar[str] = "diagnostic_msgs/srv/AddDiagnostics_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_e7070a2373c892c4cf071dcd90405d7696187eb2ff0e40d8b6472a04a4b73d22"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "diagnostic_msgs/srv/AddDiagnostics_Response",
         fields=(
-            SpecField("success", FieldType("bool")),
-            SpecField("message", FieldType("string")),
+            _s.Field("success", _s.FieldType("bool")),
+            _s.Field("message", _s.FieldType("string")),
         ),
         source=(
             "bool success\n"
@@ -77,12 +77,12 @@ class AddDiagnostics_Event(Message):
 
     __ros_type__: ClassVar[str] = "diagnostic_msgs/srv/AddDiagnostics_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_21ac801810297ae86b5e5dcc665bbd1918bf71b19615c031c4c6e755ada80c7c"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "diagnostic_msgs/srv/AddDiagnostics_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("diagnostic_msgs/srv/AddDiagnostics_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("diagnostic_msgs/srv/AddDiagnostics_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("diagnostic_msgs/srv/AddDiagnostics_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("diagnostic_msgs/srv/AddDiagnostics_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -111,7 +111,7 @@ class AddDiagnostics(Service):
 
     __ros_type__: ClassVar[str] = "diagnostic_msgs/srv/AddDiagnostics"
     __ros_hash__: ClassVar[str] = "RIHS01_6b91084c9f8bffd9b0c1f6883e0e8e491a831f4fc6c6aec77a4efaf3f1ea90b5"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "diagnostic_msgs/srv/AddDiagnostics",
         AddDiagnostics_Request.__ros_spec__,
         AddDiagnostics_Response.__ros_spec__,

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message, Service
 from aiorobo._message_fields import Byte, Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.diagnostic_msgs.msg._diagnostic_status import DiagnosticStatus
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 
@@ -22,7 +22,7 @@ class SelfTest_Request(Message):
 
     __ros_type__: ClassVar[str] = "diagnostic_msgs/srv/SelfTest_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_3bb94b497e74e9beed2dddc7212d3ae596696d30413bd1550fe932fc20efb8a4"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "diagnostic_msgs/srv/SelfTest_Request",
         source=(
             ""
@@ -35,12 +35,12 @@ class SelfTest_Response(Message):
 
     __ros_type__: ClassVar[str] = "diagnostic_msgs/srv/SelfTest_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_489da82e00dce6671cb0ff423a0f0939b546336fbfe49d6c7e64c9b89f898f57"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "diagnostic_msgs/srv/SelfTest_Response",
         fields=(
-            SpecField("id", FieldType("string")),
-            SpecField("passed", FieldType("byte")),
-            SpecField("status", FieldType("diagnostic_msgs/msg/DiagnosticStatus", ArrayKind.UNBOUNDED)),
+            _s.Field("id", _s.FieldType("string")),
+            _s.Field("passed", _s.FieldType("byte")),
+            _s.Field("status", _s.FieldType("diagnostic_msgs/msg/DiagnosticStatus", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "string id\n"
@@ -69,12 +69,12 @@ class SelfTest_Event(Message):
 
     __ros_type__: ClassVar[str] = "diagnostic_msgs/srv/SelfTest_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_949f4bd418dae483879d649012beff105276e5b75b3c7445693c70dca1687718"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "diagnostic_msgs/srv/SelfTest_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("diagnostic_msgs/srv/SelfTest_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("diagnostic_msgs/srv/SelfTest_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("diagnostic_msgs/srv/SelfTest_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("diagnostic_msgs/srv/SelfTest_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -103,7 +103,7 @@ class SelfTest(Service):
 
     __ros_type__: ClassVar[str] = "diagnostic_msgs/srv/SelfTest"
     __ros_hash__: ClassVar[str] = "RIHS01_df1e4e54a814a16ccc77471e9239618d46818e8d0e3b45ad6f8c34c6e2abfef6"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "diagnostic_msgs/srv/SelfTest",
         SelfTest_Request.__ros_spec__,
         SelfTest_Response.__ros_spec__,

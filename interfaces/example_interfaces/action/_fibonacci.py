@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Action, Message, Service
 from aiorobo._message_fields import Bool, Int32, Int8, array_default, array_of
-from aiorobo.idl._spec import ActionSpec, ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.builtin_interfaces.msg._time import Time
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 from interfaces.unique_identifier_msgs.msg._uuid import UUID
@@ -25,10 +25,10 @@ class Fibonacci_Goal(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/action/Fibonacci_Goal"
     __ros_hash__: ClassVar[str] = "RIHS01_226cb437e4355dcd3e914f930382a3b0cc1da81545bd319ed554e95a03255f51"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/action/Fibonacci_Goal",
         fields=(
-            SpecField("order", FieldType("int32")),
+            _s.Field("order", _s.FieldType("int32")),
         ),
         source=(
             "int32 order\n"
@@ -51,10 +51,10 @@ class Fibonacci_Result(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/action/Fibonacci_Result"
     __ros_hash__: ClassVar[str] = "RIHS01_fea81394f25aa4502217953f1a021fb750e79c10bbd43f13dd94632da6569649"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/action/Fibonacci_Result",
         fields=(
-            SpecField("sequence", FieldType("int32", ArrayKind.UNBOUNDED)),
+            _s.Field("sequence", _s.FieldType("int32", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "int32[] sequence\n"
@@ -77,10 +77,10 @@ class Fibonacci_Feedback(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/action/Fibonacci_Feedback"
     __ros_hash__: ClassVar[str] = "RIHS01_2b12e37361da6f408d4c85bc24a18de64333f29082f2ca34b5ee33dc4c8b42a9"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/action/Fibonacci_Feedback",
         fields=(
-            SpecField("sequence", FieldType("int32", ArrayKind.UNBOUNDED)),
+            _s.Field("sequence", _s.FieldType("int32", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "int32[] sequence\n"
@@ -103,11 +103,11 @@ class Fibonacci_SendGoal_Request(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/action/Fibonacci_SendGoal_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_3d088942b413247db536576f0286768c6be8fcd5d0c9a5d544f359fba090a238"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/action/Fibonacci_SendGoal_Request",
         fields=(
-            SpecField("goal_id", FieldType("unique_identifier_msgs/msg/UUID")),
-            SpecField("goal", FieldType("example_interfaces/action/Fibonacci_Goal")),
+            _s.Field("goal_id", _s.FieldType("unique_identifier_msgs/msg/UUID")),
+            _s.Field("goal", _s.FieldType("example_interfaces/action/Fibonacci_Goal")),
         ),
         source=(
             "unique_identifier_msgs/UUID goal_id\n"
@@ -133,11 +133,11 @@ class Fibonacci_SendGoal_Response(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/action/Fibonacci_SendGoal_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_d8c07bb3d5b766fe4b43159c9a5222af5214e2fcc29229b991d826166c512be1"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/action/Fibonacci_SendGoal_Response",
         fields=(
-            SpecField("accepted", FieldType("bool")),
-            SpecField("stamp", FieldType("builtin_interfaces/msg/Time")),
+            _s.Field("accepted", _s.FieldType("bool")),
+            _s.Field("stamp", _s.FieldType("builtin_interfaces/msg/Time")),
         ),
         source=(
             "bool accepted\n"
@@ -163,12 +163,12 @@ class Fibonacci_SendGoal_Event(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/action/Fibonacci_SendGoal_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_d5e5b312dbf847307b0e876c2ecc9d80258e95b0d17f8f7bfc581c4a29c83484"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/action/Fibonacci_SendGoal_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("example_interfaces/action/Fibonacci_SendGoal_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("example_interfaces/action/Fibonacci_SendGoal_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("example_interfaces/action/Fibonacci_SendGoal_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("example_interfaces/action/Fibonacci_SendGoal_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -197,7 +197,7 @@ class Fibonacci_SendGoal(Service):
 
     __ros_type__: ClassVar[str] = "example_interfaces/action/Fibonacci_SendGoal"
     __ros_hash__: ClassVar[str] = "RIHS01_d1a57fb2a4afe8c21e34fb10db206f16ce6729b28531141472df92277c55b557"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "example_interfaces/action/Fibonacci_SendGoal",
         Fibonacci_SendGoal_Request.__ros_spec__,
         Fibonacci_SendGoal_Response.__ros_spec__,
@@ -221,10 +221,10 @@ class Fibonacci_GetResult_Request(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/action/Fibonacci_GetResult_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_c8a4f5e7d13b81286ee1043e2ecd084281cecf1ff06aaa799464f5f15479f003"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/action/Fibonacci_GetResult_Request",
         fields=(
-            SpecField("goal_id", FieldType("unique_identifier_msgs/msg/UUID")),
+            _s.Field("goal_id", _s.FieldType("unique_identifier_msgs/msg/UUID")),
         ),
         source=(
             "unique_identifier_msgs/UUID goal_id\n"
@@ -247,11 +247,11 @@ class Fibonacci_GetResult_Response(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/action/Fibonacci_GetResult_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_6021dc98ab9b4bbe395e48aa4de81ee5f68eb570f88358affcc648146668b24f"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/action/Fibonacci_GetResult_Response",
         fields=(
-            SpecField("status", FieldType("int8")),
-            SpecField("result", FieldType("example_interfaces/action/Fibonacci_Result")),
+            _s.Field("status", _s.FieldType("int8")),
+            _s.Field("result", _s.FieldType("example_interfaces/action/Fibonacci_Result")),
         ),
         source=(
             "int8 status\n"
@@ -277,12 +277,12 @@ class Fibonacci_GetResult_Event(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/action/Fibonacci_GetResult_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_ac4e9cdb954c2e192c9f0753d46f59ab6f0101d5fb5b9542fd8ab2906e40c4d9"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/action/Fibonacci_GetResult_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("example_interfaces/action/Fibonacci_GetResult_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("example_interfaces/action/Fibonacci_GetResult_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("example_interfaces/action/Fibonacci_GetResult_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("example_interfaces/action/Fibonacci_GetResult_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -311,7 +311,7 @@ class Fibonacci_GetResult(Service):
 
     __ros_type__: ClassVar[str] = "example_interfaces/action/Fibonacci_GetResult"
     __ros_hash__: ClassVar[str] = "RIHS01_1b0de0d5d29dc955d92f546706568428632771db13ec84c15ec1c1a59f424a57"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "example_interfaces/action/Fibonacci_GetResult",
         Fibonacci_GetResult_Request.__ros_spec__,
         Fibonacci_GetResult_Response.__ros_spec__,
@@ -334,11 +334,11 @@ class Fibonacci_FeedbackMessage(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/action/Fibonacci_FeedbackMessage"
     __ros_hash__: ClassVar[str] = "RIHS01_c1de71afd52e49a89c53d8262366884185bc0a02f78ce051c4e46b0a7fe59bb2"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/action/Fibonacci_FeedbackMessage",
         fields=(
-            SpecField("goal_id", FieldType("unique_identifier_msgs/msg/UUID")),
-            SpecField("feedback", FieldType("example_interfaces/action/Fibonacci_Feedback")),
+            _s.Field("goal_id", _s.FieldType("unique_identifier_msgs/msg/UUID")),
+            _s.Field("feedback", _s.FieldType("example_interfaces/action/Fibonacci_Feedback")),
         ),
         source=(
             "unique_identifier_msgs/UUID goal_id\n"
@@ -364,7 +364,7 @@ class Fibonacci(Action):
 
     __ros_type__: ClassVar[str] = "example_interfaces/action/Fibonacci"
     __ros_hash__: ClassVar[str] = "RIHS01_9508051da1ea4658de144b09bd0690ff3de52104683d847aed764d2915906f51"
-    __ros_spec__: ClassVar[ActionSpec] = ActionSpec(
+    __ros_spec__: ClassVar[_s.ActionSpec] = _s.ActionSpec(
         "example_interfaces/action/Fibonacci",
         Fibonacci_Goal.__ros_spec__,
         Fibonacci_Result.__ros_spec__,

@@ -6,8 +6,8 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo._message_fields import Bool
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo._message_fields import Bool as _Bool
+from aiorobo.idl import _spec as _s
 
 __all__ = ["Bool"]
 
@@ -17,17 +17,17 @@ class Bool(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/msg/Bool"
     __ros_hash__: ClassVar[str] = "RIHS01_4765c142500f8fd4e1a32fb3edd7b7d9d822a16ec270445f5120e772c5f9aed5"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/msg/Bool",
         fields=(
-            SpecField("data", FieldType("bool")),
+            _s.Field("data", _s.FieldType("bool")),
         ),
         source=(
             "bool data\n"
         ),
     )
 
-    data: Bool = False
+    data: _Bool = False
 
     if TYPE_CHECKING:
 

@@ -6,8 +6,8 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo._message_fields import Char
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo._message_fields import Char as _Char
+from aiorobo.idl import _spec as _s
 
 __all__ = ["Char"]
 
@@ -17,17 +17,17 @@ class Char(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/msg/Char"
     __ros_hash__: ClassVar[str] = "RIHS01_320dcd57e1183fb08463cc3ab50bf7e5ce0ecee39f64d15a9e9eeca3384c91a5"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/msg/Char",
         fields=(
-            SpecField("data", FieldType("char")),
+            _s.Field("data", _s.FieldType("char")),
         ),
         source=(
             "char data\n"
         ),
     )
 
-    data: Char = 0
+    data: _Char = 0
 
     if TYPE_CHECKING:
 

@@ -6,8 +6,8 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo._message_fields import Float64
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo._message_fields import Float64 as _Float64
+from aiorobo.idl import _spec as _s
 
 __all__ = ["Float64"]
 
@@ -17,17 +17,17 @@ class Float64(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/msg/Float64"
     __ros_hash__: ClassVar[str] = "RIHS01_74c137b7930c26339425a95fcfab441199bc41e0e572d3a0c9e95badd72b50da"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/msg/Float64",
         fields=(
-            SpecField("data", FieldType("float64")),
+            _s.Field("data", _s.FieldType("float64")),
         ),
         source=(
             "float64 data\n"
         ),
     )
 
-    data: Float64 = 0.0
+    data: _Float64 = 0.0
 
     if TYPE_CHECKING:
 

@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.example_interfaces.msg._multi_array_layout import MultiArrayLayout
 
 if TYPE_CHECKING:
@@ -23,11 +23,11 @@ class Float64MultiArray(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/msg/Float64MultiArray"
     __ros_hash__: ClassVar[str] = "RIHS01_62a0985e7920b7bc489d1392f08c06ba0080fff5b8eaa09b27dcac122f50ad95"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/msg/Float64MultiArray",
         fields=(
-            SpecField("layout", FieldType("example_interfaces/msg/MultiArrayLayout")),
-            SpecField("data", FieldType("float64", ArrayKind.UNBOUNDED)),
+            _s.Field("layout", _s.FieldType("example_interfaces/msg/MultiArrayLayout")),
+            _s.Field("data", _s.FieldType("float64", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "MultiArrayLayout layout\n"

@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.example_interfaces.msg._multi_array_layout import MultiArrayLayout
 
 if TYPE_CHECKING:
@@ -23,11 +23,11 @@ class Int16MultiArray(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/msg/Int16MultiArray"
     __ros_hash__: ClassVar[str] = "RIHS01_d663e739410479619bfb7b9b94b0a764998acffadb8b7f5b200affa87b7ffdd2"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/msg/Int16MultiArray",
         fields=(
-            SpecField("layout", FieldType("example_interfaces/msg/MultiArrayLayout")),
-            SpecField("data", FieldType("int16", ArrayKind.UNBOUNDED)),
+            _s.Field("layout", _s.FieldType("example_interfaces/msg/MultiArrayLayout")),
+            _s.Field("data", _s.FieldType("int16", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "MultiArrayLayout layout\n"

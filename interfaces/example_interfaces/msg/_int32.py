@@ -6,8 +6,8 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo._message_fields import Int32
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo._message_fields import Int32 as _Int32
+from aiorobo.idl import _spec as _s
 
 __all__ = ["Int32"]
 
@@ -17,17 +17,17 @@ class Int32(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/msg/Int32"
     __ros_hash__: ClassVar[str] = "RIHS01_5cd04cd7f3adb9d6c6064c316047b24c76622eb89144f300b536d657fd55e652"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/msg/Int32",
         fields=(
-            SpecField("data", FieldType("int32")),
+            _s.Field("data", _s.FieldType("int32")),
         ),
         source=(
             "int32 data\n"
         ),
     )
 
-    data: Int32 = 0
+    data: _Int32 = 0
 
     if TYPE_CHECKING:
 

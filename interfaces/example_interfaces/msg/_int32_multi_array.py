@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.example_interfaces.msg._multi_array_layout import MultiArrayLayout
 
 if TYPE_CHECKING:
@@ -23,11 +23,11 @@ class Int32MultiArray(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/msg/Int32MultiArray"
     __ros_hash__: ClassVar[str] = "RIHS01_b347aff8e38e2ce3f7f4023db7922d2d4abb9d593b03c40b1427640c26595bfa"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/msg/Int32MultiArray",
         fields=(
-            SpecField("layout", FieldType("example_interfaces/msg/MultiArrayLayout")),
-            SpecField("data", FieldType("int32", ArrayKind.UNBOUNDED)),
+            _s.Field("layout", _s.FieldType("example_interfaces/msg/MultiArrayLayout")),
+            _s.Field("data", _s.FieldType("int32", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "MultiArrayLayout layout\n"

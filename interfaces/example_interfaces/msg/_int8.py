@@ -6,8 +6,8 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo._message_fields import Int8
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo._message_fields import Int8 as _Int8
+from aiorobo.idl import _spec as _s
 
 __all__ = ["Int8"]
 
@@ -17,17 +17,17 @@ class Int8(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/msg/Int8"
     __ros_hash__: ClassVar[str] = "RIHS01_2e9ef643d84ff37840fe787d1269aa06268960e294f4a0f5eb1e9d4eb21cbb57"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/msg/Int8",
         fields=(
-            SpecField("data", FieldType("int8")),
+            _s.Field("data", _s.FieldType("int8")),
         ),
         source=(
             "int8 data\n"
         ),
     )
 
-    data: Int8 = 0
+    data: _Int8 = 0
 
     if TYPE_CHECKING:
 

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str, UInt32
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["MultiArrayDimension"]
 
@@ -17,12 +17,12 @@ class MultiArrayDimension(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/msg/MultiArrayDimension"
     __ros_hash__: ClassVar[str] = "RIHS01_a785cb9839e177e3eb760260139a919fec87821edc3314c592f2725abbf0bfcd"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/msg/MultiArrayDimension",
         fields=(
-            SpecField("label", FieldType("string")),
-            SpecField("size", FieldType("uint32")),
-            SpecField("stride", FieldType("uint32")),
+            _s.Field("label", _s.FieldType("string")),
+            _s.Field("size", _s.FieldType("uint32")),
+            _s.Field("stride", _s.FieldType("uint32")),
         ),
         source=(
             "string label\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import UInt32
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.example_interfaces.msg._multi_array_dimension import MultiArrayDimension
 
 if TYPE_CHECKING:
@@ -21,11 +21,11 @@ class MultiArrayLayout(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/msg/MultiArrayLayout"
     __ros_hash__: ClassVar[str] = "RIHS01_ba42ea30074e5826a1e91f70f3660dda2996937169487f877fc20a8a402e2c27"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/msg/MultiArrayLayout",
         fields=(
-            SpecField("dim", FieldType("example_interfaces/msg/MultiArrayDimension", ArrayKind.UNBOUNDED)),
-            SpecField("data_offset", FieldType("uint32")),
+            _s.Field("dim", _s.FieldType("example_interfaces/msg/MultiArrayDimension", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("data_offset", _s.FieldType("uint32")),
         ),
         source=(
             "MultiArrayDimension[] dim\n"

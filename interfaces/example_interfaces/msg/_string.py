@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["String"]
 
@@ -17,10 +17,10 @@ class String(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/msg/String"
     __ros_hash__: ClassVar[str] = "RIHS01_5509d866a579951f2fc6c19577c32605ba16f308cae7b498341d79536d4eb06b"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/msg/String",
         fields=(
-            SpecField("data", FieldType("string")),
+            _s.Field("data", _s.FieldType("string")),
         ),
         source=(
             "string data\n"

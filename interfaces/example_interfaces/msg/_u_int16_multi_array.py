@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.example_interfaces.msg._multi_array_layout import MultiArrayLayout
 
 if TYPE_CHECKING:
@@ -23,11 +23,11 @@ class UInt16MultiArray(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/msg/UInt16MultiArray"
     __ros_hash__: ClassVar[str] = "RIHS01_507f6456c1965ef6eab8a9cfa8860bd484e1b7039b4c4ea2c75c648182fceade"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/msg/UInt16MultiArray",
         fields=(
-            SpecField("layout", FieldType("example_interfaces/msg/MultiArrayLayout")),
-            SpecField("data", FieldType("uint16", ArrayKind.UNBOUNDED)),
+            _s.Field("layout", _s.FieldType("example_interfaces/msg/MultiArrayLayout")),
+            _s.Field("data", _s.FieldType("uint16", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "MultiArrayLayout layout\n"

@@ -6,8 +6,8 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo._message_fields import UInt64
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo._message_fields import UInt64 as _UInt64
+from aiorobo.idl import _spec as _s
 
 __all__ = ["UInt64"]
 
@@ -17,17 +17,17 @@ class UInt64(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/msg/UInt64"
     __ros_hash__: ClassVar[str] = "RIHS01_6a3f8548c5818b7add62dd6cbbd840fd1ab17fbf9d73cad6690557b7326d8908"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/msg/UInt64",
         fields=(
-            SpecField("data", FieldType("uint64")),
+            _s.Field("data", _s.FieldType("uint64")),
         ),
         source=(
             "uint64 data\n"
         ),
     )
 
-    data: UInt64 = 0
+    data: _UInt64 = 0
 
     if TYPE_CHECKING:
 

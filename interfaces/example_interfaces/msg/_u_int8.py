@@ -6,8 +6,8 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo._message_fields import UInt8
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo._message_fields import UInt8 as _UInt8
+from aiorobo.idl import _spec as _s
 
 __all__ = ["UInt8"]
 
@@ -17,17 +17,17 @@ class UInt8(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/msg/UInt8"
     __ros_hash__: ClassVar[str] = "RIHS01_9255b6d0dd98f5b573afbff223131279b788ac45cf051fb462c12dd9a30f4061"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/msg/UInt8",
         fields=(
-            SpecField("data", FieldType("uint8")),
+            _s.Field("data", _s.FieldType("uint8")),
         ),
         source=(
             "uint8 data\n"
         ),
     )
 
-    data: UInt8 = 0
+    data: _UInt8 = 0
 
     if TYPE_CHECKING:
 

@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.example_interfaces.msg._multi_array_layout import MultiArrayLayout
 
 if TYPE_CHECKING:
@@ -23,11 +23,11 @@ class UInt8MultiArray(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/msg/UInt8MultiArray"
     __ros_hash__: ClassVar[str] = "RIHS01_7a49ef5ed9b7182488303b4027d54719ba7266e776bd446dac30e79b56fb0a71"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/msg/UInt8MultiArray",
         fields=(
-            SpecField("layout", FieldType("example_interfaces/msg/MultiArrayLayout")),
-            SpecField("data", FieldType("uint8", ArrayKind.UNBOUNDED)),
+            _s.Field("layout", _s.FieldType("example_interfaces/msg/MultiArrayLayout")),
+            _s.Field("data", _s.FieldType("uint8", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "MultiArrayLayout layout\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["WString"]
 
@@ -17,10 +17,10 @@ class WString(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/msg/WString"
     __ros_hash__: ClassVar[str] = "RIHS01_32033e06d9dfe5468c5d6e1dc8b7a23c8910bad071cfd4e151a951d580e68dd8"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/msg/WString",
         fields=(
-            SpecField("data", FieldType("wstring")),
+            _s.Field("data", _s.FieldType("wstring")),
         ),
         source=(
             "wstring data\n"

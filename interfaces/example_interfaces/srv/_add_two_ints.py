@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message, Service
 from aiorobo._message_fields import Int64
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 
 if TYPE_CHECKING:
@@ -21,11 +21,11 @@ class AddTwoInts_Request(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/srv/AddTwoInts_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_000c5fd92d6b2e1a05949348f584d6d652adea1e92d691792011ac2273508302"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/srv/AddTwoInts_Request",
         fields=(
-            SpecField("a", FieldType("int64")),
-            SpecField("b", FieldType("int64")),
+            _s.Field("a", _s.FieldType("int64")),
+            _s.Field("b", _s.FieldType("int64")),
         ),
         source=(
             "int64 a\n"
@@ -51,10 +51,10 @@ class AddTwoInts_Response(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/srv/AddTwoInts_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_de5c030d4af33cba2749310b249737b631594703f9300495f48bffb2b44dcc2f"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/srv/AddTwoInts_Response",
         fields=(
-            SpecField("sum", FieldType("int64")),
+            _s.Field("sum", _s.FieldType("int64")),
         ),
         source=(
             "int64 sum\n"
@@ -77,12 +77,12 @@ class AddTwoInts_Event(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/srv/AddTwoInts_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_32c1d140259c71e5c355115942bcb31df98b4330e4d906b1b75ccb1c9b3ce6c8"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/srv/AddTwoInts_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("example_interfaces/srv/AddTwoInts_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("example_interfaces/srv/AddTwoInts_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("example_interfaces/srv/AddTwoInts_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("example_interfaces/srv/AddTwoInts_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -111,7 +111,7 @@ class AddTwoInts(Service):
 
     __ros_type__: ClassVar[str] = "example_interfaces/srv/AddTwoInts"
     __ros_hash__: ClassVar[str] = "RIHS01_e118de6bf5eeb66a2491b5bda11202e7b68f198d6f67922cf30364858239c81a"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "example_interfaces/srv/AddTwoInts",
         AddTwoInts_Request.__ros_spec__,
         AddTwoInts_Response.__ros_spec__,

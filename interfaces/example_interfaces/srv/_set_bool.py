@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message, Service
 from aiorobo._message_fields import Bool, Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 
 if TYPE_CHECKING:
@@ -21,10 +21,10 @@ class SetBool_Request(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/srv/SetBool_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_db31a9146de9f58c3196ef92ebc43abc460199adfa57ece51550f37544c4ee58"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/srv/SetBool_Request",
         fields=(
-            SpecField("data", FieldType("bool")),
+            _s.Field("data", _s.FieldType("bool")),
         ),
         source=(
             "bool data\n"
@@ -47,11 +47,11 @@ class SetBool_Response(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/srv/SetBool_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_fd35d6974b0ede7fad127f600619719eb7caf8b0ff8b02a4a5a103900479a619"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/srv/SetBool_Response",
         fields=(
-            SpecField("success", FieldType("bool")),
-            SpecField("message", FieldType("string")),
+            _s.Field("success", _s.FieldType("bool")),
+            _s.Field("message", _s.FieldType("string")),
         ),
         source=(
             "bool success\n"
@@ -77,12 +77,12 @@ class SetBool_Event(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/srv/SetBool_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_0272d5150675582af790e0fbff2bb40112f61fcc62651ffff02074ec98b4dd2c"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/srv/SetBool_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("example_interfaces/srv/SetBool_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("example_interfaces/srv/SetBool_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("example_interfaces/srv/SetBool_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("example_interfaces/srv/SetBool_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -111,7 +111,7 @@ class SetBool(Service):
 
     __ros_type__: ClassVar[str] = "example_interfaces/srv/SetBool"
     __ros_hash__: ClassVar[str] = "RIHS01_a69782e5631b12e15c8e218410de1685bbf13e382718295adad14037a24afbe8"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "example_interfaces/srv/SetBool",
         SetBool_Request.__ros_spec__,
         SetBool_Response.__ros_spec__,

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message, Service
 from aiorobo._message_fields import Bool, Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 
 if TYPE_CHECKING:
@@ -21,7 +21,7 @@ class Trigger_Request(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/srv/Trigger_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_2521571bb7fb4de94da045720b069b2859084c689ee27382f48414ebf4dd3a8d"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/srv/Trigger_Request",
         source=(
             ""
@@ -34,11 +34,11 @@ class Trigger_Response(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/srv/Trigger_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_3faa1e36b834f5705a7e9aa990c4720c082f0630bf28abedf315cc69f01dc8fc"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/srv/Trigger_Response",
         fields=(
-            SpecField("success", FieldType("bool")),
-            SpecField("message", FieldType("string")),
+            _s.Field("success", _s.FieldType("bool")),
+            _s.Field("message", _s.FieldType("string")),
         ),
         source=(
             "bool success\n"
@@ -64,12 +64,12 @@ class Trigger_Event(Message):
 
     __ros_type__: ClassVar[str] = "example_interfaces/srv/Trigger_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_37216e82646e85e9dacb76811000fc4c5e303dd4ef29b4151c189a3fa734296f"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "example_interfaces/srv/Trigger_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("example_interfaces/srv/Trigger_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("example_interfaces/srv/Trigger_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("example_interfaces/srv/Trigger_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("example_interfaces/srv/Trigger_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -98,7 +98,7 @@ class Trigger(Service):
 
     __ros_type__: ClassVar[str] = "example_interfaces/srv/Trigger"
     __ros_hash__: ClassVar[str] = "RIHS01_cfeeee47f8105dd7685e4c92d46d4074669cb1c477402be1dea37486542a69e0"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "example_interfaces/srv/Trigger",
         Trigger_Request.__ros_spec__,
         Trigger_Response.__ros_spec__,

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._accel import Accel
 from interfaces.std_msgs.msg._header import Header
 
@@ -18,11 +18,11 @@ class AccelStamped(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/AccelStamped"
     __ros_hash__: ClassVar[str] = "RIHS01_ef1df9eabae0a708cc049a061ebcddc4e2a5f745730100ba680e086a9698b165"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/AccelStamped",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("accel", FieldType("geometry_msgs/msg/Accel")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("accel", _s.FieldType("geometry_msgs/msg/Accel")),
         ),
         source=(
             "std_msgs/Header header\n"

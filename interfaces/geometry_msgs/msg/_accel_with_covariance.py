@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._accel import Accel
 
 if TYPE_CHECKING:
@@ -23,11 +23,11 @@ class AccelWithCovariance(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/AccelWithCovariance"
     __ros_hash__: ClassVar[str] = "RIHS01_230d51bd53bc36f260574e73b42941cefe44684753480b6fc330c032c5db5997"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/AccelWithCovariance",
         fields=(
-            SpecField("accel", FieldType("geometry_msgs/msg/Accel")),
-            SpecField("covariance", FieldType("float64", ArrayKind.FIXED, array_size=36)),
+            _s.Field("accel", _s.FieldType("geometry_msgs/msg/Accel")),
+            _s.Field("covariance", _s.FieldType("float64", _s.ArrayKind.FIXED, array_size=36)),
         ),
         source=(
             "Accel accel\n"

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._accel_with_covariance import AccelWithCovariance
 from interfaces.std_msgs.msg._header import Header
 
@@ -18,11 +18,11 @@ class AccelWithCovarianceStamped(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/AccelWithCovarianceStamped"
     __ros_hash__: ClassVar[str] = "RIHS01_61c9ad8928e71dd95ce791b2f02809ee2a0bbcc42cd0e4047fd00a822a08e444"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/AccelWithCovarianceStamped",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("accel", FieldType("geometry_msgs/msg/AccelWithCovariance")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("accel", _s.FieldType("geometry_msgs/msg/AccelWithCovariance")),
         ),
         source=(
             "std_msgs/Header header\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float64
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._vector3 import Vector3
 
 __all__ = ["Inertia"]
@@ -18,17 +18,17 @@ class Inertia(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/Inertia"
     __ros_hash__: ClassVar[str] = "RIHS01_2ddd5dab5c347825ba2e56c895ddccfd0b8efe53ae931bf67f905529930b4bd7"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/Inertia",
         fields=(
-            SpecField("m", FieldType("float64")),
-            SpecField("com", FieldType("geometry_msgs/msg/Vector3")),
-            SpecField("ixx", FieldType("float64")),
-            SpecField("ixy", FieldType("float64")),
-            SpecField("ixz", FieldType("float64")),
-            SpecField("iyy", FieldType("float64")),
-            SpecField("iyz", FieldType("float64")),
-            SpecField("izz", FieldType("float64")),
+            _s.Field("m", _s.FieldType("float64")),
+            _s.Field("com", _s.FieldType("geometry_msgs/msg/Vector3")),
+            _s.Field("ixx", _s.FieldType("float64")),
+            _s.Field("ixy", _s.FieldType("float64")),
+            _s.Field("ixz", _s.FieldType("float64")),
+            _s.Field("iyy", _s.FieldType("float64")),
+            _s.Field("iyz", _s.FieldType("float64")),
+            _s.Field("izz", _s.FieldType("float64")),
         ),
         source=(
             "float64 m\n"

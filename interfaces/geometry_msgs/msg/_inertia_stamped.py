@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._inertia import Inertia
 from interfaces.std_msgs.msg._header import Header
 
@@ -18,11 +18,11 @@ class InertiaStamped(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/InertiaStamped"
     __ros_hash__: ClassVar[str] = "RIHS01_766be45976252babf7f9d8ac4ae7c912a7ceccf71035622529f27518b695aa09"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/InertiaStamped",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("inertia", FieldType("geometry_msgs/msg/Inertia")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("inertia", _s.FieldType("geometry_msgs/msg/Inertia")),
         ),
         source=(
             "std_msgs/Header header\n"

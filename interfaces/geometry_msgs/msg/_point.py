@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float64
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["Point"]
 
@@ -17,12 +17,12 @@ class Point(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/Point"
     __ros_hash__: ClassVar[str] = "RIHS01_6963084842a9b04494d6b2941d11444708d892da2f4b09843b9c43f42a7f6881"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/Point",
         fields=(
-            SpecField("x", FieldType("float64")),
-            SpecField("y", FieldType("float64")),
-            SpecField("z", FieldType("float64")),
+            _s.Field("x", _s.FieldType("float64")),
+            _s.Field("y", _s.FieldType("float64")),
+            _s.Field("z", _s.FieldType("float64")),
         ),
         source=(
             "float64 x\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float32
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["Point32"]
 
@@ -17,12 +17,12 @@ class Point32(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/Point32"
     __ros_hash__: ClassVar[str] = "RIHS01_2fc4db7cae16a4582c79a56b66173a8d48d52c7dc520ddc55a0d4bcf2a4bfdbc"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/Point32",
         fields=(
-            SpecField("x", FieldType("float32")),
-            SpecField("y", FieldType("float32")),
-            SpecField("z", FieldType("float32")),
+            _s.Field("x", _s.FieldType("float32")),
+            _s.Field("y", _s.FieldType("float32")),
+            _s.Field("z", _s.FieldType("float32")),
         ),
         source=(
             "float32 x\n"

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._point import Point
 from interfaces.std_msgs.msg._header import Header
 
@@ -18,11 +18,11 @@ class PointStamped(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/PointStamped"
     __ros_hash__: ClassVar[str] = "RIHS01_4c0296af86e01e562e9e0405d138a01537247580076c58ea38d7923ac1045897"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/PointStamped",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("point", FieldType("geometry_msgs/msg/Point")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("point", _s.FieldType("geometry_msgs/msg/Point")),
         ),
         source=(
             "std_msgs/Header header\n"

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._point32 import Point32
 
 if TYPE_CHECKING:
@@ -20,10 +20,10 @@ class Polygon(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/Polygon"
     __ros_hash__: ClassVar[str] = "RIHS01_3782f9f0bf044964d692d6c017d705e37611afb1f0bf6a9dee248a7dda0f784a"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/Polygon",
         fields=(
-            SpecField("points", FieldType("geometry_msgs/msg/Point32", ArrayKind.UNBOUNDED)),
+            _s.Field("points", _s.FieldType("geometry_msgs/msg/Point32", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "Point32[] points\n"

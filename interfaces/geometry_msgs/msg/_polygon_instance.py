@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Int64
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._polygon import Polygon
 
 __all__ = ["PolygonInstance"]
@@ -18,11 +18,11 @@ class PolygonInstance(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/PolygonInstance"
     __ros_hash__: ClassVar[str] = "RIHS01_fa1cb3dc774329865258afef74f65b0553d487510c6d0f93ba38cc32d62ac0e5"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/PolygonInstance",
         fields=(
-            SpecField("polygon", FieldType("geometry_msgs/msg/Polygon")),
-            SpecField("id", FieldType("int64")),
+            _s.Field("polygon", _s.FieldType("geometry_msgs/msg/Polygon")),
+            _s.Field("id", _s.FieldType("int64")),
         ),
         source=(
             "geometry_msgs/Polygon polygon\n"

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._polygon_instance import PolygonInstance
 from interfaces.std_msgs.msg._header import Header
 
@@ -18,11 +18,11 @@ class PolygonInstanceStamped(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/PolygonInstanceStamped"
     __ros_hash__: ClassVar[str] = "RIHS01_802f37ea4398d7ce547936aab1fd278923716a13c63373887cd896957434ce2f"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/PolygonInstanceStamped",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("polygon", FieldType("geometry_msgs/msg/PolygonInstance")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("polygon", _s.FieldType("geometry_msgs/msg/PolygonInstance")),
         ),
         source=(
             "std_msgs/Header header\n"

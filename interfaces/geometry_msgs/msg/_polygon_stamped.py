@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._polygon import Polygon
 from interfaces.std_msgs.msg._header import Header
 
@@ -18,11 +18,11 @@ class PolygonStamped(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/PolygonStamped"
     __ros_hash__: ClassVar[str] = "RIHS01_b7cf07932f1523d4b4088075945c1a0141f7cd21da87cc940fc61652e9138b46"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/PolygonStamped",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("polygon", FieldType("geometry_msgs/msg/Polygon")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("polygon", _s.FieldType("geometry_msgs/msg/Polygon")),
         ),
         source=(
             "std_msgs/Header header\n"

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._point import Point
 from interfaces.geometry_msgs.msg._quaternion import Quaternion
 
@@ -18,11 +18,11 @@ class Pose(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/Pose"
     __ros_hash__: ClassVar[str] = "RIHS01_d501954e9476cea2996984e812054b68026ae0bfae789d9a10b23daf35cc90fa"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/Pose",
         fields=(
-            SpecField("position", FieldType("geometry_msgs/msg/Point")),
-            SpecField("orientation", FieldType("geometry_msgs/msg/Quaternion")),
+            _s.Field("position", _s.FieldType("geometry_msgs/msg/Point")),
+            _s.Field("orientation", _s.FieldType("geometry_msgs/msg/Quaternion")),
         ),
         source=(
             "Point position\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float64
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["Pose2D"]
 
@@ -17,12 +17,12 @@ class Pose2D(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/Pose2D"
     __ros_hash__: ClassVar[str] = "RIHS01_d68efa5b46e70f7b16ca23085474fdac5a44b638783ec42f661da64da4724ccc"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/Pose2D",
         fields=(
-            SpecField("x", FieldType("float64")),
-            SpecField("y", FieldType("float64")),
-            SpecField("theta", FieldType("float64")),
+            _s.Field("x", _s.FieldType("float64")),
+            _s.Field("y", _s.FieldType("float64")),
+            _s.Field("theta", _s.FieldType("float64")),
         ),
         source=(
             "float64 x\n"

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._pose import Pose
 from interfaces.std_msgs.msg._header import Header
 
@@ -21,11 +21,11 @@ class PoseArray(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/PoseArray"
     __ros_hash__: ClassVar[str] = "RIHS01_af0cc36d190e104d546d168d6b39df04fa4b4ccecf59cb4c9ed328d3d5004aa0"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/PoseArray",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("poses", FieldType("geometry_msgs/msg/Pose", ArrayKind.UNBOUNDED)),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("poses", _s.FieldType("geometry_msgs/msg/Pose", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "std_msgs/Header header\n"

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._pose import Pose
 from interfaces.std_msgs.msg._header import Header
 
@@ -18,11 +18,11 @@ class PoseStamped(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/PoseStamped"
     __ros_hash__: ClassVar[str] = "RIHS01_10f3786d7d40fd2b54367835614bff85d4ad3b5dab62bf8bca0cc232d73b4cd8"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/PoseStamped",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("pose", FieldType("geometry_msgs/msg/Pose")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("pose", _s.FieldType("geometry_msgs/msg/Pose")),
         ),
         source=(
             "std_msgs/Header header\n"

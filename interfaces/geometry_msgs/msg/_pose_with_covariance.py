@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._pose import Pose
 
 if TYPE_CHECKING:
@@ -23,11 +23,11 @@ class PoseWithCovariance(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/PoseWithCovariance"
     __ros_hash__: ClassVar[str] = "RIHS01_9a7c0fd234b7f45c6098745ecccd773ca1085670e64107135397aee31c02e1bb"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/PoseWithCovariance",
         fields=(
-            SpecField("pose", FieldType("geometry_msgs/msg/Pose")),
-            SpecField("covariance", FieldType("float64", ArrayKind.FIXED, array_size=36)),
+            _s.Field("pose", _s.FieldType("geometry_msgs/msg/Pose")),
+            _s.Field("covariance", _s.FieldType("float64", _s.ArrayKind.FIXED, array_size=36)),
         ),
         source=(
             "Pose pose\n"

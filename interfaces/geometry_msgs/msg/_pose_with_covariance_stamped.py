@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._pose_with_covariance import PoseWithCovariance
 from interfaces.std_msgs.msg._header import Header
 
@@ -18,11 +18,11 @@ class PoseWithCovarianceStamped(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/PoseWithCovarianceStamped"
     __ros_hash__: ClassVar[str] = "RIHS01_26432f9803e43727d3c8f668d1fdb3c630f548af631e2f4e31382371bfea3b6e"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/PoseWithCovarianceStamped",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("pose", FieldType("geometry_msgs/msg/PoseWithCovariance")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("pose", _s.FieldType("geometry_msgs/msg/PoseWithCovariance")),
         ),
         source=(
             "std_msgs/Header header\n"

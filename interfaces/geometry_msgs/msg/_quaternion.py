@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float64
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["Quaternion"]
 
@@ -17,13 +17,13 @@ class Quaternion(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/Quaternion"
     __ros_hash__: ClassVar[str] = "RIHS01_8a765f66778c8ff7c8ab94afcc590a2ed5325a1d9a076ffff38fbce36f458684"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/Quaternion",
         fields=(
-            SpecField("x", FieldType("float64"), default=0.0, default_text="0"),
-            SpecField("y", FieldType("float64"), default=0.0, default_text="0"),
-            SpecField("z", FieldType("float64"), default=0.0, default_text="0"),
-            SpecField("w", FieldType("float64"), default=1.0, default_text="1"),
+            _s.Field("x", _s.FieldType("float64"), default=0.0, default_text="0"),
+            _s.Field("y", _s.FieldType("float64"), default=0.0, default_text="0"),
+            _s.Field("z", _s.FieldType("float64"), default=0.0, default_text="0"),
+            _s.Field("w", _s.FieldType("float64"), default=1.0, default_text="1"),
         ),
         source=(
             "float64 x 0\n"

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._quaternion import Quaternion
 from interfaces.std_msgs.msg._header import Header
 
@@ -18,11 +18,11 @@ class QuaternionStamped(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/QuaternionStamped"
     __ros_hash__: ClassVar[str] = "RIHS01_381add86c6c3160644d228ca342182c7fd6c7fab11c7a85ad817a9cc22dbac6e"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/QuaternionStamped",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("quaternion", FieldType("geometry_msgs/msg/Quaternion")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("quaternion", _s.FieldType("geometry_msgs/msg/Quaternion")),
         ),
         source=(
             "std_msgs/Header header\n"

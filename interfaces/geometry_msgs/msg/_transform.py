@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._quaternion import Quaternion
 from interfaces.geometry_msgs.msg._vector3 import Vector3
 
@@ -18,11 +18,11 @@ class Transform(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/Transform"
     __ros_hash__: ClassVar[str] = "RIHS01_beb83fbe698636351461f6f35d1abb20010c43d55374d81bd041f1ba2581fddc"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/Transform",
         fields=(
-            SpecField("translation", FieldType("geometry_msgs/msg/Vector3")),
-            SpecField("rotation", FieldType("geometry_msgs/msg/Quaternion")),
+            _s.Field("translation", _s.FieldType("geometry_msgs/msg/Vector3")),
+            _s.Field("rotation", _s.FieldType("geometry_msgs/msg/Quaternion")),
         ),
         source=(
             "Vector3 translation\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._transform import Transform
 from interfaces.std_msgs.msg._header import Header
 
@@ -19,12 +19,12 @@ class TransformStamped(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/TransformStamped"
     __ros_hash__: ClassVar[str] = "RIHS01_0a241f87d04668d94099cbb5ba11691d5ad32c2f29682e4eb5653424bd275206"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/TransformStamped",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("child_frame_id", FieldType("string")),
-            SpecField("transform", FieldType("geometry_msgs/msg/Transform")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("child_frame_id", _s.FieldType("string")),
+            _s.Field("transform", _s.FieldType("geometry_msgs/msg/Transform")),
         ),
         source=(
             "std_msgs/Header header\n"

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._vector3 import Vector3
 
 __all__ = ["Twist"]
@@ -17,11 +17,11 @@ class Twist(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/Twist"
     __ros_hash__: ClassVar[str] = "RIHS01_9c45bf16fe0983d80e3cfe750d6835843d265a9a6c46bd2e609fcddde6fb8d2a"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/Twist",
         fields=(
-            SpecField("linear", FieldType("geometry_msgs/msg/Vector3")),
-            SpecField("angular", FieldType("geometry_msgs/msg/Vector3")),
+            _s.Field("linear", _s.FieldType("geometry_msgs/msg/Vector3")),
+            _s.Field("angular", _s.FieldType("geometry_msgs/msg/Vector3")),
         ),
         source=(
             "Vector3 linear\n"

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._twist import Twist
 from interfaces.std_msgs.msg._header import Header
 
@@ -18,11 +18,11 @@ class TwistStamped(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/TwistStamped"
     __ros_hash__: ClassVar[str] = "RIHS01_5f0fcd4f81d5d06ad9b4c4c63e3ea51b82d6ae4d0558f1d475229b1121db6f64"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/TwistStamped",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("twist", FieldType("geometry_msgs/msg/Twist")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("twist", _s.FieldType("geometry_msgs/msg/Twist")),
         ),
         source=(
             "std_msgs/Header header\n"

@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._twist import Twist
 
 if TYPE_CHECKING:
@@ -23,11 +23,11 @@ class TwistWithCovariance(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/TwistWithCovariance"
     __ros_hash__: ClassVar[str] = "RIHS01_49f574f033f095d8b6cd1beaca5ca7925e296e84af1716d16c89d38b059c8c18"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/TwistWithCovariance",
         fields=(
-            SpecField("twist", FieldType("geometry_msgs/msg/Twist")),
-            SpecField("covariance", FieldType("float64", ArrayKind.FIXED, array_size=36)),
+            _s.Field("twist", _s.FieldType("geometry_msgs/msg/Twist")),
+            _s.Field("covariance", _s.FieldType("float64", _s.ArrayKind.FIXED, array_size=36)),
         ),
         source=(
             "Twist twist\n"

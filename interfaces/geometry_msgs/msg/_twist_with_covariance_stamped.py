@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._twist_with_covariance import TwistWithCovariance
 from interfaces.std_msgs.msg._header import Header
 
@@ -18,11 +18,11 @@ class TwistWithCovarianceStamped(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/TwistWithCovarianceStamped"
     __ros_hash__: ClassVar[str] = "RIHS01_77b67434531e6529b7a0091357b186b6ebdb17fd9ffd3e0c7ce9d3fb11a44563"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/TwistWithCovarianceStamped",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("twist", FieldType("geometry_msgs/msg/TwistWithCovariance")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("twist", _s.FieldType("geometry_msgs/msg/TwistWithCovariance")),
         ),
         source=(
             "std_msgs/Header header\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float64
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["Vector3"]
 
@@ -17,12 +17,12 @@ class Vector3(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/Vector3"
     __ros_hash__: ClassVar[str] = "RIHS01_cc12fe83e4c02719f1ce8070bfd14aecd40f75a96696a67a2a1f37f7dbb0765d"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/Vector3",
         fields=(
-            SpecField("x", FieldType("float64")),
-            SpecField("y", FieldType("float64")),
-            SpecField("z", FieldType("float64")),
+            _s.Field("x", _s.FieldType("float64")),
+            _s.Field("y", _s.FieldType("float64")),
+            _s.Field("z", _s.FieldType("float64")),
         ),
         source=(
             "float64 x\n"

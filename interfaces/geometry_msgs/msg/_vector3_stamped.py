@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._vector3 import Vector3
 from interfaces.std_msgs.msg._header import Header
 
@@ -18,11 +18,11 @@ class Vector3Stamped(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/Vector3Stamped"
     __ros_hash__: ClassVar[str] = "RIHS01_d4829622288cbb443886e7ea94ea5671a3b1be6bab4ad04224432a65f7d7887a"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/Vector3Stamped",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("vector", FieldType("geometry_msgs/msg/Vector3")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("vector", _s.FieldType("geometry_msgs/msg/Vector3")),
         ),
         source=(
             "std_msgs/Header header\n"

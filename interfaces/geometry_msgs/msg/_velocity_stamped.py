@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._twist import Twist
 from interfaces.std_msgs.msg._header import Header
 
@@ -19,13 +19,13 @@ class VelocityStamped(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/VelocityStamped"
     __ros_hash__: ClassVar[str] = "RIHS01_55e7196186c8dbe4375278d7f1ac050dd8c9bacade1cf3eef8460fa667bd2457"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/VelocityStamped",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("body_frame_id", FieldType("string")),
-            SpecField("reference_frame_id", FieldType("string")),
-            SpecField("velocity", FieldType("geometry_msgs/msg/Twist")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("body_frame_id", _s.FieldType("string")),
+            _s.Field("reference_frame_id", _s.FieldType("string")),
+            _s.Field("velocity", _s.FieldType("geometry_msgs/msg/Twist")),
         ),
         source=(
             "std_msgs/Header header\n"

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._vector3 import Vector3
 
 __all__ = ["Wrench"]
@@ -17,11 +17,11 @@ class Wrench(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/Wrench"
     __ros_hash__: ClassVar[str] = "RIHS01_018e8519d57c16adbe97c9fe1460ef21fec7e31bc541de3d653a35895677ce52"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/Wrench",
         fields=(
-            SpecField("force", FieldType("geometry_msgs/msg/Vector3")),
-            SpecField("torque", FieldType("geometry_msgs/msg/Vector3")),
+            _s.Field("force", _s.FieldType("geometry_msgs/msg/Vector3")),
+            _s.Field("torque", _s.FieldType("geometry_msgs/msg/Vector3")),
         ),
         source=(
             "Vector3 force\n"

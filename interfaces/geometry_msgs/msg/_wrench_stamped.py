@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._wrench import Wrench
 from interfaces.std_msgs.msg._header import Header
 
@@ -18,11 +18,11 @@ class WrenchStamped(Message):
 
     __ros_type__: ClassVar[str] = "geometry_msgs/msg/WrenchStamped"
     __ros_hash__: ClassVar[str] = "RIHS01_8dc3deaf06b2ab281f9f9a742a8961c328ca7cec16e3fd6586d3a5c83fa78f77"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "geometry_msgs/msg/WrenchStamped",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("wrench", FieldType("geometry_msgs/msg/Wrench")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("wrench", _s.FieldType("geometry_msgs/msg/Wrench")),
         ),
         source=(
             "std_msgs/Header header\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str, UInt8
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["State"]
 
@@ -17,24 +17,24 @@ class State(Message):
 
     __ros_type__: ClassVar[str] = "lifecycle_msgs/msg/State"
     __ros_hash__: ClassVar[str] = "RIHS01_dd2d02b82f3ebc858e53c431b1e6e91f3ffc71436fc81d0715214ac6ee2107a0"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "lifecycle_msgs/msg/State",
         fields=(
-            SpecField("id", FieldType("uint8")),
-            SpecField("label", FieldType("string")),
+            _s.Field("id", _s.FieldType("uint8")),
+            _s.Field("label", _s.FieldType("string")),
         ),
         constants=(
-            Constant("PRIMARY_STATE_UNKNOWN", "uint8", 0, "0"),
-            Constant("PRIMARY_STATE_UNCONFIGURED", "uint8", 1, "1"),
-            Constant("PRIMARY_STATE_INACTIVE", "uint8", 2, "2"),
-            Constant("PRIMARY_STATE_ACTIVE", "uint8", 3, "3"),
-            Constant("PRIMARY_STATE_FINALIZED", "uint8", 4, "4"),
-            Constant("TRANSITION_STATE_CONFIGURING", "uint8", 10, "10"),
-            Constant("TRANSITION_STATE_CLEANINGUP", "uint8", 11, "11"),
-            Constant("TRANSITION_STATE_SHUTTINGDOWN", "uint8", 12, "12"),
-            Constant("TRANSITION_STATE_ACTIVATING", "uint8", 13, "13"),
-            Constant("TRANSITION_STATE_DEACTIVATING", "uint8", 14, "14"),
-            Constant("TRANSITION_STATE_ERRORPROCESSING", "uint8", 15, "15"),
+            _s.Constant("PRIMARY_STATE_UNKNOWN", "uint8", 0, "0"),
+            _s.Constant("PRIMARY_STATE_UNCONFIGURED", "uint8", 1, "1"),
+            _s.Constant("PRIMARY_STATE_INACTIVE", "uint8", 2, "2"),
+            _s.Constant("PRIMARY_STATE_ACTIVE", "uint8", 3, "3"),
+            _s.Constant("PRIMARY_STATE_FINALIZED", "uint8", 4, "4"),
+            _s.Constant("TRANSITION_STATE_CONFIGURING", "uint8", 10, "10"),
+            _s.Constant("TRANSITION_STATE_CLEANINGUP", "uint8", 11, "11"),
+            _s.Constant("TRANSITION_STATE_SHUTTINGDOWN", "uint8", 12, "12"),
+            _s.Constant("TRANSITION_STATE_ACTIVATING", "uint8", 13, "13"),
+            _s.Constant("TRANSITION_STATE_DEACTIVATING", "uint8", 14, "14"),
+            _s.Constant("TRANSITION_STATE_ERRORPROCESSING", "uint8", 15, "15"),
         ),
         source=(
             "uint8 PRIMARY_STATE_UNKNOWN=0\n"

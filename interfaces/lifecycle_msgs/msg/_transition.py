@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str, UInt8
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["Transition"]
 
@@ -17,43 +17,43 @@ class Transition(Message):
 
     __ros_type__: ClassVar[str] = "lifecycle_msgs/msg/Transition"
     __ros_hash__: ClassVar[str] = "RIHS01_c65d7b31ea134cba4f54fc867b817979be799f7452035cd35fac9b7421fb3424"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "lifecycle_msgs/msg/Transition",
         fields=(
-            SpecField("id", FieldType("uint8")),
-            SpecField("label", FieldType("string")),
+            _s.Field("id", _s.FieldType("uint8")),
+            _s.Field("label", _s.FieldType("string")),
         ),
         constants=(
-            Constant("TRANSITION_CREATE", "uint8", 0, "0"),
-            Constant("TRANSITION_CONFIGURE", "uint8", 1, "1"),
-            Constant("TRANSITION_CLEANUP", "uint8", 2, "2"),
-            Constant("TRANSITION_ACTIVATE", "uint8", 3, "3"),
-            Constant("TRANSITION_DEACTIVATE", "uint8", 4, "4"),
-            Constant("TRANSITION_UNCONFIGURED_SHUTDOWN", "uint8", 5, "5"),
-            Constant("TRANSITION_INACTIVE_SHUTDOWN", "uint8", 6, "6"),
-            Constant("TRANSITION_ACTIVE_SHUTDOWN", "uint8", 7, "7"),
-            Constant("TRANSITION_DESTROY", "uint8", 8, "8"),
-            Constant("TRANSITION_ON_CONFIGURE_SUCCESS", "uint8", 10, "10"),
-            Constant("TRANSITION_ON_CONFIGURE_FAILURE", "uint8", 11, "11"),
-            Constant("TRANSITION_ON_CONFIGURE_ERROR", "uint8", 12, "12"),
-            Constant("TRANSITION_ON_CLEANUP_SUCCESS", "uint8", 20, "20"),
-            Constant("TRANSITION_ON_CLEANUP_FAILURE", "uint8", 21, "21"),
-            Constant("TRANSITION_ON_CLEANUP_ERROR", "uint8", 22, "22"),
-            Constant("TRANSITION_ON_ACTIVATE_SUCCESS", "uint8", 30, "30"),
-            Constant("TRANSITION_ON_ACTIVATE_FAILURE", "uint8", 31, "31"),
-            Constant("TRANSITION_ON_ACTIVATE_ERROR", "uint8", 32, "32"),
-            Constant("TRANSITION_ON_DEACTIVATE_SUCCESS", "uint8", 40, "40"),
-            Constant("TRANSITION_ON_DEACTIVATE_FAILURE", "uint8", 41, "41"),
-            Constant("TRANSITION_ON_DEACTIVATE_ERROR", "uint8", 42, "42"),
-            Constant("TRANSITION_ON_SHUTDOWN_SUCCESS", "uint8", 50, "50"),
-            Constant("TRANSITION_ON_SHUTDOWN_FAILURE", "uint8", 51, "51"),
-            Constant("TRANSITION_ON_SHUTDOWN_ERROR", "uint8", 52, "52"),
-            Constant("TRANSITION_ON_ERROR_SUCCESS", "uint8", 60, "60"),
-            Constant("TRANSITION_ON_ERROR_FAILURE", "uint8", 61, "61"),
-            Constant("TRANSITION_ON_ERROR_ERROR", "uint8", 62, "62"),
-            Constant("TRANSITION_CALLBACK_SUCCESS", "uint8", 97, "97"),
-            Constant("TRANSITION_CALLBACK_FAILURE", "uint8", 98, "98"),
-            Constant("TRANSITION_CALLBACK_ERROR", "uint8", 99, "99"),
+            _s.Constant("TRANSITION_CREATE", "uint8", 0, "0"),
+            _s.Constant("TRANSITION_CONFIGURE", "uint8", 1, "1"),
+            _s.Constant("TRANSITION_CLEANUP", "uint8", 2, "2"),
+            _s.Constant("TRANSITION_ACTIVATE", "uint8", 3, "3"),
+            _s.Constant("TRANSITION_DEACTIVATE", "uint8", 4, "4"),
+            _s.Constant("TRANSITION_UNCONFIGURED_SHUTDOWN", "uint8", 5, "5"),
+            _s.Constant("TRANSITION_INACTIVE_SHUTDOWN", "uint8", 6, "6"),
+            _s.Constant("TRANSITION_ACTIVE_SHUTDOWN", "uint8", 7, "7"),
+            _s.Constant("TRANSITION_DESTROY", "uint8", 8, "8"),
+            _s.Constant("TRANSITION_ON_CONFIGURE_SUCCESS", "uint8", 10, "10"),
+            _s.Constant("TRANSITION_ON_CONFIGURE_FAILURE", "uint8", 11, "11"),
+            _s.Constant("TRANSITION_ON_CONFIGURE_ERROR", "uint8", 12, "12"),
+            _s.Constant("TRANSITION_ON_CLEANUP_SUCCESS", "uint8", 20, "20"),
+            _s.Constant("TRANSITION_ON_CLEANUP_FAILURE", "uint8", 21, "21"),
+            _s.Constant("TRANSITION_ON_CLEANUP_ERROR", "uint8", 22, "22"),
+            _s.Constant("TRANSITION_ON_ACTIVATE_SUCCESS", "uint8", 30, "30"),
+            _s.Constant("TRANSITION_ON_ACTIVATE_FAILURE", "uint8", 31, "31"),
+            _s.Constant("TRANSITION_ON_ACTIVATE_ERROR", "uint8", 32, "32"),
+            _s.Constant("TRANSITION_ON_DEACTIVATE_SUCCESS", "uint8", 40, "40"),
+            _s.Constant("TRANSITION_ON_DEACTIVATE_FAILURE", "uint8", 41, "41"),
+            _s.Constant("TRANSITION_ON_DEACTIVATE_ERROR", "uint8", 42, "42"),
+            _s.Constant("TRANSITION_ON_SHUTDOWN_SUCCESS", "uint8", 50, "50"),
+            _s.Constant("TRANSITION_ON_SHUTDOWN_FAILURE", "uint8", 51, "51"),
+            _s.Constant("TRANSITION_ON_SHUTDOWN_ERROR", "uint8", 52, "52"),
+            _s.Constant("TRANSITION_ON_ERROR_SUCCESS", "uint8", 60, "60"),
+            _s.Constant("TRANSITION_ON_ERROR_FAILURE", "uint8", 61, "61"),
+            _s.Constant("TRANSITION_ON_ERROR_ERROR", "uint8", 62, "62"),
+            _s.Constant("TRANSITION_CALLBACK_SUCCESS", "uint8", 97, "97"),
+            _s.Constant("TRANSITION_CALLBACK_FAILURE", "uint8", 98, "98"),
+            _s.Constant("TRANSITION_CALLBACK_ERROR", "uint8", 99, "99"),
         ),
         source=(
             "uint8 TRANSITION_CREATE=0\n"

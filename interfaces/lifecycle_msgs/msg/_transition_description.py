@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.lifecycle_msgs.msg._state import State
 from interfaces.lifecycle_msgs.msg._transition import Transition
 
@@ -18,12 +18,12 @@ class TransitionDescription(Message):
 
     __ros_type__: ClassVar[str] = "lifecycle_msgs/msg/TransitionDescription"
     __ros_hash__: ClassVar[str] = "RIHS01_c5f1cd4bb1ad2ba0e3329d4ac7015c52a674a72c1faf7974c37a33f4f6048b28"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "lifecycle_msgs/msg/TransitionDescription",
         fields=(
-            SpecField("transition", FieldType("lifecycle_msgs/msg/Transition")),
-            SpecField("start_state", FieldType("lifecycle_msgs/msg/State")),
-            SpecField("goal_state", FieldType("lifecycle_msgs/msg/State")),
+            _s.Field("transition", _s.FieldType("lifecycle_msgs/msg/Transition")),
+            _s.Field("start_state", _s.FieldType("lifecycle_msgs/msg/State")),
+            _s.Field("goal_state", _s.FieldType("lifecycle_msgs/msg/State")),
         ),
         source=(
             "Transition transition\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import UInt64
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.lifecycle_msgs.msg._state import State
 from interfaces.lifecycle_msgs.msg._transition import Transition
 
@@ -19,13 +19,13 @@ class TransitionEvent(Message):
 
     __ros_type__: ClassVar[str] = "lifecycle_msgs/msg/TransitionEvent"
     __ros_hash__: ClassVar[str] = "RIHS01_d5f8873a2f0146498f812d7885c7327ce27e463d36811d8792f35ee38c0d6c38"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "lifecycle_msgs/msg/TransitionEvent",
         fields=(
-            SpecField("timestamp", FieldType("uint64")),
-            SpecField("transition", FieldType("lifecycle_msgs/msg/Transition")),
-            SpecField("start_state", FieldType("lifecycle_msgs/msg/State")),
-            SpecField("goal_state", FieldType("lifecycle_msgs/msg/State")),
+            _s.Field("timestamp", _s.FieldType("uint64")),
+            _s.Field("transition", _s.FieldType("lifecycle_msgs/msg/Transition")),
+            _s.Field("start_state", _s.FieldType("lifecycle_msgs/msg/State")),
+            _s.Field("goal_state", _s.FieldType("lifecycle_msgs/msg/State")),
         ),
         source=(
             "uint64 timestamp\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message, Service
 from aiorobo._message_fields import Bool
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.lifecycle_msgs.msg._transition import Transition
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 
@@ -22,10 +22,10 @@ class ChangeState_Request(Message):
 
     __ros_type__: ClassVar[str] = "lifecycle_msgs/srv/ChangeState_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_d74c6f524e14cade7b67e7297190360ed749264af300524fc1456f27cc2a553a"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "lifecycle_msgs/srv/ChangeState_Request",
         fields=(
-            SpecField("transition", FieldType("lifecycle_msgs/msg/Transition")),
+            _s.Field("transition", _s.FieldType("lifecycle_msgs/msg/Transition")),
         ),
         source=(
             "Transition transition\n"
@@ -48,10 +48,10 @@ class ChangeState_Response(Message):
 
     __ros_type__: ClassVar[str] = "lifecycle_msgs/srv/ChangeState_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_e1ddfed0271fefe63767aa71561926e4d9eac0f1ddf9e71a8873eb46b36deac2"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "lifecycle_msgs/srv/ChangeState_Response",
         fields=(
-            SpecField("success", FieldType("bool")),
+            _s.Field("success", _s.FieldType("bool")),
         ),
         source=(
             "bool success\n"
@@ -74,12 +74,12 @@ class ChangeState_Event(Message):
 
     __ros_type__: ClassVar[str] = "lifecycle_msgs/srv/ChangeState_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_bf7f355aca8762a7a51df02eaf4a51024255d15b31b1b68bf0a099673c2709bc"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "lifecycle_msgs/srv/ChangeState_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("lifecycle_msgs/srv/ChangeState_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("lifecycle_msgs/srv/ChangeState_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("lifecycle_msgs/srv/ChangeState_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("lifecycle_msgs/srv/ChangeState_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -108,7 +108,7 @@ class ChangeState(Service):
 
     __ros_type__: ClassVar[str] = "lifecycle_msgs/srv/ChangeState"
     __ros_hash__: ClassVar[str] = "RIHS01_356fe34f0475a43acf54542013af4167b0e729f77ea22ffb045c6ad8e20668e5"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "lifecycle_msgs/srv/ChangeState",
         ChangeState_Request.__ros_spec__,
         ChangeState_Response.__ros_spec__,

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message, Service
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.lifecycle_msgs.msg._state import State
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 
@@ -21,7 +21,7 @@ class GetAvailableStates_Request(Message):
 
     __ros_type__: ClassVar[str] = "lifecycle_msgs/srv/GetAvailableStates_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_c2c0c12de6023822f284929577d4ca2862e0501150010966e8a90b632e4424de"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "lifecycle_msgs/srv/GetAvailableStates_Request",
         source=(
             ""
@@ -34,10 +34,10 @@ class GetAvailableStates_Response(Message):
 
     __ros_type__: ClassVar[str] = "lifecycle_msgs/srv/GetAvailableStates_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_223e0dd5bb8a847ebb9532adaf8b5e2a97e6e68e79faeaabd81a45fb32925bd1"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "lifecycle_msgs/srv/GetAvailableStates_Response",
         fields=(
-            SpecField("available_states", FieldType("lifecycle_msgs/msg/State", ArrayKind.UNBOUNDED)),
+            _s.Field("available_states", _s.FieldType("lifecycle_msgs/msg/State", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "State[] available_states\n"
@@ -60,12 +60,12 @@ class GetAvailableStates_Event(Message):
 
     __ros_type__: ClassVar[str] = "lifecycle_msgs/srv/GetAvailableStates_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_4211b77ace9f7061a6109f184cafc1bf0d5e9af0ae690715b92e23c6ced4c45f"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "lifecycle_msgs/srv/GetAvailableStates_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("lifecycle_msgs/srv/GetAvailableStates_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("lifecycle_msgs/srv/GetAvailableStates_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("lifecycle_msgs/srv/GetAvailableStates_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("lifecycle_msgs/srv/GetAvailableStates_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -94,7 +94,7 @@ class GetAvailableStates(Service):
 
     __ros_type__: ClassVar[str] = "lifecycle_msgs/srv/GetAvailableStates"
     __ros_hash__: ClassVar[str] = "RIHS01_00a07d79d2207d71e81a8cbc1880e5d924cc16d4688ea8e8e06e443dc8f8aa1d"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "lifecycle_msgs/srv/GetAvailableStates",
         GetAvailableStates_Request.__ros_spec__,
         GetAvailableStates_Response.__ros_spec__,

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message, Service
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.lifecycle_msgs.msg._transition_description import TransitionDescription
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 
@@ -21,7 +21,7 @@ class GetAvailableTransitions_Request(Message):
 
     __ros_type__: ClassVar[str] = "lifecycle_msgs/srv/GetAvailableTransitions_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_52a73c0b5d7489bee0df6ddb0aec45c41289d223ff225b58fe11d859ac8109a6"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "lifecycle_msgs/srv/GetAvailableTransitions_Request",
         source=(
             ""
@@ -34,10 +34,10 @@ class GetAvailableTransitions_Response(Message):
 
     __ros_type__: ClassVar[str] = "lifecycle_msgs/srv/GetAvailableTransitions_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_4711339461aadf02bcfff797a198de911f885074bd3f2fe9f7b677ef87f0741c"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "lifecycle_msgs/srv/GetAvailableTransitions_Response",
         fields=(
-            SpecField("available_transitions", FieldType("lifecycle_msgs/msg/TransitionDescription", ArrayKind.UNBOUNDED)),
+            _s.Field("available_transitions", _s.FieldType("lifecycle_msgs/msg/TransitionDescription", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "TransitionDescription[] available_transitions\n"
@@ -60,12 +60,12 @@ class GetAvailableTransitions_Event(Message):
 
     __ros_type__: ClassVar[str] = "lifecycle_msgs/srv/GetAvailableTransitions_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_188e7de007993da873cc247d52906151b38346fdb72a4cc5f78c407c3b5b370f"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "lifecycle_msgs/srv/GetAvailableTransitions_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("lifecycle_msgs/srv/GetAvailableTransitions_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("lifecycle_msgs/srv/GetAvailableTransitions_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("lifecycle_msgs/srv/GetAvailableTransitions_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("lifecycle_msgs/srv/GetAvailableTransitions_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -94,7 +94,7 @@ class GetAvailableTransitions(Service):
 
     __ros_type__: ClassVar[str] = "lifecycle_msgs/srv/GetAvailableTransitions"
     __ros_hash__: ClassVar[str] = "RIHS01_59b7ecefce0982a8a844b9f2c4f14764c1c4543cc55e72924e2aa4adad83e9bc"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "lifecycle_msgs/srv/GetAvailableTransitions",
         GetAvailableTransitions_Request.__ros_spec__,
         GetAvailableTransitions_Response.__ros_spec__,

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message, Service
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.lifecycle_msgs.msg._state import State
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 
@@ -21,7 +21,7 @@ class GetState_Request(Message):
 
     __ros_type__: ClassVar[str] = "lifecycle_msgs/srv/GetState_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_77a9c844e7975f15bc2221e8bbebafc4d118afb78c7f7071eef91f83f940f2f6"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "lifecycle_msgs/srv/GetState_Request",
         source=(
             ""
@@ -34,10 +34,10 @@ class GetState_Response(Message):
 
     __ros_type__: ClassVar[str] = "lifecycle_msgs/srv/GetState_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_fe249babab472e42cb5653b5d6a6b0c42a003b0fdfb84851aea3fde08760b4f5"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "lifecycle_msgs/srv/GetState_Response",
         fields=(
-            SpecField("current_state", FieldType("lifecycle_msgs/msg/State")),
+            _s.Field("current_state", _s.FieldType("lifecycle_msgs/msg/State")),
         ),
         source=(
             "State current_state\n"
@@ -60,12 +60,12 @@ class GetState_Event(Message):
 
     __ros_type__: ClassVar[str] = "lifecycle_msgs/srv/GetState_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_4ac077d336db33726a95700398b95c34f326ecd27162b3f85cd7f85b4a55a75a"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "lifecycle_msgs/srv/GetState_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("lifecycle_msgs/srv/GetState_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("lifecycle_msgs/srv/GetState_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("lifecycle_msgs/srv/GetState_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("lifecycle_msgs/srv/GetState_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -94,7 +94,7 @@ class GetState(Service):
 
     __ros_type__: ClassVar[str] = "lifecycle_msgs/srv/GetState"
     __ros_hash__: ClassVar[str] = "RIHS01_800a0a5aae599782b02932de0caf563f6dc4e7e94b794eadde075ba2cbef9795"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "lifecycle_msgs/srv/GetState",
         GetState_Request.__ros_spec__,
         GetState_Response.__ros_spec__,

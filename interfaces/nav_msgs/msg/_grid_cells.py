@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float32
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._point import Point
 from interfaces.std_msgs.msg._header import Header
 
@@ -22,13 +22,13 @@ class GridCells(Message):
 
     __ros_type__: ClassVar[str] = "nav_msgs/msg/GridCells"
     __ros_hash__: ClassVar[str] = "RIHS01_bb99c2f5d0a04750745a81ec6a8147aa373cce5bd17c8cd6507f2413354a6933"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "nav_msgs/msg/GridCells",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("cell_width", FieldType("float32")),
-            SpecField("cell_height", FieldType("float32")),
-            SpecField("cells", FieldType("geometry_msgs/msg/Point", ArrayKind.UNBOUNDED)),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("cell_width", _s.FieldType("float32")),
+            _s.Field("cell_height", _s.FieldType("float32")),
+            _s.Field("cells", _s.FieldType("geometry_msgs/msg/Point", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "std_msgs/Header header\n"

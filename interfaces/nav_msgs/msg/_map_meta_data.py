@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float32, UInt32
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.builtin_interfaces.msg._time import Time
 from interfaces.geometry_msgs.msg._pose import Pose
 
@@ -19,14 +19,14 @@ class MapMetaData(Message):
 
     __ros_type__: ClassVar[str] = "nav_msgs/msg/MapMetaData"
     __ros_hash__: ClassVar[str] = "RIHS01_2772d4b2000ef2b35dbaeb80fd3946c1369f817fb4f75677d916d27c17d763c8"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "nav_msgs/msg/MapMetaData",
         fields=(
-            SpecField("map_load_time", FieldType("builtin_interfaces/msg/Time")),
-            SpecField("resolution", FieldType("float32")),
-            SpecField("width", FieldType("uint32")),
-            SpecField("height", FieldType("uint32")),
-            SpecField("origin", FieldType("geometry_msgs/msg/Pose")),
+            _s.Field("map_load_time", _s.FieldType("builtin_interfaces/msg/Time")),
+            _s.Field("resolution", _s.FieldType("float32")),
+            _s.Field("width", _s.FieldType("uint32")),
+            _s.Field("height", _s.FieldType("uint32")),
+            _s.Field("origin", _s.FieldType("geometry_msgs/msg/Pose")),
         ),
         source=(
             "builtin_interfaces/Time map_load_time\n"

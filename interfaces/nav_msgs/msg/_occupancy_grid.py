@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.nav_msgs.msg._map_meta_data import MapMetaData
 from interfaces.std_msgs.msg._header import Header
 
@@ -24,12 +24,12 @@ class OccupancyGrid(Message):
 
     __ros_type__: ClassVar[str] = "nav_msgs/msg/OccupancyGrid"
     __ros_hash__: ClassVar[str] = "RIHS01_8d348150c12913a31ee0ec170fbf25089e4745d17035792a1ba94d6f0bc0cfc7"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "nav_msgs/msg/OccupancyGrid",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("info", FieldType("nav_msgs/msg/MapMetaData")),
-            SpecField("data", FieldType("int8", ArrayKind.UNBOUNDED)),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("info", _s.FieldType("nav_msgs/msg/MapMetaData")),
+            _s.Field("data", _s.FieldType("int8", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "std_msgs/Header header\n"

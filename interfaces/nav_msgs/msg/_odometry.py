@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._pose_with_covariance import PoseWithCovariance
 from interfaces.geometry_msgs.msg._twist_with_covariance import TwistWithCovariance
 from interfaces.std_msgs.msg._header import Header
@@ -20,13 +20,13 @@ class Odometry(Message):
 
     __ros_type__: ClassVar[str] = "nav_msgs/msg/Odometry"
     __ros_hash__: ClassVar[str] = "RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "nav_msgs/msg/Odometry",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("child_frame_id", FieldType("string")),
-            SpecField("pose", FieldType("geometry_msgs/msg/PoseWithCovariance")),
-            SpecField("twist", FieldType("geometry_msgs/msg/TwistWithCovariance")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("child_frame_id", _s.FieldType("string")),
+            _s.Field("pose", _s.FieldType("geometry_msgs/msg/PoseWithCovariance")),
+            _s.Field("twist", _s.FieldType("geometry_msgs/msg/TwistWithCovariance")),
         ),
         source=(
             "std_msgs/Header header\n"

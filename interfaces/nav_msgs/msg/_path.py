@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._pose_stamped import PoseStamped
 from interfaces.std_msgs.msg._header import Header
 
@@ -21,11 +21,11 @@ class Path(Message):
 
     __ros_type__: ClassVar[str] = "nav_msgs/msg/Path"
     __ros_hash__: ClassVar[str] = "RIHS01_1957a5bb3cee5da65c4e52e52b65a93df227efce4c20f8458b36e73066ca334b"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "nav_msgs/msg/Path",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("poses", FieldType("geometry_msgs/msg/PoseStamped", ArrayKind.UNBOUNDED)),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("poses", _s.FieldType("geometry_msgs/msg/PoseStamped", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "std_msgs/Header header\n"

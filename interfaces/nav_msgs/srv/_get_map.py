@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message, Service
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.nav_msgs.msg._occupancy_grid import OccupancyGrid
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 
@@ -21,7 +21,7 @@ class GetMap_Request(Message):
 
     __ros_type__: ClassVar[str] = "nav_msgs/srv/GetMap_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_b531e302f1bd6a81f8a5e03453266c378b1f711b4296000c1c0f53a40e00a7c4"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "nav_msgs/srv/GetMap_Request",
         source=(
             ""
@@ -34,10 +34,10 @@ class GetMap_Response(Message):
 
     __ros_type__: ClassVar[str] = "nav_msgs/srv/GetMap_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_45246f7a2ff0cbfa46e13865d4b95929ebb6d2846d1b85a20ad51030f4690dc2"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "nav_msgs/srv/GetMap_Response",
         fields=(
-            SpecField("map", FieldType("nav_msgs/msg/OccupancyGrid")),
+            _s.Field("map", _s.FieldType("nav_msgs/msg/OccupancyGrid")),
         ),
         source=(
             "OccupancyGrid map\n"
@@ -60,12 +60,12 @@ class GetMap_Event(Message):
 
     __ros_type__: ClassVar[str] = "nav_msgs/srv/GetMap_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_a7ccc266ea4796564e253156024ef4e829dd3e3c424fed3b11e3118aab3971d7"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "nav_msgs/srv/GetMap_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("nav_msgs/srv/GetMap_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("nav_msgs/srv/GetMap_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("nav_msgs/srv/GetMap_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("nav_msgs/srv/GetMap_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -94,7 +94,7 @@ class GetMap(Service):
 
     __ros_type__: ClassVar[str] = "nav_msgs/srv/GetMap"
     __ros_hash__: ClassVar[str] = "RIHS01_c8ae77c9995b3554b5ba80e4d4d443f970ac65143102a1d893ec24fc07b31147"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "nav_msgs/srv/GetMap",
         GetMap_Request.__ros_spec__,
         GetMap_Response.__ros_spec__,

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message, Service
 from aiorobo._message_fields import Float32
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._pose_stamped import PoseStamped
 from interfaces.nav_msgs.msg._path import Path
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
@@ -23,12 +23,12 @@ class GetPlan_Request(Message):
 
     __ros_type__: ClassVar[str] = "nav_msgs/srv/GetPlan_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_f1bb9fab287948b4432a4a7e4f529e7ea6269cd06269ee8fcb911fdb4acd23c3"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "nav_msgs/srv/GetPlan_Request",
         fields=(
-            SpecField("start", FieldType("geometry_msgs/msg/PoseStamped")),
-            SpecField("goal", FieldType("geometry_msgs/msg/PoseStamped")),
-            SpecField("tolerance", FieldType("float32")),
+            _s.Field("start", _s.FieldType("geometry_msgs/msg/PoseStamped")),
+            _s.Field("goal", _s.FieldType("geometry_msgs/msg/PoseStamped")),
+            _s.Field("tolerance", _s.FieldType("float32")),
         ),
         source=(
             "geometry_msgs/PoseStamped start\n"
@@ -57,10 +57,10 @@ class GetPlan_Response(Message):
 
     __ros_type__: ClassVar[str] = "nav_msgs/srv/GetPlan_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_30a947cd360777929073296c368c591dc2117a89c15b7a975a6faa0a901836fd"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "nav_msgs/srv/GetPlan_Response",
         fields=(
-            SpecField("plan", FieldType("nav_msgs/msg/Path")),
+            _s.Field("plan", _s.FieldType("nav_msgs/msg/Path")),
         ),
         source=(
             "Path plan\n"
@@ -83,12 +83,12 @@ class GetPlan_Event(Message):
 
     __ros_type__: ClassVar[str] = "nav_msgs/srv/GetPlan_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_2550c2e32e7ee24d4806e10847958e1fc37e2631a63dd83f5512fa02ac0cdda5"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "nav_msgs/srv/GetPlan_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("nav_msgs/srv/GetPlan_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("nav_msgs/srv/GetPlan_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("nav_msgs/srv/GetPlan_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("nav_msgs/srv/GetPlan_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -117,7 +117,7 @@ class GetPlan(Service):
 
     __ros_type__: ClassVar[str] = "nav_msgs/srv/GetPlan"
     __ros_hash__: ClassVar[str] = "RIHS01_234f7aff100f5edb8150366601687b027bcdc253db47decb88fff846193fe5e8"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "nav_msgs/srv/GetPlan",
         GetPlan_Request.__ros_spec__,
         GetPlan_Response.__ros_spec__,

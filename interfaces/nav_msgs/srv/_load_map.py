@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message, Service
 from aiorobo._message_fields import Str, UInt8
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.nav_msgs.msg._occupancy_grid import OccupancyGrid
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 
@@ -22,10 +22,10 @@ class LoadMap_Request(Message):
 
     __ros_type__: ClassVar[str] = "nav_msgs/srv/LoadMap_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_0f8fe3aac433c977d7c2f8b57ab1c3a17677e24880d76919b69e4208e99f5132"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "nav_msgs/srv/LoadMap_Request",
         fields=(
-            SpecField("map_url", FieldType("string")),
+            _s.Field("map_url", _s.FieldType("string")),
         ),
         source=(
             "string map_url\n"
@@ -48,18 +48,18 @@ class LoadMap_Response(Message):
 
     __ros_type__: ClassVar[str] = "nav_msgs/srv/LoadMap_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_e7970ddf9f58e10d34b5eae6d2baca31b2b3e2f2fe6d082b3aae2a5f92777b2a"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "nav_msgs/srv/LoadMap_Response",
         fields=(
-            SpecField("map", FieldType("nav_msgs/msg/OccupancyGrid")),
-            SpecField("result", FieldType("uint8")),
+            _s.Field("map", _s.FieldType("nav_msgs/msg/OccupancyGrid")),
+            _s.Field("result", _s.FieldType("uint8")),
         ),
         constants=(
-            Constant("RESULT_SUCCESS", "uint8", 0, "0"),
-            Constant("RESULT_MAP_DOES_NOT_EXIST", "uint8", 1, "1"),
-            Constant("RESULT_INVALID_MAP_DATA", "uint8", 2, "2"),
-            Constant("RESULT_INVALID_MAP_METADATA", "uint8", 3, "3"),
-            Constant("RESULT_UNDEFINED_FAILURE", "uint8", 255, "255"),
+            _s.Constant("RESULT_SUCCESS", "uint8", 0, "0"),
+            _s.Constant("RESULT_MAP_DOES_NOT_EXIST", "uint8", 1, "1"),
+            _s.Constant("RESULT_INVALID_MAP_DATA", "uint8", 2, "2"),
+            _s.Constant("RESULT_INVALID_MAP_METADATA", "uint8", 3, "3"),
+            _s.Constant("RESULT_UNDEFINED_FAILURE", "uint8", 255, "255"),
         ),
         source=(
             "uint8 RESULT_SUCCESS=0\n"
@@ -96,12 +96,12 @@ class LoadMap_Event(Message):
 
     __ros_type__: ClassVar[str] = "nav_msgs/srv/LoadMap_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_a7907dcbaf7a052cc96c8c716992591dc006ad26ee2841329a7e06a4a33339c7"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "nav_msgs/srv/LoadMap_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("nav_msgs/srv/LoadMap_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("nav_msgs/srv/LoadMap_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("nav_msgs/srv/LoadMap_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("nav_msgs/srv/LoadMap_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -130,7 +130,7 @@ class LoadMap(Service):
 
     __ros_type__: ClassVar[str] = "nav_msgs/srv/LoadMap"
     __ros_hash__: ClassVar[str] = "RIHS01_1a192ac56c40fed2767dac26f0b371785372276bd465c902676d2dca135aae5a"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "nav_msgs/srv/LoadMap",
         LoadMap_Request.__ros_spec__,
         LoadMap_Response.__ros_spec__,

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message, Service
 from aiorobo._message_fields import Bool
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._pose_with_covariance_stamped import PoseWithCovarianceStamped
 from interfaces.nav_msgs.msg._occupancy_grid import OccupancyGrid
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
@@ -23,11 +23,11 @@ class SetMap_Request(Message):
 
     __ros_type__: ClassVar[str] = "nav_msgs/srv/SetMap_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_5a83a0c20af4d79248fc3287524bf358b603fb5a05818b5ec85b50fa6e5d0266"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "nav_msgs/srv/SetMap_Request",
         fields=(
-            SpecField("map", FieldType("nav_msgs/msg/OccupancyGrid")),
-            SpecField("initial_pose", FieldType("geometry_msgs/msg/PoseWithCovarianceStamped")),
+            _s.Field("map", _s.FieldType("nav_msgs/msg/OccupancyGrid")),
+            _s.Field("initial_pose", _s.FieldType("geometry_msgs/msg/PoseWithCovarianceStamped")),
         ),
         source=(
             "nav_msgs/OccupancyGrid map\n"
@@ -53,10 +53,10 @@ class SetMap_Response(Message):
 
     __ros_type__: ClassVar[str] = "nav_msgs/srv/SetMap_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_e7251879322c7b12285b9c191d68d27495b6dede051f3cd79b0bf334147b7375"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "nav_msgs/srv/SetMap_Response",
         fields=(
-            SpecField("success", FieldType("bool")),
+            _s.Field("success", _s.FieldType("bool")),
         ),
         source=(
             "bool success\n"
@@ -79,12 +79,12 @@ class SetMap_Event(Message):
 
     __ros_type__: ClassVar[str] = "nav_msgs/srv/SetMap_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_68371c7e20b5f04c60581c63c676a033f4530beb507dbb88732cdd5750d60d7f"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "nav_msgs/srv/SetMap_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("nav_msgs/srv/SetMap_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("nav_msgs/srv/SetMap_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("nav_msgs/srv/SetMap_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("nav_msgs/srv/SetMap_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -113,7 +113,7 @@ class SetMap(Service):
 
     __ros_type__: ClassVar[str] = "nav_msgs/srv/SetMap"
     __ros_hash__: ClassVar[str] = "RIHS01_5e11a5b2ca53d8ae85b666a019f16c9904ebc787828f1f566c4e048a1ddedfb4"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "nav_msgs/srv/SetMap",
         SetMap_Request.__ros_spec__,
         SetMap_Response.__ros_spec__,

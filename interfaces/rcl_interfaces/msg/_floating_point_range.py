@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float64
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["FloatingPointRange"]
 
@@ -17,12 +17,12 @@ class FloatingPointRange(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/msg/FloatingPointRange"
     __ros_hash__: ClassVar[str] = "RIHS01_e6af23a23c177fee5f3075c8b1e435162a9b63c863d78c06017460b49684262d"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/msg/FloatingPointRange",
         fields=(
-            SpecField("from_value", FieldType("float64")),
-            SpecField("to_value", FieldType("float64")),
-            SpecField("step", FieldType("float64")),
+            _s.Field("from_value", _s.FieldType("float64")),
+            _s.Field("to_value", _s.FieldType("float64")),
+            _s.Field("step", _s.FieldType("float64")),
         ),
         source=(
             "float64 from_value\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Int64, UInt64
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["IntegerRange"]
 
@@ -17,12 +17,12 @@ class IntegerRange(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/msg/IntegerRange"
     __ros_hash__: ClassVar[str] = "RIHS01_f7b7fdc0f65f07702e099218e13288c3963bcb9345bde78b560e6cd19800fc5a"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/msg/IntegerRange",
         fields=(
-            SpecField("from_value", FieldType("int64")),
-            SpecField("to_value", FieldType("int64")),
-            SpecField("step", FieldType("uint64")),
+            _s.Field("from_value", _s.FieldType("int64")),
+            _s.Field("to_value", _s.FieldType("int64")),
+            _s.Field("step", _s.FieldType("uint64")),
         ),
         source=(
             "int64 from_value\n"

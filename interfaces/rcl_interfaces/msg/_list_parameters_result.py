@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -20,11 +20,11 @@ class ListParametersResult(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/msg/ListParametersResult"
     __ros_hash__: ClassVar[str] = "RIHS01_237ae3428413dcbcfb452b510c42355f3a2b021dc091afa3e18526d57022f1cd"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/msg/ListParametersResult",
         fields=(
-            SpecField("names", FieldType("string", ArrayKind.UNBOUNDED)),
-            SpecField("prefixes", FieldType("string", ArrayKind.UNBOUNDED)),
+            _s.Field("names", _s.FieldType("string", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("prefixes", _s.FieldType("string", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "string[] names\n"

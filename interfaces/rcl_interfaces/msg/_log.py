@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str, UInt32, UInt8
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.builtin_interfaces.msg._time import Time
 
 __all__ = ["Log"]
@@ -18,23 +18,23 @@ class Log(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/msg/Log"
     __ros_hash__: ClassVar[str] = "RIHS01_e28ce254ca8abc06abf92773b74602cdbf116ed34fbaf294fb9f81da9f318eac"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/msg/Log",
         fields=(
-            SpecField("stamp", FieldType("builtin_interfaces/msg/Time")),
-            SpecField("level", FieldType("uint8")),
-            SpecField("name", FieldType("string")),
-            SpecField("msg", FieldType("string")),
-            SpecField("file", FieldType("string")),
-            SpecField("function", FieldType("string")),
-            SpecField("line", FieldType("uint32")),
+            _s.Field("stamp", _s.FieldType("builtin_interfaces/msg/Time")),
+            _s.Field("level", _s.FieldType("uint8")),
+            _s.Field("name", _s.FieldType("string")),
+            _s.Field("msg", _s.FieldType("string")),
+            _s.Field("file", _s.FieldType("string")),
+            _s.Field("function", _s.FieldType("string")),
+            _s.Field("line", _s.FieldType("uint32")),
         ),
         constants=(
-            Constant("DEBUG", "uint8", 10, "10"),
-            Constant("INFO", "uint8", 20, "20"),
-            Constant("WARN", "uint8", 30, "30"),
-            Constant("ERROR", "uint8", 40, "40"),
-            Constant("FATAL", "uint8", 50, "50"),
+            _s.Constant("DEBUG", "uint8", 10, "10"),
+            _s.Constant("INFO", "uint8", 20, "20"),
+            _s.Constant("WARN", "uint8", 30, "30"),
+            _s.Constant("ERROR", "uint8", 40, "40"),
+            _s.Constant("FATAL", "uint8", 50, "50"),
         ),
         source=(
             "uint8 DEBUG=10\n"

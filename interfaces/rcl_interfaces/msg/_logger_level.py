@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str, UInt32
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["LoggerLevel"]
 
@@ -17,19 +17,19 @@ class LoggerLevel(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/msg/LoggerLevel"
     __ros_hash__: ClassVar[str] = "RIHS01_95785cc42f048ab4f395af65035aeaf2181d8e1c7a44edb8ad4558445fdb43c0"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/msg/LoggerLevel",
         fields=(
-            SpecField("name", FieldType("string")),
-            SpecField("level", FieldType("uint32")),
+            _s.Field("name", _s.FieldType("string")),
+            _s.Field("level", _s.FieldType("uint32")),
         ),
         constants=(
-            Constant("LOG_LEVEL_UNKNOWN", "uint8", 0, "0"),
-            Constant("LOG_LEVEL_DEBUG", "uint8", 10, "10"),
-            Constant("LOG_LEVEL_INFO", "uint8", 20, "20"),
-            Constant("LOG_LEVEL_WARN", "uint8", 30, "30"),
-            Constant("LOG_LEVEL_ERROR", "uint8", 40, "40"),
-            Constant("LOG_LEVEL_FATAL", "uint8", 50, "50"),
+            _s.Constant("LOG_LEVEL_UNKNOWN", "uint8", 0, "0"),
+            _s.Constant("LOG_LEVEL_DEBUG", "uint8", 10, "10"),
+            _s.Constant("LOG_LEVEL_INFO", "uint8", 20, "20"),
+            _s.Constant("LOG_LEVEL_WARN", "uint8", 30, "30"),
+            _s.Constant("LOG_LEVEL_ERROR", "uint8", 40, "40"),
+            _s.Constant("LOG_LEVEL_FATAL", "uint8", 50, "50"),
         ),
         source=(
             "uint8 LOG_LEVEL_UNKNOWN=0\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.rcl_interfaces.msg._parameter_value import ParameterValue
 
 __all__ = ["Parameter"]
@@ -18,11 +18,11 @@ class Parameter(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/msg/Parameter"
     __ros_hash__: ClassVar[str] = "RIHS01_ddfe6442cffc462317adb5c92536a7b6dd55858c5c3e1e328165a6b73c2831af"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/msg/Parameter",
         fields=(
-            SpecField("name", FieldType("string")),
-            SpecField("value", FieldType("rcl_interfaces/msg/ParameterValue")),
+            _s.Field("name", _s.FieldType("string")),
+            _s.Field("value", _s.FieldType("rcl_interfaces/msg/ParameterValue")),
         ),
         source=(
             "string name\n"

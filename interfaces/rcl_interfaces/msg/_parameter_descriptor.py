@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Bool, Str, UInt8
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.rcl_interfaces.msg._floating_point_range import FloatingPointRange
 from interfaces.rcl_interfaces.msg._integer_range import IntegerRange
 
@@ -22,17 +22,17 @@ class ParameterDescriptor(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/msg/ParameterDescriptor"
     __ros_hash__: ClassVar[str] = "RIHS01_52175dbfda6c51153101d33d2a9da05743f66f02d5ab2ca9ec4709b46b73d704"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/msg/ParameterDescriptor",
         fields=(
-            SpecField("name", FieldType("string")),
-            SpecField("type", FieldType("uint8")),
-            SpecField("description", FieldType("string")),
-            SpecField("additional_constraints", FieldType("string")),
-            SpecField("read_only", FieldType("bool"), default=False, default_text="false"),
-            SpecField("dynamic_typing", FieldType("bool"), default=False, default_text="false"),
-            SpecField("floating_point_range", FieldType("rcl_interfaces/msg/FloatingPointRange", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("integer_range", FieldType("rcl_interfaces/msg/IntegerRange", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("name", _s.FieldType("string")),
+            _s.Field("type", _s.FieldType("uint8")),
+            _s.Field("description", _s.FieldType("string")),
+            _s.Field("additional_constraints", _s.FieldType("string")),
+            _s.Field("read_only", _s.FieldType("bool"), default=False, default_text="false"),
+            _s.Field("dynamic_typing", _s.FieldType("bool"), default=False, default_text="false"),
+            _s.Field("floating_point_range", _s.FieldType("rcl_interfaces/msg/FloatingPointRange", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("integer_range", _s.FieldType("rcl_interfaces/msg/IntegerRange", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "string name\n"

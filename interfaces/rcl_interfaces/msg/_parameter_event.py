@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.builtin_interfaces.msg._time import Time
 from interfaces.rcl_interfaces.msg._parameter import Parameter
 
@@ -22,14 +22,14 @@ class ParameterEvent(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/msg/ParameterEvent"
     __ros_hash__: ClassVar[str] = "RIHS01_043e627780fcad87a22d225bc2a037361dba713fca6a6b9f4b869a5aa0393204"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/msg/ParameterEvent",
         fields=(
-            SpecField("stamp", FieldType("builtin_interfaces/msg/Time")),
-            SpecField("node", FieldType("string")),
-            SpecField("new_parameters", FieldType("rcl_interfaces/msg/Parameter", ArrayKind.UNBOUNDED)),
-            SpecField("changed_parameters", FieldType("rcl_interfaces/msg/Parameter", ArrayKind.UNBOUNDED)),
-            SpecField("deleted_parameters", FieldType("rcl_interfaces/msg/Parameter", ArrayKind.UNBOUNDED)),
+            _s.Field("stamp", _s.FieldType("builtin_interfaces/msg/Time")),
+            _s.Field("node", _s.FieldType("string")),
+            _s.Field("new_parameters", _s.FieldType("rcl_interfaces/msg/Parameter", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("changed_parameters", _s.FieldType("rcl_interfaces/msg/Parameter", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("deleted_parameters", _s.FieldType("rcl_interfaces/msg/Parameter", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "builtin_interfaces/Time stamp\n"

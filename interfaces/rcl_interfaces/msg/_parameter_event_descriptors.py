@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.rcl_interfaces.msg._parameter_descriptor import ParameterDescriptor
 
 if TYPE_CHECKING:
@@ -20,12 +20,12 @@ class ParameterEventDescriptors(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/msg/ParameterEventDescriptors"
     __ros_hash__: ClassVar[str] = "RIHS01_456f90915d72ef69379e702ef3ba2a115098ff677eab9c0080fa11239c6b147e"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/msg/ParameterEventDescriptors",
         fields=(
-            SpecField("new_parameters", FieldType("rcl_interfaces/msg/ParameterDescriptor", ArrayKind.UNBOUNDED)),
-            SpecField("changed_parameters", FieldType("rcl_interfaces/msg/ParameterDescriptor", ArrayKind.UNBOUNDED)),
-            SpecField("deleted_parameters", FieldType("rcl_interfaces/msg/ParameterDescriptor", ArrayKind.UNBOUNDED)),
+            _s.Field("new_parameters", _s.FieldType("rcl_interfaces/msg/ParameterDescriptor", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("changed_parameters", _s.FieldType("rcl_interfaces/msg/ParameterDescriptor", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("deleted_parameters", _s.FieldType("rcl_interfaces/msg/ParameterDescriptor", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "ParameterDescriptor[] new_parameters\n"

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["ParameterType"]
 
@@ -16,19 +16,19 @@ class ParameterType(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/msg/ParameterType"
     __ros_hash__: ClassVar[str] = "RIHS01_df29ed057a834862187be24dd187d981790ff3ea6502f4cd27b432cbc42c6d46"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/msg/ParameterType",
         constants=(
-            Constant("PARAMETER_NOT_SET", "uint8", 0, "0"),
-            Constant("PARAMETER_BOOL", "uint8", 1, "1"),
-            Constant("PARAMETER_INTEGER", "uint8", 2, "2"),
-            Constant("PARAMETER_DOUBLE", "uint8", 3, "3"),
-            Constant("PARAMETER_STRING", "uint8", 4, "4"),
-            Constant("PARAMETER_BYTE_ARRAY", "uint8", 5, "5"),
-            Constant("PARAMETER_BOOL_ARRAY", "uint8", 6, "6"),
-            Constant("PARAMETER_INTEGER_ARRAY", "uint8", 7, "7"),
-            Constant("PARAMETER_DOUBLE_ARRAY", "uint8", 8, "8"),
-            Constant("PARAMETER_STRING_ARRAY", "uint8", 9, "9"),
+            _s.Constant("PARAMETER_NOT_SET", "uint8", 0, "0"),
+            _s.Constant("PARAMETER_BOOL", "uint8", 1, "1"),
+            _s.Constant("PARAMETER_INTEGER", "uint8", 2, "2"),
+            _s.Constant("PARAMETER_DOUBLE", "uint8", 3, "3"),
+            _s.Constant("PARAMETER_STRING", "uint8", 4, "4"),
+            _s.Constant("PARAMETER_BYTE_ARRAY", "uint8", 5, "5"),
+            _s.Constant("PARAMETER_BOOL_ARRAY", "uint8", 6, "6"),
+            _s.Constant("PARAMETER_INTEGER_ARRAY", "uint8", 7, "7"),
+            _s.Constant("PARAMETER_DOUBLE_ARRAY", "uint8", 8, "8"),
+            _s.Constant("PARAMETER_STRING_ARRAY", "uint8", 9, "9"),
         ),
         source=(
             "uint8 PARAMETER_NOT_SET=0\n"

@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Bool, Float64, Int64, Str, UInt8, array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -22,19 +22,19 @@ class ParameterValue(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/msg/ParameterValue"
     __ros_hash__: ClassVar[str] = "RIHS01_115fc089a387e23c7ecd3525c9189c379109119d6ab82e8dfbde0fdf6a7f9b68"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/msg/ParameterValue",
         fields=(
-            SpecField("type", FieldType("uint8")),
-            SpecField("bool_value", FieldType("bool")),
-            SpecField("integer_value", FieldType("int64")),
-            SpecField("double_value", FieldType("float64")),
-            SpecField("string_value", FieldType("string")),
-            SpecField("byte_array_value", FieldType("byte", ArrayKind.UNBOUNDED)),
-            SpecField("bool_array_value", FieldType("bool", ArrayKind.UNBOUNDED)),
-            SpecField("integer_array_value", FieldType("int64", ArrayKind.UNBOUNDED)),
-            SpecField("double_array_value", FieldType("float64", ArrayKind.UNBOUNDED)),
-            SpecField("string_array_value", FieldType("string", ArrayKind.UNBOUNDED)),
+            _s.Field("type", _s.FieldType("uint8")),
+            _s.Field("bool_value", _s.FieldType("bool")),
+            _s.Field("integer_value", _s.FieldType("int64")),
+            _s.Field("double_value", _s.FieldType("float64")),
+            _s.Field("string_value", _s.FieldType("string")),
+            _s.Field("byte_array_value", _s.FieldType("byte", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("bool_array_value", _s.FieldType("bool", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("integer_array_value", _s.FieldType("int64", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("double_array_value", _s.FieldType("float64", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("string_array_value", _s.FieldType("string", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "uint8 type\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Bool, Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["SetLoggerLevelsResult"]
 
@@ -17,11 +17,11 @@ class SetLoggerLevelsResult(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/msg/SetLoggerLevelsResult"
     __ros_hash__: ClassVar[str] = "RIHS01_9316e5e679a5b72d2dd7fd80c539bae9e106fa0890a06dc5da3a8177a3ff6909"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/msg/SetLoggerLevelsResult",
         fields=(
-            SpecField("successful", FieldType("bool")),
-            SpecField("reason", FieldType("string")),
+            _s.Field("successful", _s.FieldType("bool")),
+            _s.Field("reason", _s.FieldType("string")),
         ),
         source=(
             "bool successful\n"

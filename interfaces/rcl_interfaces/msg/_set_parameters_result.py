@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Bool, Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["SetParametersResult"]
 
@@ -17,11 +17,11 @@ class SetParametersResult(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/msg/SetParametersResult"
     __ros_hash__: ClassVar[str] = "RIHS01_cfcc0fb0371ee5159b403960ef4300f8f9d2f1fd6117c8666b7f9654d528a9b1"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/msg/SetParametersResult",
         fields=(
-            SpecField("successful", FieldType("bool")),
-            SpecField("reason", FieldType("string")),
+            _s.Field("successful", _s.FieldType("bool")),
+            _s.Field("reason", _s.FieldType("string")),
         ),
         source=(
             "bool successful\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message, Service
 from aiorobo._message_fields import Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.rcl_interfaces.msg._parameter_descriptor import ParameterDescriptor
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 
@@ -22,10 +22,10 @@ class DescribeParameters_Request(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/DescribeParameters_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_05dd1c2bc87dec2627105c8070d6f9725c781a4f2ab852975bf105462b82b644"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/DescribeParameters_Request",
         fields=(
-            SpecField("names", FieldType("string", ArrayKind.UNBOUNDED)),
+            _s.Field("names", _s.FieldType("string", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "string[] names\n"
@@ -48,10 +48,10 @@ class DescribeParameters_Response(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/DescribeParameters_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_ad6747319613c6131589e062e095b469a46cc764f7d0f12a001a49e6cd893995"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/DescribeParameters_Response",
         fields=(
-            SpecField("descriptors", FieldType("rcl_interfaces/msg/ParameterDescriptor", ArrayKind.UNBOUNDED)),
+            _s.Field("descriptors", _s.FieldType("rcl_interfaces/msg/ParameterDescriptor", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "ParameterDescriptor[] descriptors\n"
@@ -74,12 +74,12 @@ class DescribeParameters_Event(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/DescribeParameters_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_3deba64c035093033c690184834441551a53128ea2539f71f2596fbc4ed9de43"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/DescribeParameters_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("rcl_interfaces/srv/DescribeParameters_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("rcl_interfaces/srv/DescribeParameters_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("rcl_interfaces/srv/DescribeParameters_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("rcl_interfaces/srv/DescribeParameters_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -108,7 +108,7 @@ class DescribeParameters(Service):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/DescribeParameters"
     __ros_hash__: ClassVar[str] = "RIHS01_845b484d71eb0673dae682f2e3ba3c4851a65a3dcfb97bddd82c5b57e91e4cff"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "rcl_interfaces/srv/DescribeParameters",
         DescribeParameters_Request.__ros_spec__,
         DescribeParameters_Response.__ros_spec__,

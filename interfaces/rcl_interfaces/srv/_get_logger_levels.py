@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message, Service
 from aiorobo._message_fields import Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.rcl_interfaces.msg._logger_level import LoggerLevel
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 
@@ -22,10 +22,10 @@ class GetLoggerLevels_Request(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/GetLoggerLevels_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_490ace424a5f5b14cb4e1e95030d7fe366d8df0fd9fe4d03b44d6009504fd2cc"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/GetLoggerLevels_Request",
         fields=(
-            SpecField("names", FieldType("string", ArrayKind.UNBOUNDED)),
+            _s.Field("names", _s.FieldType("string", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "string[] names\n"
@@ -48,10 +48,10 @@ class GetLoggerLevels_Response(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/GetLoggerLevels_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_228685d350911d213047abe756f5bf566d2f76b359c4e9fac16e5ef652aff910"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/GetLoggerLevels_Response",
         fields=(
-            SpecField("levels", FieldType("rcl_interfaces/msg/LoggerLevel", ArrayKind.UNBOUNDED)),
+            _s.Field("levels", _s.FieldType("rcl_interfaces/msg/LoggerLevel", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "LoggerLevel[] levels\n"
@@ -74,12 +74,12 @@ class GetLoggerLevels_Event(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/GetLoggerLevels_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_c835a586d832cb17c01c512f8ffd449fd5384f5bd33fb44d76329d875d1f0875"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/GetLoggerLevels_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("rcl_interfaces/srv/GetLoggerLevels_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("rcl_interfaces/srv/GetLoggerLevels_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("rcl_interfaces/srv/GetLoggerLevels_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("rcl_interfaces/srv/GetLoggerLevels_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -108,7 +108,7 @@ class GetLoggerLevels(Service):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/GetLoggerLevels"
     __ros_hash__: ClassVar[str] = "RIHS01_03bf1bebd0d6514c7ed0ba7c5e08dc9f2f39c759fe99e1e30ea4157d7674f72d"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "rcl_interfaces/srv/GetLoggerLevels",
         GetLoggerLevels_Request.__ros_spec__,
         GetLoggerLevels_Response.__ros_spec__,

@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message, Service
 from aiorobo._message_fields import Str, array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 
 if TYPE_CHECKING:
@@ -23,10 +23,10 @@ class GetParameterTypes_Request(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/GetParameterTypes_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_87d7ec5ef545d4daa289d500025d31fb2437bc8b8365ca367161c4dac4be33fd"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/GetParameterTypes_Request",
         fields=(
-            SpecField("names", FieldType("string", ArrayKind.UNBOUNDED)),
+            _s.Field("names", _s.FieldType("string", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "string[] names\n"
@@ -49,10 +49,10 @@ class GetParameterTypes_Response(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/GetParameterTypes_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_ac1335dce67c478e669434f6ac2fbff34fcd529580f272d3006785ba8b54e47f"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/GetParameterTypes_Response",
         fields=(
-            SpecField("types", FieldType("uint8", ArrayKind.UNBOUNDED)),
+            _s.Field("types", _s.FieldType("uint8", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "uint8[] types\n"
@@ -75,12 +75,12 @@ class GetParameterTypes_Event(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/GetParameterTypes_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_9516adca0cc885d46a59c2362fb8eb5f4906b046518266f8c645b454b0dddc60"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/GetParameterTypes_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("rcl_interfaces/srv/GetParameterTypes_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("rcl_interfaces/srv/GetParameterTypes_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("rcl_interfaces/srv/GetParameterTypes_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("rcl_interfaces/srv/GetParameterTypes_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -109,7 +109,7 @@ class GetParameterTypes(Service):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/GetParameterTypes"
     __ros_hash__: ClassVar[str] = "RIHS01_da199c878688b3e530bdfe3ca8f74cb9fa0c303101e980a9e8f260e25e1c80ca"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "rcl_interfaces/srv/GetParameterTypes",
         GetParameterTypes_Request.__ros_spec__,
         GetParameterTypes_Response.__ros_spec__,

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message, Service
 from aiorobo._message_fields import Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.rcl_interfaces.msg._parameter_value import ParameterValue
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 
@@ -22,10 +22,10 @@ class GetParameters_Request(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/GetParameters_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_135a9e1c3d7cebef792f6687d7ddf99949b21a0bd9a320d863a9110a3f5cf4d6"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/GetParameters_Request",
         fields=(
-            SpecField("names", FieldType("string", ArrayKind.UNBOUNDED)),
+            _s.Field("names", _s.FieldType("string", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "string[] names\n"
@@ -48,10 +48,10 @@ class GetParameters_Response(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/GetParameters_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_9fa773b46e39cc5d02db6224d8fd520bb9caeeffc2b27c96c1e59431baba9f2a"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/GetParameters_Response",
         fields=(
-            SpecField("values", FieldType("rcl_interfaces/msg/ParameterValue", ArrayKind.UNBOUNDED)),
+            _s.Field("values", _s.FieldType("rcl_interfaces/msg/ParameterValue", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "ParameterValue[] values\n"
@@ -74,12 +74,12 @@ class GetParameters_Event(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/GetParameters_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_84eeb9247b09067c35bd8750d5c8555b700e394a616737c4624f15ae02e64c4d"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/GetParameters_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("rcl_interfaces/srv/GetParameters_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("rcl_interfaces/srv/GetParameters_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("rcl_interfaces/srv/GetParameters_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("rcl_interfaces/srv/GetParameters_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -108,7 +108,7 @@ class GetParameters(Service):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/GetParameters"
     __ros_hash__: ClassVar[str] = "RIHS01_bf9803d5c74cf989a5de3e0c2e99444599a627c7ff75f97b8c05b01003675cbc"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "rcl_interfaces/srv/GetParameters",
         GetParameters_Request.__ros_spec__,
         GetParameters_Response.__ros_spec__,

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message, Service
 from aiorobo._message_fields import Str, UInt64
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.rcl_interfaces.msg._list_parameters_result import ListParametersResult
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 
@@ -22,14 +22,14 @@ class ListParameters_Request(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/ListParameters_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_a1b0b5d6b967a5b8ac5bc8563c3ea678f349e312a6a4967227c5a96bc5ce38df"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/ListParameters_Request",
         fields=(
-            SpecField("prefixes", FieldType("string", ArrayKind.UNBOUNDED)),
-            SpecField("depth", FieldType("uint64")),
+            _s.Field("prefixes", _s.FieldType("string", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("depth", _s.FieldType("uint64")),
         ),
         constants=(
-            Constant("DEPTH_RECURSIVE", "uint64", 0, "0"),
+            _s.Constant("DEPTH_RECURSIVE", "uint64", 0, "0"),
         ),
         source=(
             "uint64 DEPTH_RECURSIVE=0\n"
@@ -58,10 +58,10 @@ class ListParameters_Response(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/ListParameters_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_31b937b82de3612426be79f231e386259f97e8dc843e3f2845288b4bfa296bdd"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/ListParameters_Response",
         fields=(
-            SpecField("result", FieldType("rcl_interfaces/msg/ListParametersResult")),
+            _s.Field("result", _s.FieldType("rcl_interfaces/msg/ListParametersResult")),
         ),
         source=(
             "ListParametersResult result\n"
@@ -84,12 +84,12 @@ class ListParameters_Event(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/ListParameters_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_89c5b5aaf68ec925ae9bbc5569ee21de82959b4d1496dbd498792ad825b9b292"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/ListParameters_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("rcl_interfaces/srv/ListParameters_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("rcl_interfaces/srv/ListParameters_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("rcl_interfaces/srv/ListParameters_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("rcl_interfaces/srv/ListParameters_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -118,7 +118,7 @@ class ListParameters(Service):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/ListParameters"
     __ros_hash__: ClassVar[str] = "RIHS01_3e6062bfbb27bfb8730d4cef2558221f51a11646d78e7bb30a1e83afac3aad9d"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "rcl_interfaces/srv/ListParameters",
         ListParameters_Request.__ros_spec__,
         ListParameters_Response.__ros_spec__,

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message, Service
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.rcl_interfaces.msg._logger_level import LoggerLevel
 from interfaces.rcl_interfaces.msg._set_logger_levels_result import SetLoggerLevelsResult
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
@@ -22,10 +22,10 @@ class SetLoggerLevels_Request(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/SetLoggerLevels_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_4e7768e0f4c749205f35bc05449f83fad18c42de52c16b1934d66c2f68ffd862"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/SetLoggerLevels_Request",
         fields=(
-            SpecField("levels", FieldType("rcl_interfaces/msg/LoggerLevel", ArrayKind.UNBOUNDED)),
+            _s.Field("levels", _s.FieldType("rcl_interfaces/msg/LoggerLevel", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "LoggerLevel[] levels\n"
@@ -48,10 +48,10 @@ class SetLoggerLevels_Response(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/SetLoggerLevels_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_ba51739027e57cb9120015737f4618579684047d862b2b16a76bc399d987d6d3"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/SetLoggerLevels_Response",
         fields=(
-            SpecField("results", FieldType("rcl_interfaces/msg/SetLoggerLevelsResult", ArrayKind.UNBOUNDED)),
+            _s.Field("results", _s.FieldType("rcl_interfaces/msg/SetLoggerLevelsResult", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "SetLoggerLevelsResult[] results\n"
@@ -74,12 +74,12 @@ class SetLoggerLevels_Event(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/SetLoggerLevels_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_ce7d563c54edbff5addfea9ae8f8bcb7ba755673cdc0761064ec0d4adf18b6d9"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/SetLoggerLevels_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("rcl_interfaces/srv/SetLoggerLevels_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("rcl_interfaces/srv/SetLoggerLevels_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("rcl_interfaces/srv/SetLoggerLevels_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("rcl_interfaces/srv/SetLoggerLevels_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -108,7 +108,7 @@ class SetLoggerLevels(Service):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/SetLoggerLevels"
     __ros_hash__: ClassVar[str] = "RIHS01_3ff86cb4e91fbf9abae15c234ecc874448de6ece8e193401c077cf116e4f6d78"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "rcl_interfaces/srv/SetLoggerLevels",
         SetLoggerLevels_Request.__ros_spec__,
         SetLoggerLevels_Response.__ros_spec__,

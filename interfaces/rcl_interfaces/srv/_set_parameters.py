@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message, Service
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.rcl_interfaces.msg._parameter import Parameter
 from interfaces.rcl_interfaces.msg._set_parameters_result import SetParametersResult
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
@@ -22,10 +22,10 @@ class SetParameters_Request(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/SetParameters_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_130d46386b7e84ea9ecf60608a4d83cbe5e5cb7c6cc5b712b7a4e3a6c254e932"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/SetParameters_Request",
         fields=(
-            SpecField("parameters", FieldType("rcl_interfaces/msg/Parameter", ArrayKind.UNBOUNDED)),
+            _s.Field("parameters", _s.FieldType("rcl_interfaces/msg/Parameter", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "Parameter[] parameters\n"
@@ -48,10 +48,10 @@ class SetParameters_Response(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/SetParameters_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_7a0e8140a0b8d98308fa81a5403a766e610af29a239caf54b7553227906fc266"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/SetParameters_Response",
         fields=(
-            SpecField("results", FieldType("rcl_interfaces/msg/SetParametersResult", ArrayKind.UNBOUNDED)),
+            _s.Field("results", _s.FieldType("rcl_interfaces/msg/SetParametersResult", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "SetParametersResult[] results\n"
@@ -74,12 +74,12 @@ class SetParameters_Event(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/SetParameters_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_5060f52369bcff7f9dbd6eca21ee521859e471e71b33a8a8df26d5236fe54a80"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/SetParameters_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("rcl_interfaces/srv/SetParameters_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("rcl_interfaces/srv/SetParameters_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("rcl_interfaces/srv/SetParameters_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("rcl_interfaces/srv/SetParameters_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -108,7 +108,7 @@ class SetParameters(Service):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/SetParameters"
     __ros_hash__: ClassVar[str] = "RIHS01_56eed9a67e169f9cb6c1f987bc88f868c14a8fc9f743a263bc734c154015d7e0"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "rcl_interfaces/srv/SetParameters",
         SetParameters_Request.__ros_spec__,
         SetParameters_Response.__ros_spec__,

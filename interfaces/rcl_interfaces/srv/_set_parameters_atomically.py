@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message, Service
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.rcl_interfaces.msg._parameter import Parameter
 from interfaces.rcl_interfaces.msg._set_parameters_result import SetParametersResult
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
@@ -22,10 +22,10 @@ class SetParametersAtomically_Request(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/SetParametersAtomically_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_db0bd950ed5ed867a0e90b225e44dea382d762c0762ff3e0ee842190042a59e5"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/SetParametersAtomically_Request",
         fields=(
-            SpecField("parameters", FieldType("rcl_interfaces/msg/Parameter", ArrayKind.UNBOUNDED)),
+            _s.Field("parameters", _s.FieldType("rcl_interfaces/msg/Parameter", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "Parameter[] parameters\n"
@@ -48,10 +48,10 @@ class SetParametersAtomically_Response(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/SetParametersAtomically_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_31b1a38c5b0b9d893ee24da45f69638f4561c78461d82d52750f429b534502b8"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/SetParametersAtomically_Response",
         fields=(
-            SpecField("result", FieldType("rcl_interfaces/msg/SetParametersResult")),
+            _s.Field("result", _s.FieldType("rcl_interfaces/msg/SetParametersResult")),
         ),
         source=(
             "SetParametersResult result\n"
@@ -74,12 +74,12 @@ class SetParametersAtomically_Event(Message):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/SetParametersAtomically_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_42fc0821e6e8fcff2b150cefc7d8269f0ce65139e1dc715b15267a4bcf63a189"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rcl_interfaces/srv/SetParametersAtomically_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("rcl_interfaces/srv/SetParametersAtomically_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("rcl_interfaces/srv/SetParametersAtomically_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("rcl_interfaces/srv/SetParametersAtomically_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("rcl_interfaces/srv/SetParametersAtomically_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -108,7 +108,7 @@ class SetParametersAtomically(Service):
 
     __ros_type__: ClassVar[str] = "rcl_interfaces/srv/SetParametersAtomically"
     __ros_hash__: ClassVar[str] = "RIHS01_0e192ef259c07fc3c07a13191d27002222e65e00ccec653ca05e856f79285fcd"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "rcl_interfaces/srv/SetParametersAtomically",
         SetParametersAtomically_Request.__ros_spec__,
         SetParametersAtomically_Response.__ros_spec__,

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.builtin_interfaces.msg._time import Time
 
 __all__ = ["Clock"]
@@ -17,10 +17,10 @@ class Clock(Message):
 
     __ros_type__: ClassVar[str] = "rosgraph_msgs/msg/Clock"
     __ros_hash__: ClassVar[str] = "RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "rosgraph_msgs/msg/Clock",
         fields=(
-            SpecField("clock", FieldType("builtin_interfaces/msg/Time")),
+            _s.Field("clock", _s.FieldType("builtin_interfaces/msg/Time")),
         ),
         source=(
             "builtin_interfaces/Time clock\n"

@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str, UInt32, array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.sensor_msgs.msg._region_of_interest import RegionOfInterest
 from interfaces.std_msgs.msg._header import Header
 
@@ -24,20 +24,20 @@ class CameraInfo(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/CameraInfo"
     __ros_hash__: ClassVar[str] = "RIHS01_b3dfd68ff46c9d56c80fd3bd4ed22c7a4ddce8c8348f2f59c299e73118e7e275"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/CameraInfo",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("height", FieldType("uint32")),
-            SpecField("width", FieldType("uint32")),
-            SpecField("distortion_model", FieldType("string")),
-            SpecField("d", FieldType("float64", ArrayKind.UNBOUNDED)),
-            SpecField("k", FieldType("float64", ArrayKind.FIXED, array_size=9)),
-            SpecField("r", FieldType("float64", ArrayKind.FIXED, array_size=9)),
-            SpecField("p", FieldType("float64", ArrayKind.FIXED, array_size=12)),
-            SpecField("binning_x", FieldType("uint32")),
-            SpecField("binning_y", FieldType("uint32")),
-            SpecField("roi", FieldType("sensor_msgs/msg/RegionOfInterest")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("height", _s.FieldType("uint32")),
+            _s.Field("width", _s.FieldType("uint32")),
+            _s.Field("distortion_model", _s.FieldType("string")),
+            _s.Field("d", _s.FieldType("float64", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("k", _s.FieldType("float64", _s.ArrayKind.FIXED, array_size=9)),
+            _s.Field("r", _s.FieldType("float64", _s.ArrayKind.FIXED, array_size=9)),
+            _s.Field("p", _s.FieldType("float64", _s.ArrayKind.FIXED, array_size=12)),
+            _s.Field("binning_x", _s.FieldType("uint32")),
+            _s.Field("binning_y", _s.FieldType("uint32")),
+            _s.Field("roi", _s.FieldType("sensor_msgs/msg/RegionOfInterest")),
         ),
         source=(
             "std_msgs/Header header\n"

@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str, array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -22,11 +22,11 @@ class ChannelFloat32(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/ChannelFloat32"
     __ros_hash__: ClassVar[str] = "RIHS01_92665437ddf39346f4ba39ee32e648390605b633cc077d40f4bd4d7b58af6cd4"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/ChannelFloat32",
         fields=(
-            SpecField("name", FieldType("string")),
-            SpecField("values", FieldType("float32", ArrayKind.UNBOUNDED)),
+            _s.Field("name", _s.FieldType("string")),
+            _s.Field("values", _s.FieldType("float32", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "string name\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float64
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.std_msgs.msg._header import Header
 
 __all__ = ["FluidPressure"]
@@ -18,12 +18,12 @@ class FluidPressure(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/FluidPressure"
     __ros_hash__: ClassVar[str] = "RIHS01_22dfb2b145a0bd5a31a1ac3882a1b32148b51d9b2f3bab250290d66f3595bc32"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/FluidPressure",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("fluid_pressure", FieldType("float64")),
-            SpecField("variance", FieldType("float64")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("fluid_pressure", _s.FieldType("float64")),
+            _s.Field("variance", _s.FieldType("float64")),
         ),
         source=(
             "std_msgs/Header header\n"

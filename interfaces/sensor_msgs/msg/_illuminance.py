@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float64
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.std_msgs.msg._header import Header
 
 __all__ = ["Illuminance"]
@@ -18,12 +18,12 @@ class Illuminance(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/Illuminance"
     __ros_hash__: ClassVar[str] = "RIHS01_b954b25f452fcf81a91c9c2a7e3b3fd85c4c873d452aecb3cfd8fd1da732a22d"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/Illuminance",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("illuminance", FieldType("float64")),
-            SpecField("variance", FieldType("float64")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("illuminance", _s.FieldType("float64")),
+            _s.Field("variance", _s.FieldType("float64")),
         ),
         source=(
             "std_msgs/Header header\n"

@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str, UInt32, UInt8, array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.std_msgs.msg._header import Header
 
 if TYPE_CHECKING:
@@ -23,16 +23,16 @@ class Image(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/Image"
     __ros_hash__: ClassVar[str] = "RIHS01_d31d41a9a4c4bc8eae9be757b0beed306564f7526c88ea6a4588fb9582527d47"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/Image",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("height", FieldType("uint32")),
-            SpecField("width", FieldType("uint32")),
-            SpecField("encoding", FieldType("string")),
-            SpecField("is_bigendian", FieldType("uint8")),
-            SpecField("step", FieldType("uint32")),
-            SpecField("data", FieldType("uint8", ArrayKind.UNBOUNDED)),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("height", _s.FieldType("uint32")),
+            _s.Field("width", _s.FieldType("uint32")),
+            _s.Field("encoding", _s.FieldType("string")),
+            _s.Field("is_bigendian", _s.FieldType("uint8")),
+            _s.Field("step", _s.FieldType("uint32")),
+            _s.Field("data", _s.FieldType("uint8", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "std_msgs/Header header\n"

@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._quaternion import Quaternion
 from interfaces.geometry_msgs.msg._vector3 import Vector3
 from interfaces.std_msgs.msg._header import Header
@@ -25,16 +25,16 @@ class Imu(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/Imu"
     __ros_hash__: ClassVar[str] = "RIHS01_7d9a00ff131080897a5ec7e26e315954b8eae3353c3f995c55faf71574000b5b"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/Imu",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("orientation", FieldType("geometry_msgs/msg/Quaternion")),
-            SpecField("orientation_covariance", FieldType("float64", ArrayKind.FIXED, array_size=9)),
-            SpecField("angular_velocity", FieldType("geometry_msgs/msg/Vector3")),
-            SpecField("angular_velocity_covariance", FieldType("float64", ArrayKind.FIXED, array_size=9)),
-            SpecField("linear_acceleration", FieldType("geometry_msgs/msg/Vector3")),
-            SpecField("linear_acceleration_covariance", FieldType("float64", ArrayKind.FIXED, array_size=9)),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("orientation", _s.FieldType("geometry_msgs/msg/Quaternion")),
+            _s.Field("orientation_covariance", _s.FieldType("float64", _s.ArrayKind.FIXED, array_size=9)),
+            _s.Field("angular_velocity", _s.FieldType("geometry_msgs/msg/Vector3")),
+            _s.Field("angular_velocity_covariance", _s.FieldType("float64", _s.ArrayKind.FIXED, array_size=9)),
+            _s.Field("linear_acceleration", _s.FieldType("geometry_msgs/msg/Vector3")),
+            _s.Field("linear_acceleration_covariance", _s.FieldType("float64", _s.ArrayKind.FIXED, array_size=9)),
         ),
         source=(
             "std_msgs/Header header\n"

@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str, array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.std_msgs.msg._header import Header
 
 if TYPE_CHECKING:
@@ -23,14 +23,14 @@ class JointState(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/JointState"
     __ros_hash__: ClassVar[str] = "RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/JointState",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("name", FieldType("string", ArrayKind.UNBOUNDED)),
-            SpecField("position", FieldType("float64", ArrayKind.UNBOUNDED)),
-            SpecField("velocity", FieldType("float64", ArrayKind.UNBOUNDED)),
-            SpecField("effort", FieldType("float64", ArrayKind.UNBOUNDED)),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("name", _s.FieldType("string", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("position", _s.FieldType("float64", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("velocity", _s.FieldType("float64", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("effort", _s.FieldType("float64", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "std_msgs/Header header\n"

@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.std_msgs.msg._header import Header
 
 if TYPE_CHECKING:
@@ -23,12 +23,12 @@ class Joy(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/Joy"
     __ros_hash__: ClassVar[str] = "RIHS01_0d356c79cad3401e35ffeb75a96a96e08be3ef896b8b83841d73e890989372c5"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/Joy",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("axes", FieldType("float32", ArrayKind.UNBOUNDED)),
-            SpecField("buttons", FieldType("int32", ArrayKind.UNBOUNDED)),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("axes", _s.FieldType("float32", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("buttons", _s.FieldType("int32", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "std_msgs/Header header\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float32, UInt8
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["JoyFeedback"]
 
@@ -17,17 +17,17 @@ class JoyFeedback(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/JoyFeedback"
     __ros_hash__: ClassVar[str] = "RIHS01_231dd362f71d6fc08272770d07120ad5fe5874ce2dbac70109b28986834290cd"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/JoyFeedback",
         fields=(
-            SpecField("type", FieldType("uint8")),
-            SpecField("id", FieldType("uint8")),
-            SpecField("intensity", FieldType("float32")),
+            _s.Field("type", _s.FieldType("uint8")),
+            _s.Field("id", _s.FieldType("uint8")),
+            _s.Field("intensity", _s.FieldType("float32")),
         ),
         constants=(
-            Constant("TYPE_LED", "uint8", 0, "0"),
-            Constant("TYPE_RUMBLE", "uint8", 1, "1"),
-            Constant("TYPE_BUZZER", "uint8", 2, "2"),
+            _s.Constant("TYPE_LED", "uint8", 0, "0"),
+            _s.Constant("TYPE_RUMBLE", "uint8", 1, "1"),
+            _s.Constant("TYPE_BUZZER", "uint8", 2, "2"),
         ),
         source=(
             "uint8 TYPE_LED=0\n"

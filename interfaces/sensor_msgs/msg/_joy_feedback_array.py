@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.sensor_msgs.msg._joy_feedback import JoyFeedback
 
 if TYPE_CHECKING:
@@ -20,10 +20,10 @@ class JoyFeedbackArray(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/JoyFeedbackArray"
     __ros_hash__: ClassVar[str] = "RIHS01_3287c32e1b688cae04555e465443df3cca7dae76ee4ebf85c4658d585037bcaa"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/JoyFeedbackArray",
         fields=(
-            SpecField("array", FieldType("sensor_msgs/msg/JoyFeedback", ArrayKind.UNBOUNDED)),
+            _s.Field("array", _s.FieldType("sensor_msgs/msg/JoyFeedback", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "JoyFeedback[] array\n"

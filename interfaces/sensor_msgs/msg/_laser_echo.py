@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -22,10 +22,10 @@ class LaserEcho(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/LaserEcho"
     __ros_hash__: ClassVar[str] = "RIHS01_0fbc05a0db7d37fe52c0f0375356db55da0046f7ef5bd27ca6b34bd0582bc952"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/LaserEcho",
         fields=(
-            SpecField("echoes", FieldType("float32", ArrayKind.UNBOUNDED)),
+            _s.Field("echoes", _s.FieldType("float32", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "float32[] echoes\n"

@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float32, array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.std_msgs.msg._header import Header
 
 if TYPE_CHECKING:
@@ -23,19 +23,19 @@ class LaserScan(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/LaserScan"
     __ros_hash__: ClassVar[str] = "RIHS01_64c191398013af96509d518dac71d5164f9382553fce5c1f8cca5be7924bd828"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/LaserScan",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("angle_min", FieldType("float32")),
-            SpecField("angle_max", FieldType("float32")),
-            SpecField("angle_increment", FieldType("float32")),
-            SpecField("time_increment", FieldType("float32")),
-            SpecField("scan_time", FieldType("float32")),
-            SpecField("range_min", FieldType("float32")),
-            SpecField("range_max", FieldType("float32")),
-            SpecField("ranges", FieldType("float32", ArrayKind.UNBOUNDED)),
-            SpecField("intensities", FieldType("float32", ArrayKind.UNBOUNDED)),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("angle_min", _s.FieldType("float32")),
+            _s.Field("angle_max", _s.FieldType("float32")),
+            _s.Field("angle_increment", _s.FieldType("float32")),
+            _s.Field("time_increment", _s.FieldType("float32")),
+            _s.Field("scan_time", _s.FieldType("float32")),
+            _s.Field("range_min", _s.FieldType("float32")),
+            _s.Field("range_max", _s.FieldType("float32")),
+            _s.Field("ranges", _s.FieldType("float32", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("intensities", _s.FieldType("float32", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "std_msgs/Header header\n"

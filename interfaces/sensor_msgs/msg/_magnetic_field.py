@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._vector3 import Vector3
 from interfaces.std_msgs.msg._header import Header
 
@@ -24,12 +24,12 @@ class MagneticField(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/MagneticField"
     __ros_hash__: ClassVar[str] = "RIHS01_e80f32f56a20486c9923008fc1a1db07bbb273cbbf6a5b3bfa00835ee00e4dff"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/MagneticField",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("magnetic_field", FieldType("geometry_msgs/msg/Vector3")),
-            SpecField("magnetic_field_covariance", FieldType("float64", ArrayKind.FIXED, array_size=9)),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("magnetic_field", _s.FieldType("geometry_msgs/msg/Vector3")),
+            _s.Field("magnetic_field_covariance", _s.FieldType("float64", _s.ArrayKind.FIXED, array_size=9)),
         ),
         source=(
             "std_msgs/Header header\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._transform import Transform
 from interfaces.geometry_msgs.msg._twist import Twist
 from interfaces.geometry_msgs.msg._wrench import Wrench
@@ -24,14 +24,14 @@ class MultiDOFJointState(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/MultiDOFJointState"
     __ros_hash__: ClassVar[str] = "RIHS01_4d4ded702cfba7ff3ec783835c1a1425f75e53939a430ff355d1fee4b3bbc40b"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/MultiDOFJointState",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("joint_names", FieldType("string", ArrayKind.UNBOUNDED)),
-            SpecField("transforms", FieldType("geometry_msgs/msg/Transform", ArrayKind.UNBOUNDED)),
-            SpecField("twist", FieldType("geometry_msgs/msg/Twist", ArrayKind.UNBOUNDED)),
-            SpecField("wrench", FieldType("geometry_msgs/msg/Wrench", ArrayKind.UNBOUNDED)),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("joint_names", _s.FieldType("string", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("transforms", _s.FieldType("geometry_msgs/msg/Transform", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("twist", _s.FieldType("geometry_msgs/msg/Twist", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("wrench", _s.FieldType("geometry_msgs/msg/Wrench", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "std_msgs/Header header\n"

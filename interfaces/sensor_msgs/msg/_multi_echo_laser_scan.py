@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float32
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.sensor_msgs.msg._laser_echo import LaserEcho
 from interfaces.std_msgs.msg._header import Header
 
@@ -22,19 +22,19 @@ class MultiEchoLaserScan(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/MultiEchoLaserScan"
     __ros_hash__: ClassVar[str] = "RIHS01_ba5eac341cd5bbb2701527aa4568e8baec172b69cadb9a1945d6f149d087ee48"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/MultiEchoLaserScan",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("angle_min", FieldType("float32")),
-            SpecField("angle_max", FieldType("float32")),
-            SpecField("angle_increment", FieldType("float32")),
-            SpecField("time_increment", FieldType("float32")),
-            SpecField("scan_time", FieldType("float32")),
-            SpecField("range_min", FieldType("float32")),
-            SpecField("range_max", FieldType("float32")),
-            SpecField("ranges", FieldType("sensor_msgs/msg/LaserEcho", ArrayKind.UNBOUNDED)),
-            SpecField("intensities", FieldType("sensor_msgs/msg/LaserEcho", ArrayKind.UNBOUNDED)),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("angle_min", _s.FieldType("float32")),
+            _s.Field("angle_max", _s.FieldType("float32")),
+            _s.Field("angle_increment", _s.FieldType("float32")),
+            _s.Field("time_increment", _s.FieldType("float32")),
+            _s.Field("scan_time", _s.FieldType("float32")),
+            _s.Field("range_min", _s.FieldType("float32")),
+            _s.Field("range_max", _s.FieldType("float32")),
+            _s.Field("ranges", _s.FieldType("sensor_msgs/msg/LaserEcho", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("intensities", _s.FieldType("sensor_msgs/msg/LaserEcho", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "std_msgs/Header header\n"

@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float64, UInt8, array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.sensor_msgs.msg._nav_sat_status import NavSatStatus
 from interfaces.std_msgs.msg._header import Header
 
@@ -24,22 +24,22 @@ class NavSatFix(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/NavSatFix"
     __ros_hash__: ClassVar[str] = "RIHS01_62223ab3fe210a15976021da7afddc9e200dc9ec75231c1b6a557fc598a65404"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/NavSatFix",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("status", FieldType("sensor_msgs/msg/NavSatStatus")),
-            SpecField("latitude", FieldType("float64")),
-            SpecField("longitude", FieldType("float64")),
-            SpecField("altitude", FieldType("float64")),
-            SpecField("position_covariance", FieldType("float64", ArrayKind.FIXED, array_size=9)),
-            SpecField("position_covariance_type", FieldType("uint8")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("status", _s.FieldType("sensor_msgs/msg/NavSatStatus")),
+            _s.Field("latitude", _s.FieldType("float64")),
+            _s.Field("longitude", _s.FieldType("float64")),
+            _s.Field("altitude", _s.FieldType("float64")),
+            _s.Field("position_covariance", _s.FieldType("float64", _s.ArrayKind.FIXED, array_size=9)),
+            _s.Field("position_covariance_type", _s.FieldType("uint8")),
         ),
         constants=(
-            Constant("COVARIANCE_TYPE_UNKNOWN", "uint8", 0, "0"),
-            Constant("COVARIANCE_TYPE_APPROXIMATED", "uint8", 1, "1"),
-            Constant("COVARIANCE_TYPE_DIAGONAL_KNOWN", "uint8", 2, "2"),
-            Constant("COVARIANCE_TYPE_KNOWN", "uint8", 3, "3"),
+            _s.Constant("COVARIANCE_TYPE_UNKNOWN", "uint8", 0, "0"),
+            _s.Constant("COVARIANCE_TYPE_APPROXIMATED", "uint8", 1, "1"),
+            _s.Constant("COVARIANCE_TYPE_DIAGONAL_KNOWN", "uint8", 2, "2"),
+            _s.Constant("COVARIANCE_TYPE_KNOWN", "uint8", 3, "3"),
         ),
         source=(
             "std_msgs/Header header\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Int8, UInt16
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["NavSatStatus"]
 
@@ -17,23 +17,23 @@ class NavSatStatus(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/NavSatStatus"
     __ros_hash__: ClassVar[str] = "RIHS01_d1ed3befa628e09571bd273b888ba1c1fd187c9a5e0006b385d7e5e9095a3204"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/NavSatStatus",
         fields=(
-            SpecField("status", FieldType("int8"), default=-2, default_text="-2"),
-            SpecField("service", FieldType("uint16")),
+            _s.Field("status", _s.FieldType("int8"), default=-2, default_text="-2"),
+            _s.Field("service", _s.FieldType("uint16")),
         ),
         constants=(
-            Constant("STATUS_UNKNOWN", "int8", -2, "-2"),
-            Constant("STATUS_NO_FIX", "int8", -1, "-1"),
-            Constant("STATUS_FIX", "int8", 0, "0"),
-            Constant("STATUS_SBAS_FIX", "int8", 1, "1"),
-            Constant("STATUS_GBAS_FIX", "int8", 2, "2"),
-            Constant("SERVICE_UNKNOWN", "uint16", 0, "0"),
-            Constant("SERVICE_GPS", "uint16", 1, "1"),
-            Constant("SERVICE_GLONASS", "uint16", 2, "2"),
-            Constant("SERVICE_COMPASS", "uint16", 4, "4"),
-            Constant("SERVICE_GALILEO", "uint16", 8, "8"),
+            _s.Constant("STATUS_UNKNOWN", "int8", -2, "-2"),
+            _s.Constant("STATUS_NO_FIX", "int8", -1, "-1"),
+            _s.Constant("STATUS_FIX", "int8", 0, "0"),
+            _s.Constant("STATUS_SBAS_FIX", "int8", 1, "1"),
+            _s.Constant("STATUS_GBAS_FIX", "int8", 2, "2"),
+            _s.Constant("SERVICE_UNKNOWN", "uint16", 0, "0"),
+            _s.Constant("SERVICE_GPS", "uint16", 1, "1"),
+            _s.Constant("SERVICE_GLONASS", "uint16", 2, "2"),
+            _s.Constant("SERVICE_COMPASS", "uint16", 4, "4"),
+            _s.Constant("SERVICE_GALILEO", "uint16", 8, "8"),
         ),
         source=(
             "int8 STATUS_UNKNOWN=-2\n"

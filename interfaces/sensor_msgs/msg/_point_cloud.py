@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._point32 import Point32
 from interfaces.sensor_msgs.msg._channel_float32 import ChannelFloat32
 from interfaces.std_msgs.msg._header import Header
@@ -22,12 +22,12 @@ class PointCloud(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/PointCloud"
     __ros_hash__: ClassVar[str] = "RIHS01_614593df71d3c2b9bd4604a71b750fd218f0d65c045ea988b713719455a65b3b"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/PointCloud",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("points", FieldType("geometry_msgs/msg/Point32", ArrayKind.UNBOUNDED)),
-            SpecField("channels", FieldType("sensor_msgs/msg/ChannelFloat32", ArrayKind.UNBOUNDED)),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("points", _s.FieldType("geometry_msgs/msg/Point32", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("channels", _s.FieldType("sensor_msgs/msg/ChannelFloat32", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "std_msgs/Header header\n"

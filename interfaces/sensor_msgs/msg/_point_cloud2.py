@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Bool, UInt32, array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.sensor_msgs.msg._point_field import PointField
 from interfaces.std_msgs.msg._header import Header
 
@@ -24,18 +24,18 @@ class PointCloud2(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/PointCloud2"
     __ros_hash__: ClassVar[str] = "RIHS01_9198cabf7da3796ae6fe19c4cb3bdd3525492988c70522628af5daa124bae2b5"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/PointCloud2",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("height", FieldType("uint32")),
-            SpecField("width", FieldType("uint32")),
-            SpecField("fields", FieldType("sensor_msgs/msg/PointField", ArrayKind.UNBOUNDED)),
-            SpecField("is_bigendian", FieldType("bool")),
-            SpecField("point_step", FieldType("uint32")),
-            SpecField("row_step", FieldType("uint32")),
-            SpecField("data", FieldType("uint8", ArrayKind.UNBOUNDED)),
-            SpecField("is_dense", FieldType("bool")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("height", _s.FieldType("uint32")),
+            _s.Field("width", _s.FieldType("uint32")),
+            _s.Field("fields", _s.FieldType("sensor_msgs/msg/PointField", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("is_bigendian", _s.FieldType("bool")),
+            _s.Field("point_step", _s.FieldType("uint32")),
+            _s.Field("row_step", _s.FieldType("uint32")),
+            _s.Field("data", _s.FieldType("uint8", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("is_dense", _s.FieldType("bool")),
         ),
         source=(
             "std_msgs/Header header\n"

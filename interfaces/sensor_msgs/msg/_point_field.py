@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str, UInt32, UInt8
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["PointField"]
 
@@ -17,23 +17,23 @@ class PointField(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/PointField"
     __ros_hash__: ClassVar[str] = "RIHS01_5c6a4750728c2bcfbbf7037225b20b02d4429634732146b742dee1726637ef01"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/PointField",
         fields=(
-            SpecField("name", FieldType("string")),
-            SpecField("offset", FieldType("uint32")),
-            SpecField("datatype", FieldType("uint8")),
-            SpecField("count", FieldType("uint32")),
+            _s.Field("name", _s.FieldType("string")),
+            _s.Field("offset", _s.FieldType("uint32")),
+            _s.Field("datatype", _s.FieldType("uint8")),
+            _s.Field("count", _s.FieldType("uint32")),
         ),
         constants=(
-            Constant("INT8", "uint8", 1, "1"),
-            Constant("UINT8", "uint8", 2, "2"),
-            Constant("INT16", "uint8", 3, "3"),
-            Constant("UINT16", "uint8", 4, "4"),
-            Constant("INT32", "uint8", 5, "5"),
-            Constant("UINT32", "uint8", 6, "6"),
-            Constant("FLOAT32", "uint8", 7, "7"),
-            Constant("FLOAT64", "uint8", 8, "8"),
+            _s.Constant("INT8", "uint8", 1, "1"),
+            _s.Constant("UINT8", "uint8", 2, "2"),
+            _s.Constant("INT16", "uint8", 3, "3"),
+            _s.Constant("UINT16", "uint8", 4, "4"),
+            _s.Constant("INT32", "uint8", 5, "5"),
+            _s.Constant("UINT32", "uint8", 6, "6"),
+            _s.Constant("FLOAT32", "uint8", 7, "7"),
+            _s.Constant("FLOAT64", "uint8", 8, "8"),
         ),
         source=(
             "uint8 INT8=1\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float32, UInt8
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.std_msgs.msg._header import Header
 
 __all__ = ["Range"]
@@ -18,20 +18,20 @@ class Range(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/Range"
     __ros_hash__: ClassVar[str] = "RIHS01_b42b62562e93cbfe9d42b82fe5994dfa3d63d7d5c90a317981703f7388adff3a"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/Range",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("radiation_type", FieldType("uint8")),
-            SpecField("field_of_view", FieldType("float32")),
-            SpecField("min_range", FieldType("float32")),
-            SpecField("max_range", FieldType("float32")),
-            SpecField("range", FieldType("float32")),
-            SpecField("variance", FieldType("float32")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("radiation_type", _s.FieldType("uint8")),
+            _s.Field("field_of_view", _s.FieldType("float32")),
+            _s.Field("min_range", _s.FieldType("float32")),
+            _s.Field("max_range", _s.FieldType("float32")),
+            _s.Field("range", _s.FieldType("float32")),
+            _s.Field("variance", _s.FieldType("float32")),
         ),
         constants=(
-            Constant("ULTRASOUND", "uint8", 0, "0"),
-            Constant("INFRARED", "uint8", 1, "1"),
+            _s.Constant("ULTRASOUND", "uint8", 0, "0"),
+            _s.Constant("INFRARED", "uint8", 1, "1"),
         ),
         source=(
             "std_msgs/Header header\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Bool, UInt32
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["RegionOfInterest"]
 
@@ -17,14 +17,14 @@ class RegionOfInterest(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/RegionOfInterest"
     __ros_hash__: ClassVar[str] = "RIHS01_ad16bcba5f9131dcdba6fbded19f726f5440e3c513b4fb586dd3027eeed8abb1"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/RegionOfInterest",
         fields=(
-            SpecField("x_offset", FieldType("uint32")),
-            SpecField("y_offset", FieldType("uint32")),
-            SpecField("height", FieldType("uint32")),
-            SpecField("width", FieldType("uint32")),
-            SpecField("do_rectify", FieldType("bool")),
+            _s.Field("x_offset", _s.FieldType("uint32")),
+            _s.Field("y_offset", _s.FieldType("uint32")),
+            _s.Field("height", _s.FieldType("uint32")),
+            _s.Field("width", _s.FieldType("uint32")),
+            _s.Field("do_rectify", _s.FieldType("bool")),
         ),
         source=(
             "uint32 x_offset\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float64
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.std_msgs.msg._header import Header
 
 __all__ = ["RelativeHumidity"]
@@ -18,12 +18,12 @@ class RelativeHumidity(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/RelativeHumidity"
     __ros_hash__: ClassVar[str] = "RIHS01_8687c99b4fb393cb2e545e407b5ea7fd0b5d8960bcd849a0f86c544740138839"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/RelativeHumidity",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("relative_humidity", FieldType("float64")),
-            SpecField("variance", FieldType("float64")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("relative_humidity", _s.FieldType("float64")),
+            _s.Field("variance", _s.FieldType("float64")),
         ),
         source=(
             "std_msgs/Header header\n"

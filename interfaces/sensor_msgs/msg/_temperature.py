@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float64
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.std_msgs.msg._header import Header
 
 __all__ = ["Temperature"]
@@ -18,12 +18,12 @@ class Temperature(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/Temperature"
     __ros_hash__: ClassVar[str] = "RIHS01_72514a14126ab9f8a9abec974c78e5610a367b59db5da355ff1fb982d5bad4b8"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/Temperature",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("temperature", FieldType("float64")),
-            SpecField("variance", FieldType("float64")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("temperature", _s.FieldType("float64")),
+            _s.Field("variance", _s.FieldType("float64")),
         ),
         source=(
             "std_msgs/Header header\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.builtin_interfaces.msg._time import Time
 from interfaces.std_msgs.msg._header import Header
 
@@ -19,12 +19,12 @@ class TimeReference(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/msg/TimeReference"
     __ros_hash__: ClassVar[str] = "RIHS01_dd66e84cf40bbb5d5a40472e6ecf2675a031334d4c426abdb2ad41801a8efc99"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/msg/TimeReference",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("time_ref", FieldType("builtin_interfaces/msg/Time")),
-            SpecField("source", FieldType("string")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("time_ref", _s.FieldType("builtin_interfaces/msg/Time")),
+            _s.Field("source", _s.FieldType("string")),
         ),
         source=(
             "std_msgs/Header header\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message, Service
 from aiorobo._message_fields import Bool, Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.sensor_msgs.msg._camera_info import CameraInfo
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 
@@ -22,10 +22,10 @@ class SetCameraInfo_Request(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/srv/SetCameraInfo_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_27dc5497730fdb6930e66cb879c210e31a83022acc5bbc999f24f55286029f87"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/srv/SetCameraInfo_Request",
         fields=(
-            SpecField("camera_info", FieldType("sensor_msgs/msg/CameraInfo")),
+            _s.Field("camera_info", _s.FieldType("sensor_msgs/msg/CameraInfo")),
         ),
         source=(
             "sensor_msgs/CameraInfo camera_info\n"
@@ -48,11 +48,11 @@ class SetCameraInfo_Response(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/srv/SetCameraInfo_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_4db6d7df20cdcdc05430945e76fa58e1eab1285c15f31d26fad76e2c1b10299c"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/srv/SetCameraInfo_Response",
         fields=(
-            SpecField("success", FieldType("bool")),
-            SpecField("status_message", FieldType("string")),
+            _s.Field("success", _s.FieldType("bool")),
+            _s.Field("status_message", _s.FieldType("string")),
         ),
         source=(
             "bool success\n"
@@ -78,12 +78,12 @@ class SetCameraInfo_Event(Message):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/srv/SetCameraInfo_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_e3b4e21ddd26871166e6ae7f342856dfcd3ac033c7eac99db6bfe515fba3d693"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "sensor_msgs/srv/SetCameraInfo_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("sensor_msgs/srv/SetCameraInfo_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("sensor_msgs/srv/SetCameraInfo_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("sensor_msgs/srv/SetCameraInfo_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("sensor_msgs/srv/SetCameraInfo_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -112,7 +112,7 @@ class SetCameraInfo(Service):
 
     __ros_type__: ClassVar[str] = "sensor_msgs/srv/SetCameraInfo"
     __ros_hash__: ClassVar[str] = "RIHS01_a10cca5d33dc637c8d49db50ab288701a3592bb9cd854f2f16a0659613b68984"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "sensor_msgs/srv/SetCameraInfo",
         SetCameraInfo_Request.__ros_spec__,
         SetCameraInfo_Response.__ros_spec__,

@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Int64, UInt8, array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.builtin_interfaces.msg._time import Time
 
 if TYPE_CHECKING:
@@ -23,19 +23,19 @@ class ServiceEventInfo(Message):
 
     __ros_type__: ClassVar[str] = "service_msgs/msg/ServiceEventInfo"
     __ros_hash__: ClassVar[str] = "RIHS01_41bcbbe07a75c9b52bc96bfd5c24d7f0fc0a08c0cb7921b3373c5732345a6f45"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "service_msgs/msg/ServiceEventInfo",
         fields=(
-            SpecField("event_type", FieldType("uint8")),
-            SpecField("stamp", FieldType("builtin_interfaces/msg/Time")),
-            SpecField("client_gid", FieldType("char", ArrayKind.FIXED, array_size=16)),
-            SpecField("sequence_number", FieldType("int64")),
+            _s.Field("event_type", _s.FieldType("uint8")),
+            _s.Field("stamp", _s.FieldType("builtin_interfaces/msg/Time")),
+            _s.Field("client_gid", _s.FieldType("char", _s.ArrayKind.FIXED, array_size=16)),
+            _s.Field("sequence_number", _s.FieldType("int64")),
         ),
         constants=(
-            Constant("REQUEST_SENT", "uint8", 0, "0"),
-            Constant("REQUEST_RECEIVED", "uint8", 1, "1"),
-            Constant("RESPONSE_SENT", "uint8", 2, "2"),
-            Constant("RESPONSE_RECEIVED", "uint8", 3, "3"),
+            _s.Constant("REQUEST_SENT", "uint8", 0, "0"),
+            _s.Constant("REQUEST_RECEIVED", "uint8", 1, "1"),
+            _s.Constant("RESPONSE_SENT", "uint8", 2, "2"),
+            _s.Constant("RESPONSE_RECEIVED", "uint8", 3, "3"),
         ),
         source=(
             "uint8 REQUEST_SENT=0\n"

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._point import Point
 from interfaces.shape_msgs.msg._mesh_triangle import MeshTriangle
 
@@ -21,11 +21,11 @@ class Mesh(Message):
 
     __ros_type__: ClassVar[str] = "shape_msgs/msg/Mesh"
     __ros_hash__: ClassVar[str] = "RIHS01_f2150b82d8ee7e8bc3f396a2b158aefb4b9a5510a474be271ba1268aebb55289"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "shape_msgs/msg/Mesh",
         fields=(
-            SpecField("triangles", FieldType("shape_msgs/msg/MeshTriangle", ArrayKind.UNBOUNDED)),
-            SpecField("vertices", FieldType("geometry_msgs/msg/Point", ArrayKind.UNBOUNDED)),
+            _s.Field("triangles", _s.FieldType("shape_msgs/msg/MeshTriangle", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("vertices", _s.FieldType("geometry_msgs/msg/Point", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "MeshTriangle[] triangles\n"

@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -22,10 +22,10 @@ class MeshTriangle(Message):
 
     __ros_type__: ClassVar[str] = "shape_msgs/msg/MeshTriangle"
     __ros_hash__: ClassVar[str] = "RIHS01_618e5c073eeb729e433ef6226e72c01d995c459fb7d76348c9700409a5020bd0"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "shape_msgs/msg/MeshTriangle",
         fields=(
-            SpecField("vertex_indices", FieldType("uint32", ArrayKind.FIXED, array_size=3)),
+            _s.Field("vertex_indices", _s.FieldType("uint32", _s.ArrayKind.FIXED, array_size=3)),
         ),
         source=(
             "uint32[3] vertex_indices\n"

@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -22,10 +22,10 @@ class Plane(Message):
 
     __ros_type__: ClassVar[str] = "shape_msgs/msg/Plane"
     __ros_hash__: ClassVar[str] = "RIHS01_dfbfe8314689c850615d4a727af017e9aa86c10e369a606c8c851ef8f16c58c8"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "shape_msgs/msg/Plane",
         fields=(
-            SpecField("coef", FieldType("float64", ArrayKind.FIXED, array_size=4)),
+            _s.Field("coef", _s.FieldType("float64", _s.ArrayKind.FIXED, array_size=4)),
         ),
         source=(
             "float64[4] coef\n"

@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import UInt8, array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._polygon import Polygon
 
 if TYPE_CHECKING:
@@ -23,28 +23,28 @@ class SolidPrimitive(Message):
 
     __ros_type__: ClassVar[str] = "shape_msgs/msg/SolidPrimitive"
     __ros_hash__: ClassVar[str] = "RIHS01_2802a15190aadc3f496584df4b0b4c5824d8a0b31aaef839faa75bc34dda38ac"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "shape_msgs/msg/SolidPrimitive",
         fields=(
-            SpecField("type", FieldType("uint8")),
-            SpecField("dimensions", FieldType("float64", ArrayKind.BOUNDED, array_size=3)),
-            SpecField("polygon", FieldType("geometry_msgs/msg/Polygon")),
+            _s.Field("type", _s.FieldType("uint8")),
+            _s.Field("dimensions", _s.FieldType("float64", _s.ArrayKind.BOUNDED, array_size=3)),
+            _s.Field("polygon", _s.FieldType("geometry_msgs/msg/Polygon")),
         ),
         constants=(
-            Constant("BOX", "uint8", 1, "1"),
-            Constant("SPHERE", "uint8", 2, "2"),
-            Constant("CYLINDER", "uint8", 3, "3"),
-            Constant("CONE", "uint8", 4, "4"),
-            Constant("PRISM", "uint8", 5, "5"),
-            Constant("BOX_X", "uint8", 0, "0"),
-            Constant("BOX_Y", "uint8", 1, "1"),
-            Constant("BOX_Z", "uint8", 2, "2"),
-            Constant("SPHERE_RADIUS", "uint8", 0, "0"),
-            Constant("CYLINDER_HEIGHT", "uint8", 0, "0"),
-            Constant("CYLINDER_RADIUS", "uint8", 1, "1"),
-            Constant("CONE_HEIGHT", "uint8", 0, "0"),
-            Constant("CONE_RADIUS", "uint8", 1, "1"),
-            Constant("PRISM_HEIGHT", "uint8", 0, "0"),
+            _s.Constant("BOX", "uint8", 1, "1"),
+            _s.Constant("SPHERE", "uint8", 2, "2"),
+            _s.Constant("CYLINDER", "uint8", 3, "3"),
+            _s.Constant("CONE", "uint8", 4, "4"),
+            _s.Constant("PRISM", "uint8", 5, "5"),
+            _s.Constant("BOX_X", "uint8", 0, "0"),
+            _s.Constant("BOX_Y", "uint8", 1, "1"),
+            _s.Constant("BOX_Z", "uint8", 2, "2"),
+            _s.Constant("SPHERE_RADIUS", "uint8", 0, "0"),
+            _s.Constant("CYLINDER_HEIGHT", "uint8", 0, "0"),
+            _s.Constant("CYLINDER_RADIUS", "uint8", 1, "1"),
+            _s.Constant("CONE_HEIGHT", "uint8", 0, "0"),
+            _s.Constant("CONE_RADIUS", "uint8", 1, "1"),
+            _s.Constant("PRISM_HEIGHT", "uint8", 0, "0"),
         ),
         source=(
             "uint8 BOX=1\n"

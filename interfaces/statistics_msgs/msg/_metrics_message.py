@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.builtin_interfaces.msg._time import Time
 from interfaces.statistics_msgs.msg._statistic_data_point import StatisticDataPoint
 
@@ -22,15 +22,15 @@ class MetricsMessage(Message):
 
     __ros_type__: ClassVar[str] = "statistics_msgs/msg/MetricsMessage"
     __ros_hash__: ClassVar[str] = "RIHS01_36a67fb499fc2a11b8b9ff9ac735ed76e8d5a1f7775d6d5b97b625188ec68e20"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "statistics_msgs/msg/MetricsMessage",
         fields=(
-            SpecField("measurement_source_name", FieldType("string")),
-            SpecField("metrics_source", FieldType("string")),
-            SpecField("unit", FieldType("string")),
-            SpecField("window_start", FieldType("builtin_interfaces/msg/Time")),
-            SpecField("window_stop", FieldType("builtin_interfaces/msg/Time")),
-            SpecField("statistics", FieldType("statistics_msgs/msg/StatisticDataPoint", ArrayKind.UNBOUNDED)),
+            _s.Field("measurement_source_name", _s.FieldType("string")),
+            _s.Field("metrics_source", _s.FieldType("string")),
+            _s.Field("unit", _s.FieldType("string")),
+            _s.Field("window_start", _s.FieldType("builtin_interfaces/msg/Time")),
+            _s.Field("window_stop", _s.FieldType("builtin_interfaces/msg/Time")),
+            _s.Field("statistics", _s.FieldType("statistics_msgs/msg/StatisticDataPoint", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "string measurement_source_name\n"

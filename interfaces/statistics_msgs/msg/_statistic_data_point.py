@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float64, UInt8
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["StatisticDataPoint"]
 
@@ -17,11 +17,11 @@ class StatisticDataPoint(Message):
 
     __ros_type__: ClassVar[str] = "statistics_msgs/msg/StatisticDataPoint"
     __ros_hash__: ClassVar[str] = "RIHS01_b7e61a407346ea912effb6954023d2d2c9adf8f7bc10f6cae576d350c445f6a5"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "statistics_msgs/msg/StatisticDataPoint",
         fields=(
-            SpecField("data_type", FieldType("uint8")),
-            SpecField("data", FieldType("float64")),
+            _s.Field("data_type", _s.FieldType("uint8")),
+            _s.Field("data", _s.FieldType("float64")),
         ),
         source=(
             "uint8 data_type\n"

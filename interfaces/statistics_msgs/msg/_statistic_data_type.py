@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["StatisticDataType"]
 
@@ -16,15 +16,15 @@ class StatisticDataType(Message):
 
     __ros_type__: ClassVar[str] = "statistics_msgs/msg/StatisticDataType"
     __ros_hash__: ClassVar[str] = "RIHS01_840d83bd5dc660e0c6e996f9e1ab80bec3c5a91976360a40d6cc579a37a8c959"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "statistics_msgs/msg/StatisticDataType",
         constants=(
-            Constant("STATISTICS_DATA_TYPE_UNINITIALIZED", "uint8", 0, "0"),
-            Constant("STATISTICS_DATA_TYPE_AVERAGE", "uint8", 1, "1"),
-            Constant("STATISTICS_DATA_TYPE_MINIMUM", "uint8", 2, "2"),
-            Constant("STATISTICS_DATA_TYPE_MAXIMUM", "uint8", 3, "3"),
-            Constant("STATISTICS_DATA_TYPE_STDDEV", "uint8", 4, "4"),
-            Constant("STATISTICS_DATA_TYPE_SAMPLE_COUNT", "uint8", 5, "5"),
+            _s.Constant("STATISTICS_DATA_TYPE_UNINITIALIZED", "uint8", 0, "0"),
+            _s.Constant("STATISTICS_DATA_TYPE_AVERAGE", "uint8", 1, "1"),
+            _s.Constant("STATISTICS_DATA_TYPE_MINIMUM", "uint8", 2, "2"),
+            _s.Constant("STATISTICS_DATA_TYPE_MAXIMUM", "uint8", 3, "3"),
+            _s.Constant("STATISTICS_DATA_TYPE_STDDEV", "uint8", 4, "4"),
+            _s.Constant("STATISTICS_DATA_TYPE_SAMPLE_COUNT", "uint8", 5, "5"),
         ),
         source=(
             "uint8 STATISTICS_DATA_TYPE_UNINITIALIZED=0\n"

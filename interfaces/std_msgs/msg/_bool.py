@@ -6,8 +6,8 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo._message_fields import Bool
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo._message_fields import Bool as _Bool
+from aiorobo.idl import _spec as _s
 
 __all__ = ["Bool"]
 
@@ -17,17 +17,17 @@ class Bool(Message):
 
     __ros_type__: ClassVar[str] = "std_msgs/msg/Bool"
     __ros_hash__: ClassVar[str] = "RIHS01_feb91e995ff9ebd09c0cb3d2aed18b11077585839fb5db80193b62d74528f6c9"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_msgs/msg/Bool",
         fields=(
-            SpecField("data", FieldType("bool")),
+            _s.Field("data", _s.FieldType("bool")),
         ),
         source=(
             "bool data\n"
         ),
     )
 
-    data: Bool = False
+    data: _Bool = False
 
     if TYPE_CHECKING:
 

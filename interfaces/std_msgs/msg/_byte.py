@@ -6,8 +6,8 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo._message_fields import Byte
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo._message_fields import Byte as _Byte
+from aiorobo.idl import _spec as _s
 
 __all__ = ["Byte"]
 
@@ -17,17 +17,17 @@ class Byte(Message):
 
     __ros_type__: ClassVar[str] = "std_msgs/msg/Byte"
     __ros_hash__: ClassVar[str] = "RIHS01_41e1a3345f73fe93ede006da826a6ee274af23dd4653976ff249b0f44e3e798f"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_msgs/msg/Byte",
         fields=(
-            SpecField("data", FieldType("byte")),
+            _s.Field("data", _s.FieldType("byte")),
         ),
         source=(
             "byte data\n"
         ),
     )
 
-    data: Byte = b"\x00"
+    data: _Byte = b"\x00"
 
     if TYPE_CHECKING:
 

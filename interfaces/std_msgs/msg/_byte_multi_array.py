@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.std_msgs.msg._multi_array_layout import MultiArrayLayout
 
 if TYPE_CHECKING:
@@ -23,11 +23,11 @@ class ByteMultiArray(Message):
 
     __ros_type__: ClassVar[str] = "std_msgs/msg/ByteMultiArray"
     __ros_hash__: ClassVar[str] = "RIHS01_972fec7f50ab3c1d06783c228e79e8a9a509021708c511c059926261ada901d4"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_msgs/msg/ByteMultiArray",
         fields=(
-            SpecField("layout", FieldType("std_msgs/msg/MultiArrayLayout")),
-            SpecField("data", FieldType("byte", ArrayKind.UNBOUNDED)),
+            _s.Field("layout", _s.FieldType("std_msgs/msg/MultiArrayLayout")),
+            _s.Field("data", _s.FieldType("byte", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "MultiArrayLayout layout\n"

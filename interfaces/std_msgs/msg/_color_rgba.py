@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float32
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["ColorRGBA"]
 
@@ -17,13 +17,13 @@ class ColorRGBA(Message):
 
     __ros_type__: ClassVar[str] = "std_msgs/msg/ColorRGBA"
     __ros_hash__: ClassVar[str] = "RIHS01_77a7a5b9ae477306097665106e0413ba74440245b1f3d0c6d6405fe5c7813fe8"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_msgs/msg/ColorRGBA",
         fields=(
-            SpecField("r", FieldType("float32")),
-            SpecField("g", FieldType("float32")),
-            SpecField("b", FieldType("float32")),
-            SpecField("a", FieldType("float32")),
+            _s.Field("r", _s.FieldType("float32")),
+            _s.Field("g", _s.FieldType("float32")),
+            _s.Field("b", _s.FieldType("float32")),
+            _s.Field("a", _s.FieldType("float32")),
         ),
         source=(
             "float32 r\n"

@@ -6,8 +6,8 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo._message_fields import Float32
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo._message_fields import Float32 as _Float32
+from aiorobo.idl import _spec as _s
 
 __all__ = ["Float32"]
 
@@ -17,17 +17,17 @@ class Float32(Message):
 
     __ros_type__: ClassVar[str] = "std_msgs/msg/Float32"
     __ros_hash__: ClassVar[str] = "RIHS01_7170d3d8f841f7be3172ce5f4f59f3a4d7f63b0447e8b33327601ad64d83d6e2"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_msgs/msg/Float32",
         fields=(
-            SpecField("data", FieldType("float32")),
+            _s.Field("data", _s.FieldType("float32")),
         ),
         source=(
             "float32 data\n"
         ),
     )
 
-    data: Float32 = 0.0
+    data: _Float32 = 0.0
 
     if TYPE_CHECKING:
 

@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.std_msgs.msg._multi_array_layout import MultiArrayLayout
 
 if TYPE_CHECKING:
@@ -23,11 +23,11 @@ class Float64MultiArray(Message):
 
     __ros_type__: ClassVar[str] = "std_msgs/msg/Float64MultiArray"
     __ros_hash__: ClassVar[str] = "RIHS01_1025ddc6b9552d191f89ef1a8d2f60f3d373e28b283d8891ddcc974e8c55397f"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_msgs/msg/Float64MultiArray",
         fields=(
-            SpecField("layout", FieldType("std_msgs/msg/MultiArrayLayout")),
-            SpecField("data", FieldType("float64", ArrayKind.UNBOUNDED)),
+            _s.Field("layout", _s.FieldType("std_msgs/msg/MultiArrayLayout")),
+            _s.Field("data", _s.FieldType("float64", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "MultiArrayLayout layout\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.builtin_interfaces.msg._time import Time
 
 __all__ = ["Header"]
@@ -18,11 +18,11 @@ class Header(Message):
 
     __ros_type__: ClassVar[str] = "std_msgs/msg/Header"
     __ros_hash__: ClassVar[str] = "RIHS01_f49fb3ae2cf070f793645ff749683ac6b06203e41c891e17701b1cb597ce6a01"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_msgs/msg/Header",
         fields=(
-            SpecField("stamp", FieldType("builtin_interfaces/msg/Time")),
-            SpecField("frame_id", FieldType("string")),
+            _s.Field("stamp", _s.FieldType("builtin_interfaces/msg/Time")),
+            _s.Field("frame_id", _s.FieldType("string")),
         ),
         source=(
             "builtin_interfaces/Time stamp\n"

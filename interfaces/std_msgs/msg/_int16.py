@@ -6,8 +6,8 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo._message_fields import Int16
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo._message_fields import Int16 as _Int16
+from aiorobo.idl import _spec as _s
 
 __all__ = ["Int16"]
 
@@ -17,17 +17,17 @@ class Int16(Message):
 
     __ros_type__: ClassVar[str] = "std_msgs/msg/Int16"
     __ros_hash__: ClassVar[str] = "RIHS01_1dcc3464e47c288a55f943a389d337cdb06804de3f5cd7a266b0de718eee17e5"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_msgs/msg/Int16",
         fields=(
-            SpecField("data", FieldType("int16")),
+            _s.Field("data", _s.FieldType("int16")),
         ),
         source=(
             "int16 data\n"
         ),
     )
 
-    data: Int16 = 0
+    data: _Int16 = 0
 
     if TYPE_CHECKING:
 

@@ -6,8 +6,8 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo._message_fields import Int64
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo._message_fields import Int64 as _Int64
+from aiorobo.idl import _spec as _s
 
 __all__ = ["Int64"]
 
@@ -17,17 +17,17 @@ class Int64(Message):
 
     __ros_type__: ClassVar[str] = "std_msgs/msg/Int64"
     __ros_hash__: ClassVar[str] = "RIHS01_8cd1048c2f186b6bd9a92472dc1ce51723c0833a221e2b7aecfff111774f4b49"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_msgs/msg/Int64",
         fields=(
-            SpecField("data", FieldType("int64")),
+            _s.Field("data", _s.FieldType("int64")),
         ),
         source=(
             "int64 data\n"
         ),
     )
 
-    data: Int64 = 0
+    data: _Int64 = 0
 
     if TYPE_CHECKING:
 

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str, UInt32
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["MultiArrayDimension"]
 
@@ -17,12 +17,12 @@ class MultiArrayDimension(Message):
 
     __ros_type__: ClassVar[str] = "std_msgs/msg/MultiArrayDimension"
     __ros_hash__: ClassVar[str] = "RIHS01_5e773a60a4c7fc8a54985f307c7837aa2994252a126c301957a24e31282c9cbe"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_msgs/msg/MultiArrayDimension",
         fields=(
-            SpecField("label", FieldType("string")),
-            SpecField("size", FieldType("uint32")),
-            SpecField("stride", FieldType("uint32")),
+            _s.Field("label", _s.FieldType("string")),
+            _s.Field("size", _s.FieldType("uint32")),
+            _s.Field("stride", _s.FieldType("uint32")),
         ),
         source=(
             "string label\n"

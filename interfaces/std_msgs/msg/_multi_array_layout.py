@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import UInt32
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.std_msgs.msg._multi_array_dimension import MultiArrayDimension
 
 if TYPE_CHECKING:
@@ -21,11 +21,11 @@ class MultiArrayLayout(Message):
 
     __ros_type__: ClassVar[str] = "std_msgs/msg/MultiArrayLayout"
     __ros_hash__: ClassVar[str] = "RIHS01_4c66e6f78e740ac103a94cf63259f968e48c617e7699e829b63c21a5cb50dac6"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_msgs/msg/MultiArrayLayout",
         fields=(
-            SpecField("dim", FieldType("std_msgs/msg/MultiArrayDimension", ArrayKind.UNBOUNDED)),
-            SpecField("data_offset", FieldType("uint32")),
+            _s.Field("dim", _s.FieldType("std_msgs/msg/MultiArrayDimension", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("data_offset", _s.FieldType("uint32")),
         ),
         source=(
             "MultiArrayDimension[] dim\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["String"]
 
@@ -17,10 +17,10 @@ class String(Message):
 
     __ros_type__: ClassVar[str] = "std_msgs/msg/String"
     __ros_hash__: ClassVar[str] = "RIHS01_df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_msgs/msg/String",
         fields=(
-            SpecField("data", FieldType("string")),
+            _s.Field("data", _s.FieldType("string")),
         ),
         source=(
             "string data\n"

@@ -6,8 +6,8 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo._message_fields import UInt16
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo._message_fields import UInt16 as _UInt16
+from aiorobo.idl import _spec as _s
 
 __all__ = ["UInt16"]
 
@@ -17,17 +17,17 @@ class UInt16(Message):
 
     __ros_type__: ClassVar[str] = "std_msgs/msg/UInt16"
     __ros_hash__: ClassVar[str] = "RIHS01_08a406e4b022bc22e907f985d6a9e9dd1d4fbecae573549cf49350113e7757b1"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_msgs/msg/UInt16",
         fields=(
-            SpecField("data", FieldType("uint16")),
+            _s.Field("data", _s.FieldType("uint16")),
         ),
         source=(
             "uint16 data\n"
         ),
     )
 
-    data: UInt16 = 0
+    data: _UInt16 = 0
 
     if TYPE_CHECKING:
 

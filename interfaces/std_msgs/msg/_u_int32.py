@@ -6,8 +6,8 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo._message_fields import UInt32
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo._message_fields import UInt32 as _UInt32
+from aiorobo.idl import _spec as _s
 
 __all__ = ["UInt32"]
 
@@ -17,17 +17,17 @@ class UInt32(Message):
 
     __ros_type__: ClassVar[str] = "std_msgs/msg/UInt32"
     __ros_hash__: ClassVar[str] = "RIHS01_a5c874829b752bc5fa190024b0ad76f578cc278271e855c7d02a818b3516fb4a"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_msgs/msg/UInt32",
         fields=(
-            SpecField("data", FieldType("uint32")),
+            _s.Field("data", _s.FieldType("uint32")),
         ),
         source=(
             "uint32 data\n"
         ),
     )
 
-    data: UInt32 = 0
+    data: _UInt32 = 0
 
     if TYPE_CHECKING:
 

@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.std_msgs.msg._multi_array_layout import MultiArrayLayout
 
 if TYPE_CHECKING:
@@ -23,11 +23,11 @@ class UInt32MultiArray(Message):
 
     __ros_type__: ClassVar[str] = "std_msgs/msg/UInt32MultiArray"
     __ros_hash__: ClassVar[str] = "RIHS01_6c2577c7ad3cbdcc2164a41c12f1d5ad314ea320f3fb1ee47e78019fe16bb5b0"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_msgs/msg/UInt32MultiArray",
         fields=(
-            SpecField("layout", FieldType("std_msgs/msg/MultiArrayLayout")),
-            SpecField("data", FieldType("uint32", ArrayKind.UNBOUNDED)),
+            _s.Field("layout", _s.FieldType("std_msgs/msg/MultiArrayLayout")),
+            _s.Field("data", _s.FieldType("uint32", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "MultiArrayLayout layout\n"

@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.std_msgs.msg._multi_array_layout import MultiArrayLayout
 
 if TYPE_CHECKING:
@@ -23,11 +23,11 @@ class UInt64MultiArray(Message):
 
     __ros_type__: ClassVar[str] = "std_msgs/msg/UInt64MultiArray"
     __ros_hash__: ClassVar[str] = "RIHS01_fc1c685c2f76bdc6983da025cb25d2db5fb5157b059e300f6d957d86f981b366"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_msgs/msg/UInt64MultiArray",
         fields=(
-            SpecField("layout", FieldType("std_msgs/msg/MultiArrayLayout")),
-            SpecField("data", FieldType("uint64", ArrayKind.UNBOUNDED)),
+            _s.Field("layout", _s.FieldType("std_msgs/msg/MultiArrayLayout")),
+            _s.Field("data", _s.FieldType("uint64", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "MultiArrayLayout layout\n"

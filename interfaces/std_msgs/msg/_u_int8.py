@@ -6,8 +6,8 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo._message_fields import UInt8
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo._message_fields import UInt8 as _UInt8
+from aiorobo.idl import _spec as _s
 
 __all__ = ["UInt8"]
 
@@ -17,17 +17,17 @@ class UInt8(Message):
 
     __ros_type__: ClassVar[str] = "std_msgs/msg/UInt8"
     __ros_hash__: ClassVar[str] = "RIHS01_6138bd83d8c3569cb80a667db03cfc1629f529fee79d944c39c34e352e72f010"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_msgs/msg/UInt8",
         fields=(
-            SpecField("data", FieldType("uint8")),
+            _s.Field("data", _s.FieldType("uint8")),
         ),
         source=(
             "uint8 data\n"
         ),
     )
 
-    data: UInt8 = 0
+    data: _UInt8 = 0
 
     if TYPE_CHECKING:
 

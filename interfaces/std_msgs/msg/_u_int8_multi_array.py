@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.std_msgs.msg._multi_array_layout import MultiArrayLayout
 
 if TYPE_CHECKING:
@@ -23,11 +23,11 @@ class UInt8MultiArray(Message):
 
     __ros_type__: ClassVar[str] = "std_msgs/msg/UInt8MultiArray"
     __ros_hash__: ClassVar[str] = "RIHS01_5687e861b8d307a5e48b7515467ae7a5fc2daf805bd0ce6d8e9e604bade9f385"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_msgs/msg/UInt8MultiArray",
         fields=(
-            SpecField("layout", FieldType("std_msgs/msg/MultiArrayLayout")),
-            SpecField("data", FieldType("uint8", ArrayKind.UNBOUNDED)),
+            _s.Field("layout", _s.FieldType("std_msgs/msg/MultiArrayLayout")),
+            _s.Field("data", _s.FieldType("uint8", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "MultiArrayLayout layout\n"

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message, Service
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 
 if TYPE_CHECKING:
@@ -20,7 +20,7 @@ class Empty_Request(Message):
 
     __ros_type__: ClassVar[str] = "std_srvs/srv/Empty_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_458eaf200a3f63d9cc53d19436edebc0c140ef4c93ca75d5bd4ce19fd7759e35"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_srvs/srv/Empty_Request",
         source=(
             ""
@@ -33,7 +33,7 @@ class Empty_Response(Message):
 
     __ros_type__: ClassVar[str] = "std_srvs/srv/Empty_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_0a2858b3f60df644a61d0fa44cfc923a3d3628e0ad9c8ad8534b1a2c92a413dc"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_srvs/srv/Empty_Response",
         source=(
             ""
@@ -46,12 +46,12 @@ class Empty_Event(Message):
 
     __ros_type__: ClassVar[str] = "std_srvs/srv/Empty_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_66fa7fcfb5f2bf04b9a8a55603318c5c402edfc4bd56bb0ed7b602990c29305a"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_srvs/srv/Empty_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("std_srvs/srv/Empty_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("std_srvs/srv/Empty_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("std_srvs/srv/Empty_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("std_srvs/srv/Empty_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -80,7 +80,7 @@ class Empty(Service):
 
     __ros_type__: ClassVar[str] = "std_srvs/srv/Empty"
     __ros_hash__: ClassVar[str] = "RIHS01_5888399dedec5ccc85ea6451949fd2c9f97bfdf963f9a588821639fcd31b5d19"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "std_srvs/srv/Empty",
         Empty_Request.__ros_spec__,
         Empty_Response.__ros_spec__,

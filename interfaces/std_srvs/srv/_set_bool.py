@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message, Service
 from aiorobo._message_fields import Bool, Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 
 if TYPE_CHECKING:
@@ -21,10 +21,10 @@ class SetBool_Request(Message):
 
     __ros_type__: ClassVar[str] = "std_srvs/srv/SetBool_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_c62fbb99d94e1b25e8ef9e109f9581956bb1b3361a45a4e5810c36a90d29932e"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_srvs/srv/SetBool_Request",
         fields=(
-            SpecField("data", FieldType("bool")),
+            _s.Field("data", _s.FieldType("bool")),
         ),
         source=(
             "bool data\n"
@@ -47,11 +47,11 @@ class SetBool_Response(Message):
 
     __ros_type__: ClassVar[str] = "std_srvs/srv/SetBool_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_d0814e7f7b4880ab77e9c57426c7aa1562ab69f11eef8e2e968812f9cbd0b059"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_srvs/srv/SetBool_Response",
         fields=(
-            SpecField("success", FieldType("bool")),
-            SpecField("message", FieldType("string")),
+            _s.Field("success", _s.FieldType("bool")),
+            _s.Field("message", _s.FieldType("string")),
         ),
         source=(
             "bool success\n"
@@ -77,12 +77,12 @@ class SetBool_Event(Message):
 
     __ros_type__: ClassVar[str] = "std_srvs/srv/SetBool_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_3c4c20015afb4303eafd347b1d6a786f171a89c814726961a9593ef10df878cf"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_srvs/srv/SetBool_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("std_srvs/srv/SetBool_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("std_srvs/srv/SetBool_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("std_srvs/srv/SetBool_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("std_srvs/srv/SetBool_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -111,7 +111,7 @@ class SetBool(Service):
 
     __ros_type__: ClassVar[str] = "std_srvs/srv/SetBool"
     __ros_hash__: ClassVar[str] = "RIHS01_abe9e4bb6b41b40e6789712c00ec8871923e089af3f667a79992a428cff2da0a"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "std_srvs/srv/SetBool",
         SetBool_Request.__ros_spec__,
         SetBool_Response.__ros_spec__,

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message, Service
 from aiorobo._message_fields import Bool, Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 
 if TYPE_CHECKING:
@@ -21,7 +21,7 @@ class Trigger_Request(Message):
 
     __ros_type__: ClassVar[str] = "std_srvs/srv/Trigger_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_d010825374ce8918e72bfd826c82603e60f45419e932ea976f807b74a863a199"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_srvs/srv/Trigger_Request",
         source=(
             ""
@@ -34,11 +34,11 @@ class Trigger_Response(Message):
 
     __ros_type__: ClassVar[str] = "std_srvs/srv/Trigger_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_2d946c21e2fc3f1e9ca6986a8191d85fcc70097a8bb7771a053564bc47009cdf"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_srvs/srv/Trigger_Response",
         fields=(
-            SpecField("success", FieldType("bool")),
-            SpecField("message", FieldType("string")),
+            _s.Field("success", _s.FieldType("bool")),
+            _s.Field("message", _s.FieldType("string")),
         ),
         source=(
             "bool success\n"
@@ -64,12 +64,12 @@ class Trigger_Event(Message):
 
     __ros_type__: ClassVar[str] = "std_srvs/srv/Trigger_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_ec4a1d26b0575e61906890342aba9523a2360e9845857c5590fa6e23bc39e1c2"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "std_srvs/srv/Trigger_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("std_srvs/srv/Trigger_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("std_srvs/srv/Trigger_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("std_srvs/srv/Trigger_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("std_srvs/srv/Trigger_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -98,7 +98,7 @@ class Trigger(Service):
 
     __ros_type__: ClassVar[str] = "std_srvs/srv/Trigger"
     __ros_hash__: ClassVar[str] = "RIHS01_eeff2cd6fa5ad9d27cdf4dec64818317839b62f212a91e6b5304b634b2062c5f"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "std_srvs/srv/Trigger",
         Trigger_Request.__ros_spec__,
         Trigger_Response.__ros_spec__,

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float32
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.sensor_msgs.msg._image import Image
 from interfaces.sensor_msgs.msg._region_of_interest import RegionOfInterest
 from interfaces.std_msgs.msg._header import Header
@@ -20,17 +20,17 @@ class DisparityImage(Message):
 
     __ros_type__: ClassVar[str] = "stereo_msgs/msg/DisparityImage"
     __ros_hash__: ClassVar[str] = "RIHS01_1ec1ff6b5bace919e4544a37f2d96ead9f81783701b7b7a4d97a09325ecf2711"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "stereo_msgs/msg/DisparityImage",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("image", FieldType("sensor_msgs/msg/Image")),
-            SpecField("f", FieldType("float32")),
-            SpecField("t", FieldType("float32")),
-            SpecField("valid_window", FieldType("sensor_msgs/msg/RegionOfInterest")),
-            SpecField("min_disparity", FieldType("float32")),
-            SpecField("max_disparity", FieldType("float32")),
-            SpecField("delta_d", FieldType("float32")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("image", _s.FieldType("sensor_msgs/msg/Image")),
+            _s.Field("f", _s.FieldType("float32")),
+            _s.Field("t", _s.FieldType("float32")),
+            _s.Field("valid_window", _s.FieldType("sensor_msgs/msg/RegionOfInterest")),
+            _s.Field("min_disparity", _s.FieldType("float32")),
+            _s.Field("max_disparity", _s.FieldType("float32")),
+            _s.Field("delta_d", _s.FieldType("float32")),
         ),
         source=(
             "std_msgs/Header header\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Action, Message, Service
 from aiorobo._message_fields import Bool, Int8, Str
-from aiorobo.idl._spec import ActionSpec, ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.builtin_interfaces.msg._duration import Duration
 from interfaces.builtin_interfaces.msg._time import Time
 from interfaces.geometry_msgs.msg._transform_stamped import TransformStamped
@@ -26,16 +26,16 @@ class LookupTransform_Goal(Message):
 
     __ros_type__: ClassVar[str] = "tf2_msgs/action/LookupTransform_Goal"
     __ros_hash__: ClassVar[str] = "RIHS01_815efc294ad17c813c6043cdde781ff55810d49da02ed07f9237dcd20e88d498"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "tf2_msgs/action/LookupTransform_Goal",
         fields=(
-            SpecField("target_frame", FieldType("string")),
-            SpecField("source_frame", FieldType("string")),
-            SpecField("source_time", FieldType("builtin_interfaces/msg/Time")),
-            SpecField("timeout", FieldType("builtin_interfaces/msg/Duration")),
-            SpecField("target_time", FieldType("builtin_interfaces/msg/Time")),
-            SpecField("fixed_frame", FieldType("string")),
-            SpecField("advanced", FieldType("bool")),
+            _s.Field("target_frame", _s.FieldType("string")),
+            _s.Field("source_frame", _s.FieldType("string")),
+            _s.Field("source_time", _s.FieldType("builtin_interfaces/msg/Time")),
+            _s.Field("timeout", _s.FieldType("builtin_interfaces/msg/Duration")),
+            _s.Field("target_time", _s.FieldType("builtin_interfaces/msg/Time")),
+            _s.Field("fixed_frame", _s.FieldType("string")),
+            _s.Field("advanced", _s.FieldType("bool")),
         ),
         source=(
             "string target_frame\n"
@@ -76,11 +76,11 @@ class LookupTransform_Result(Message):
 
     __ros_type__: ClassVar[str] = "tf2_msgs/action/LookupTransform_Result"
     __ros_hash__: ClassVar[str] = "RIHS01_061d4423af5352ff5314c8effef8faab133991a78f1b2bcd1fecabad80871225"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "tf2_msgs/action/LookupTransform_Result",
         fields=(
-            SpecField("transform", FieldType("geometry_msgs/msg/TransformStamped")),
-            SpecField("error", FieldType("tf2_msgs/msg/TF2Error")),
+            _s.Field("transform", _s.FieldType("geometry_msgs/msg/TransformStamped")),
+            _s.Field("error", _s.FieldType("tf2_msgs/msg/TF2Error")),
         ),
         source=(
             "geometry_msgs/TransformStamped transform\n"
@@ -106,7 +106,7 @@ class LookupTransform_Feedback(Message):
 
     __ros_type__: ClassVar[str] = "tf2_msgs/action/LookupTransform_Feedback"
     __ros_hash__: ClassVar[str] = "RIHS01_2da0b02f990f04404ab8c98a2a68cf5bbc773ae747f96911f2d55499cfb51542"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "tf2_msgs/action/LookupTransform_Feedback",
         source=(
             ""
@@ -119,11 +119,11 @@ class LookupTransform_SendGoal_Request(Message):
 
     __ros_type__: ClassVar[str] = "tf2_msgs/action/LookupTransform_SendGoal_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_eb1312eb7aab35e35c71bb87c2ba3a94747c5a6544ea32bb2b32b0f75775b8ca"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "tf2_msgs/action/LookupTransform_SendGoal_Request",
         fields=(
-            SpecField("goal_id", FieldType("unique_identifier_msgs/msg/UUID")),
-            SpecField("goal", FieldType("tf2_msgs/action/LookupTransform_Goal")),
+            _s.Field("goal_id", _s.FieldType("unique_identifier_msgs/msg/UUID")),
+            _s.Field("goal", _s.FieldType("tf2_msgs/action/LookupTransform_Goal")),
         ),
         source=(
             "unique_identifier_msgs/UUID goal_id\n"
@@ -149,11 +149,11 @@ class LookupTransform_SendGoal_Response(Message):
 
     __ros_type__: ClassVar[str] = "tf2_msgs/action/LookupTransform_SendGoal_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_c1ada93304793c08813657255e7bde2e40e2114aa634b702c3f8d4b72ae098bc"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "tf2_msgs/action/LookupTransform_SendGoal_Response",
         fields=(
-            SpecField("accepted", FieldType("bool")),
-            SpecField("stamp", FieldType("builtin_interfaces/msg/Time")),
+            _s.Field("accepted", _s.FieldType("bool")),
+            _s.Field("stamp", _s.FieldType("builtin_interfaces/msg/Time")),
         ),
         source=(
             "bool accepted\n"
@@ -179,12 +179,12 @@ class LookupTransform_SendGoal_Event(Message):
 
     __ros_type__: ClassVar[str] = "tf2_msgs/action/LookupTransform_SendGoal_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_5ab93d3d6c35b56390325099cb088c73bae176a39123f2f6dfe119582436acc5"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "tf2_msgs/action/LookupTransform_SendGoal_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("tf2_msgs/action/LookupTransform_SendGoal_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("tf2_msgs/action/LookupTransform_SendGoal_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("tf2_msgs/action/LookupTransform_SendGoal_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("tf2_msgs/action/LookupTransform_SendGoal_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -213,7 +213,7 @@ class LookupTransform_SendGoal(Service):
 
     __ros_type__: ClassVar[str] = "tf2_msgs/action/LookupTransform_SendGoal"
     __ros_hash__: ClassVar[str] = "RIHS01_4646ff5706c86b04d0a1098d329951a9731a7517e16702905de6073cc72c8530"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "tf2_msgs/action/LookupTransform_SendGoal",
         LookupTransform_SendGoal_Request.__ros_spec__,
         LookupTransform_SendGoal_Response.__ros_spec__,
@@ -237,10 +237,10 @@ class LookupTransform_GetResult_Request(Message):
 
     __ros_type__: ClassVar[str] = "tf2_msgs/action/LookupTransform_GetResult_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_148f9bdc01f98922d6fb2072cb64468b89c57c7825d9d83b932c183deaa4697d"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "tf2_msgs/action/LookupTransform_GetResult_Request",
         fields=(
-            SpecField("goal_id", FieldType("unique_identifier_msgs/msg/UUID")),
+            _s.Field("goal_id", _s.FieldType("unique_identifier_msgs/msg/UUID")),
         ),
         source=(
             "unique_identifier_msgs/UUID goal_id\n"
@@ -263,11 +263,11 @@ class LookupTransform_GetResult_Response(Message):
 
     __ros_type__: ClassVar[str] = "tf2_msgs/action/LookupTransform_GetResult_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_954de3efc36b164c4d21116abdbdcc52746e454fd9c169b55d9cfd89e83d299d"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "tf2_msgs/action/LookupTransform_GetResult_Response",
         fields=(
-            SpecField("status", FieldType("int8")),
-            SpecField("result", FieldType("tf2_msgs/action/LookupTransform_Result")),
+            _s.Field("status", _s.FieldType("int8")),
+            _s.Field("result", _s.FieldType("tf2_msgs/action/LookupTransform_Result")),
         ),
         source=(
             "int8 status\n"
@@ -293,12 +293,12 @@ class LookupTransform_GetResult_Event(Message):
 
     __ros_type__: ClassVar[str] = "tf2_msgs/action/LookupTransform_GetResult_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_3260115e0f6a676d621f191f85a72a0c82f9fcb1483965c1fbaaab0b1d651a9e"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "tf2_msgs/action/LookupTransform_GetResult_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("tf2_msgs/action/LookupTransform_GetResult_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("tf2_msgs/action/LookupTransform_GetResult_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("tf2_msgs/action/LookupTransform_GetResult_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("tf2_msgs/action/LookupTransform_GetResult_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -327,7 +327,7 @@ class LookupTransform_GetResult(Service):
 
     __ros_type__: ClassVar[str] = "tf2_msgs/action/LookupTransform_GetResult"
     __ros_hash__: ClassVar[str] = "RIHS01_3cd1715751899e3167b5aec3e4ac194f7da9e8493a77285f9f6a4c914f5e8b24"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "tf2_msgs/action/LookupTransform_GetResult",
         LookupTransform_GetResult_Request.__ros_spec__,
         LookupTransform_GetResult_Response.__ros_spec__,
@@ -350,11 +350,11 @@ class LookupTransform_FeedbackMessage(Message):
 
     __ros_type__: ClassVar[str] = "tf2_msgs/action/LookupTransform_FeedbackMessage"
     __ros_hash__: ClassVar[str] = "RIHS01_10cb89922dcb103e95c185d43e8a5efa3d38db996f733151a2f3e2ac133f4839"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "tf2_msgs/action/LookupTransform_FeedbackMessage",
         fields=(
-            SpecField("goal_id", FieldType("unique_identifier_msgs/msg/UUID")),
-            SpecField("feedback", FieldType("tf2_msgs/action/LookupTransform_Feedback")),
+            _s.Field("goal_id", _s.FieldType("unique_identifier_msgs/msg/UUID")),
+            _s.Field("feedback", _s.FieldType("tf2_msgs/action/LookupTransform_Feedback")),
         ),
         source=(
             "unique_identifier_msgs/UUID goal_id\n"
@@ -380,7 +380,7 @@ class LookupTransform(Action):
 
     __ros_type__: ClassVar[str] = "tf2_msgs/action/LookupTransform"
     __ros_hash__: ClassVar[str] = "RIHS01_0b8adf6bc0b5958879e3265b41a457e03558fe523890a81252c70eba97a82c5d"
-    __ros_spec__: ClassVar[ActionSpec] = ActionSpec(
+    __ros_spec__: ClassVar[_s.ActionSpec] = _s.ActionSpec(
         "tf2_msgs/action/LookupTransform",
         LookupTransform_Goal.__ros_spec__,
         LookupTransform_Result.__ros_spec__,

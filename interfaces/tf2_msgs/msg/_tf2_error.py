@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str, UInt8
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["TF2Error"]
 
@@ -17,20 +17,20 @@ class TF2Error(Message):
 
     __ros_type__: ClassVar[str] = "tf2_msgs/msg/TF2Error"
     __ros_hash__: ClassVar[str] = "RIHS01_db2485e7d6a0ec75bf087e058ee45df682acc3a621ca7780503d10aac141809a"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "tf2_msgs/msg/TF2Error",
         fields=(
-            SpecField("error", FieldType("uint8")),
-            SpecField("error_string", FieldType("string")),
+            _s.Field("error", _s.FieldType("uint8")),
+            _s.Field("error_string", _s.FieldType("string")),
         ),
         constants=(
-            Constant("NO_ERROR", "uint8", 0, "0"),
-            Constant("LOOKUP_ERROR", "uint8", 1, "1"),
-            Constant("CONNECTIVITY_ERROR", "uint8", 2, "2"),
-            Constant("EXTRAPOLATION_ERROR", "uint8", 3, "3"),
-            Constant("INVALID_ARGUMENT_ERROR", "uint8", 4, "4"),
-            Constant("TIMEOUT_ERROR", "uint8", 5, "5"),
-            Constant("TRANSFORM_ERROR", "uint8", 6, "6"),
+            _s.Constant("NO_ERROR", "uint8", 0, "0"),
+            _s.Constant("LOOKUP_ERROR", "uint8", 1, "1"),
+            _s.Constant("CONNECTIVITY_ERROR", "uint8", 2, "2"),
+            _s.Constant("EXTRAPOLATION_ERROR", "uint8", 3, "3"),
+            _s.Constant("INVALID_ARGUMENT_ERROR", "uint8", 4, "4"),
+            _s.Constant("TIMEOUT_ERROR", "uint8", 5, "5"),
+            _s.Constant("TRANSFORM_ERROR", "uint8", 6, "6"),
         ),
         source=(
             "uint8 NO_ERROR=0\n"

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._transform_stamped import TransformStamped
 
 if TYPE_CHECKING:
@@ -20,10 +20,10 @@ class TFMessage(Message):
 
     __ros_type__: ClassVar[str] = "tf2_msgs/msg/TFMessage"
     __ros_hash__: ClassVar[str] = "RIHS01_e369d0f05a23ae52508854b66f6aa0437f3449d652e8cbf22d5abe85d020f087"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "tf2_msgs/msg/TFMessage",
         fields=(
-            SpecField("transforms", FieldType("geometry_msgs/msg/TransformStamped", ArrayKind.UNBOUNDED)),
+            _s.Field("transforms", _s.FieldType("geometry_msgs/msg/TransformStamped", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "geometry_msgs/TransformStamped[] transforms\n"

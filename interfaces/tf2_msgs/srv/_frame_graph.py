@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message, Service
 from aiorobo._message_fields import Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 
 if TYPE_CHECKING:
@@ -21,7 +21,7 @@ class FrameGraph_Request(Message):
 
     __ros_type__: ClassVar[str] = "tf2_msgs/srv/FrameGraph_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_4cc565da6b64726d0b0be1ce20f3a3a695679b841a79abfca2fcdc94f562b08d"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "tf2_msgs/srv/FrameGraph_Request",
         source=(
             ""
@@ -34,10 +34,10 @@ class FrameGraph_Response(Message):
 
     __ros_type__: ClassVar[str] = "tf2_msgs/srv/FrameGraph_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_e33d5473ce0fac04c66203779f2b719a9de0f8388b248852d3a47a019e62e36d"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "tf2_msgs/srv/FrameGraph_Response",
         fields=(
-            SpecField("frame_yaml", FieldType("string")),
+            _s.Field("frame_yaml", _s.FieldType("string")),
         ),
         source=(
             "string frame_yaml\n"
@@ -60,12 +60,12 @@ class FrameGraph_Event(Message):
 
     __ros_type__: ClassVar[str] = "tf2_msgs/srv/FrameGraph_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_97e5494f0af64046abdb3f1fc91a91f0a3ac7f1132dcfe32f350601227daa817"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "tf2_msgs/srv/FrameGraph_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("tf2_msgs/srv/FrameGraph_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("tf2_msgs/srv/FrameGraph_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("tf2_msgs/srv/FrameGraph_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("tf2_msgs/srv/FrameGraph_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -94,7 +94,7 @@ class FrameGraph(Service):
 
     __ros_type__: ClassVar[str] = "tf2_msgs/srv/FrameGraph"
     __ros_hash__: ClassVar[str] = "RIHS01_0d1fbc6222c018ba5f33822904a2fdd4063705289956d3fdde07cd8c50fe8067"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "tf2_msgs/srv/FrameGraph",
         FrameGraph_Request.__ros_spec__,
         FrameGraph_Response.__ros_spec__,

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.std_msgs.msg._header import Header
 from interfaces.trajectory_msgs.msg._joint_trajectory_point import JointTrajectoryPoint
 
@@ -22,12 +22,12 @@ class JointTrajectory(Message):
 
     __ros_type__: ClassVar[str] = "trajectory_msgs/msg/JointTrajectory"
     __ros_hash__: ClassVar[str] = "RIHS01_179b33eba59d676f6d967ac71fe35e7ca2f64b2f3928f4a018cec115e213796e"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "trajectory_msgs/msg/JointTrajectory",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("joint_names", FieldType("string", ArrayKind.UNBOUNDED)),
-            SpecField("points", FieldType("trajectory_msgs/msg/JointTrajectoryPoint", ArrayKind.UNBOUNDED)),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("joint_names", _s.FieldType("string", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("points", _s.FieldType("trajectory_msgs/msg/JointTrajectoryPoint", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "std_msgs/Header header\n"

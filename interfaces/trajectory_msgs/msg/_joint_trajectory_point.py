@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.builtin_interfaces.msg._duration import Duration
 
 if TYPE_CHECKING:
@@ -23,14 +23,14 @@ class JointTrajectoryPoint(Message):
 
     __ros_type__: ClassVar[str] = "trajectory_msgs/msg/JointTrajectoryPoint"
     __ros_hash__: ClassVar[str] = "RIHS01_de8907036d8bd45aac6f30cc9044a3d4a329c42cbf719aff7d95a584cfa532d7"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "trajectory_msgs/msg/JointTrajectoryPoint",
         fields=(
-            SpecField("positions", FieldType("float64", ArrayKind.UNBOUNDED)),
-            SpecField("velocities", FieldType("float64", ArrayKind.UNBOUNDED)),
-            SpecField("accelerations", FieldType("float64", ArrayKind.UNBOUNDED)),
-            SpecField("effort", FieldType("float64", ArrayKind.UNBOUNDED)),
-            SpecField("time_from_start", FieldType("builtin_interfaces/msg/Duration")),
+            _s.Field("positions", _s.FieldType("float64", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("velocities", _s.FieldType("float64", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("accelerations", _s.FieldType("float64", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("effort", _s.FieldType("float64", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("time_from_start", _s.FieldType("builtin_interfaces/msg/Duration")),
         ),
         source=(
             "float64[] positions\n"

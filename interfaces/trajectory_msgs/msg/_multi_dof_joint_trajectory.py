@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.std_msgs.msg._header import Header
 from interfaces.trajectory_msgs.msg._multi_dof_joint_trajectory_point import MultiDOFJointTrajectoryPoint
 
@@ -22,12 +22,12 @@ class MultiDOFJointTrajectory(Message):
 
     __ros_type__: ClassVar[str] = "trajectory_msgs/msg/MultiDOFJointTrajectory"
     __ros_hash__: ClassVar[str] = "RIHS01_3a18fd095292a65cfde8833c72985a30af981f3ec44494655c6267262b443a4a"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "trajectory_msgs/msg/MultiDOFJointTrajectory",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("joint_names", FieldType("string", ArrayKind.UNBOUNDED)),
-            SpecField("points", FieldType("trajectory_msgs/msg/MultiDOFJointTrajectoryPoint", ArrayKind.UNBOUNDED)),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("joint_names", _s.FieldType("string", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("points", _s.FieldType("trajectory_msgs/msg/MultiDOFJointTrajectoryPoint", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "std_msgs/Header header\n"

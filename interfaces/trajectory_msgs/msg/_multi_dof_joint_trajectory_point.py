@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.builtin_interfaces.msg._duration import Duration
 from interfaces.geometry_msgs.msg._transform import Transform
 from interfaces.geometry_msgs.msg._twist import Twist
@@ -22,13 +22,13 @@ class MultiDOFJointTrajectoryPoint(Message):
 
     __ros_type__: ClassVar[str] = "trajectory_msgs/msg/MultiDOFJointTrajectoryPoint"
     __ros_hash__: ClassVar[str] = "RIHS01_6ada1085b5ee64eaa069b074968e69f0e27c8c5e6f5bb0586dd1c834ef0e32b8"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "trajectory_msgs/msg/MultiDOFJointTrajectoryPoint",
         fields=(
-            SpecField("transforms", FieldType("geometry_msgs/msg/Transform", ArrayKind.UNBOUNDED)),
-            SpecField("velocities", FieldType("geometry_msgs/msg/Twist", ArrayKind.UNBOUNDED)),
-            SpecField("accelerations", FieldType("geometry_msgs/msg/Twist", ArrayKind.UNBOUNDED)),
-            SpecField("time_from_start", FieldType("builtin_interfaces/msg/Duration")),
+            _s.Field("transforms", _s.FieldType("geometry_msgs/msg/Transform", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("velocities", _s.FieldType("geometry_msgs/msg/Twist", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("accelerations", _s.FieldType("geometry_msgs/msg/Twist", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("time_from_start", _s.FieldType("builtin_interfaces/msg/Duration")),
         ),
         source=(
             "geometry_msgs/Transform[] transforms\n"

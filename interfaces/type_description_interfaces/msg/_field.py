@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.type_description_interfaces.msg._field_type import FieldType
 
 __all__ = ["Field"]
@@ -18,12 +18,12 @@ class Field(Message):
 
     __ros_type__: ClassVar[str] = "type_description_interfaces/msg/Field"
     __ros_hash__: ClassVar[str] = "RIHS01_c0b01379cd4226281285ccaf6be46653968f855f7c5e41614ff5d7a854efef7c"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "type_description_interfaces/msg/Field",
         fields=(
-            SpecField("name", FieldType("string")),
-            SpecField("type", FieldType("type_description_interfaces/msg/FieldType")),
-            SpecField("default_value", FieldType("string")),
+            _s.Field("name", _s.FieldType("string")),
+            _s.Field("type", _s.FieldType("type_description_interfaces/msg/FieldType")),
+            _s.Field("default_value", _s.FieldType("string")),
         ),
         source=(
             "string name\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import bounded_str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.type_description_interfaces.msg._field import Field
 
 if TYPE_CHECKING:
@@ -21,11 +21,11 @@ class IndividualTypeDescription(Message):
 
     __ros_type__: ClassVar[str] = "type_description_interfaces/msg/IndividualTypeDescription"
     __ros_hash__: ClassVar[str] = "RIHS01_55c827d86c3c141bdd318fe6c22e11190e4d3b37c8f4f9751a084aa05ce96560"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "type_description_interfaces/msg/IndividualTypeDescription",
         fields=(
-            SpecField("type_name", FieldType("string", string_bound=255)),
-            SpecField("fields", FieldType("type_description_interfaces/msg/Field", ArrayKind.UNBOUNDED)),
+            _s.Field("type_name", _s.FieldType("string", string_bound=255)),
+            _s.Field("fields", _s.FieldType("type_description_interfaces/msg/Field", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "string<=255 type_name\n"

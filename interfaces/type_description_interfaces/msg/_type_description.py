@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.type_description_interfaces.msg._individual_type_description import IndividualTypeDescription
 
 if TYPE_CHECKING:
@@ -20,11 +20,11 @@ class TypeDescription(Message):
 
     __ros_type__: ClassVar[str] = "type_description_interfaces/msg/TypeDescription"
     __ros_hash__: ClassVar[str] = "RIHS01_739f2508c9fa3a6f330913ff5b9d25fb74159a077da71e1087f51a60c12a080b"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "type_description_interfaces/msg/TypeDescription",
         fields=(
-            SpecField("type_description", FieldType("type_description_interfaces/msg/IndividualTypeDescription")),
-            SpecField("referenced_type_descriptions", FieldType("type_description_interfaces/msg/IndividualTypeDescription", ArrayKind.UNBOUNDED)),
+            _s.Field("type_description", _s.FieldType("type_description_interfaces/msg/IndividualTypeDescription")),
+            _s.Field("referenced_type_descriptions", _s.FieldType("type_description_interfaces/msg/IndividualTypeDescription", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "IndividualTypeDescription type_description\n"

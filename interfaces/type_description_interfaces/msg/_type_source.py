@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["TypeSource"]
 
@@ -17,12 +17,12 @@ class TypeSource(Message):
 
     __ros_type__: ClassVar[str] = "type_description_interfaces/msg/TypeSource"
     __ros_hash__: ClassVar[str] = "RIHS01_faeaec7596c04ecf5b6e99ad225e4c7cbb997ad5435f793526fb3984d011aae5"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "type_description_interfaces/msg/TypeSource",
         fields=(
-            SpecField("type_name", FieldType("string")),
-            SpecField("encoding", FieldType("string")),
-            SpecField("raw_file_contents", FieldType("string")),
+            _s.Field("type_name", _s.FieldType("string")),
+            _s.Field("encoding", _s.FieldType("string")),
+            _s.Field("raw_file_contents", _s.FieldType("string")),
         ),
         source=(
             "string type_name\n"

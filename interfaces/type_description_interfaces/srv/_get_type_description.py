@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message, Service
 from aiorobo._message_fields import Bool, Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 from interfaces.type_description_interfaces.msg._key_value import KeyValue
 from interfaces.type_description_interfaces.msg._type_description import TypeDescription
@@ -24,12 +24,12 @@ class GetTypeDescription_Request(Message):
 
     __ros_type__: ClassVar[str] = "type_description_interfaces/srv/GetTypeDescription_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_470f56ccbcf13d55c78c8b735fb12da03e639e5acded994426c89d94778d9e28"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "type_description_interfaces/srv/GetTypeDescription_Request",
         fields=(
-            SpecField("type_name", FieldType("string")),
-            SpecField("type_hash", FieldType("string")),
-            SpecField("include_type_sources", FieldType("bool"), default=True, default_text="true"),
+            _s.Field("type_name", _s.FieldType("string")),
+            _s.Field("type_hash", _s.FieldType("string")),
+            _s.Field("include_type_sources", _s.FieldType("bool"), default=True, default_text="true"),
         ),
         source=(
             "string type_name\n"
@@ -58,14 +58,14 @@ class GetTypeDescription_Response(Message):
 
     __ros_type__: ClassVar[str] = "type_description_interfaces/srv/GetTypeDescription_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_648c49d976240861a482f961c5621ddd0d2135d8cce6f297a76d4f6376d93b75"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "type_description_interfaces/srv/GetTypeDescription_Response",
         fields=(
-            SpecField("successful", FieldType("bool")),
-            SpecField("failure_reason", FieldType("string")),
-            SpecField("type_description", FieldType("type_description_interfaces/msg/TypeDescription")),
-            SpecField("type_sources", FieldType("type_description_interfaces/msg/TypeSource", ArrayKind.UNBOUNDED)),
-            SpecField("extra_information", FieldType("type_description_interfaces/msg/KeyValue", ArrayKind.UNBOUNDED)),
+            _s.Field("successful", _s.FieldType("bool")),
+            _s.Field("failure_reason", _s.FieldType("string")),
+            _s.Field("type_description", _s.FieldType("type_description_interfaces/msg/TypeDescription")),
+            _s.Field("type_sources", _s.FieldType("type_description_interfaces/msg/TypeSource", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("extra_information", _s.FieldType("type_description_interfaces/msg/KeyValue", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "bool successful\n"
@@ -100,12 +100,12 @@ class GetTypeDescription_Event(Message):
 
     __ros_type__: ClassVar[str] = "type_description_interfaces/srv/GetTypeDescription_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_491e3350e7a0b11918fb16a523cf01a22d76fdaa53c43b52164fea14aabb5612"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "type_description_interfaces/srv/GetTypeDescription_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("type_description_interfaces/srv/GetTypeDescription_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("type_description_interfaces/srv/GetTypeDescription_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("type_description_interfaces/srv/GetTypeDescription_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("type_description_interfaces/srv/GetTypeDescription_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -134,7 +134,7 @@ class GetTypeDescription(Service):
 
     __ros_type__: ClassVar[str] = "type_description_interfaces/srv/GetTypeDescription"
     __ros_hash__: ClassVar[str] = "RIHS01_69b9c19c1021405984cc60dbbb1edceb147a6538b411d812ba6afabeed962cd5"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "type_description_interfaces/srv/GetTypeDescription",
         GetTypeDescription_Request.__ros_spec__,
         GetTypeDescription_Response.__ros_spec__,

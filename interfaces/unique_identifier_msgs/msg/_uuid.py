@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -22,10 +22,10 @@ class UUID(Message):
 
     __ros_type__: ClassVar[str] = "unique_identifier_msgs/msg/UUID"
     __ros_hash__: ClassVar[str] = "RIHS01_1b8e8aca958cbea28fe6ef60bf6c19b683c97a9ef60bb34752067d0f2f7ab437"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "unique_identifier_msgs/msg/UUID",
         fields=(
-            SpecField("uuid", FieldType("uint8", ArrayKind.FIXED, array_size=16)),
+            _s.Field("uuid", _s.FieldType("uint8", _s.ArrayKind.FIXED, array_size=16)),
         ),
         source=(
             "uint8[16] uuid\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float32, Int32, Str, UInt8
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.builtin_interfaces.msg._duration import Duration
 from interfaces.geometry_msgs.msg._point import Point
 from interfaces.std_msgs.msg._color_rgba import ColorRGBA
@@ -24,31 +24,31 @@ class ImageMarker(Message):
 
     __ros_type__: ClassVar[str] = "visualization_msgs/msg/ImageMarker"
     __ros_hash__: ClassVar[str] = "RIHS01_603152491ef2331c200a5305230d31f6e8704875944b388da0f547c415d11836"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "visualization_msgs/msg/ImageMarker",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("ns", FieldType("string")),
-            SpecField("id", FieldType("int32")),
-            SpecField("type", FieldType("int32")),
-            SpecField("action", FieldType("int32")),
-            SpecField("position", FieldType("geometry_msgs/msg/Point")),
-            SpecField("scale", FieldType("float32")),
-            SpecField("outline_color", FieldType("std_msgs/msg/ColorRGBA")),
-            SpecField("filled", FieldType("uint8")),
-            SpecField("fill_color", FieldType("std_msgs/msg/ColorRGBA")),
-            SpecField("lifetime", FieldType("builtin_interfaces/msg/Duration")),
-            SpecField("points", FieldType("geometry_msgs/msg/Point", ArrayKind.UNBOUNDED)),
-            SpecField("outline_colors", FieldType("std_msgs/msg/ColorRGBA", ArrayKind.UNBOUNDED)),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("ns", _s.FieldType("string")),
+            _s.Field("id", _s.FieldType("int32")),
+            _s.Field("type", _s.FieldType("int32")),
+            _s.Field("action", _s.FieldType("int32")),
+            _s.Field("position", _s.FieldType("geometry_msgs/msg/Point")),
+            _s.Field("scale", _s.FieldType("float32")),
+            _s.Field("outline_color", _s.FieldType("std_msgs/msg/ColorRGBA")),
+            _s.Field("filled", _s.FieldType("uint8")),
+            _s.Field("fill_color", _s.FieldType("std_msgs/msg/ColorRGBA")),
+            _s.Field("lifetime", _s.FieldType("builtin_interfaces/msg/Duration")),
+            _s.Field("points", _s.FieldType("geometry_msgs/msg/Point", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("outline_colors", _s.FieldType("std_msgs/msg/ColorRGBA", _s.ArrayKind.UNBOUNDED)),
         ),
         constants=(
-            Constant("CIRCLE", "int32", 0, "0"),
-            Constant("LINE_STRIP", "int32", 1, "1"),
-            Constant("LINE_LIST", "int32", 2, "2"),
-            Constant("POLYGON", "int32", 3, "3"),
-            Constant("POINTS", "int32", 4, "4"),
-            Constant("ADD", "int32", 0, "0"),
-            Constant("REMOVE", "int32", 1, "1"),
+            _s.Constant("CIRCLE", "int32", 0, "0"),
+            _s.Constant("LINE_STRIP", "int32", 1, "1"),
+            _s.Constant("LINE_LIST", "int32", 2, "2"),
+            _s.Constant("POLYGON", "int32", 3, "3"),
+            _s.Constant("POINTS", "int32", 4, "4"),
+            _s.Constant("ADD", "int32", 0, "0"),
+            _s.Constant("REMOVE", "int32", 1, "1"),
         ),
         source=(
             "int32 CIRCLE=0\n"

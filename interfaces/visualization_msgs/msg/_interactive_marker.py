@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float32, Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._pose import Pose
 from interfaces.std_msgs.msg._header import Header
 from interfaces.visualization_msgs.msg._interactive_marker_control import InteractiveMarkerControl
@@ -24,16 +24,16 @@ class InteractiveMarker(Message):
 
     __ros_type__: ClassVar[str] = "visualization_msgs/msg/InteractiveMarker"
     __ros_hash__: ClassVar[str] = "RIHS01_3d5b51448b51d73b0f395b94d259edd3a5d269ae9f7d9fd5cceb9ae4b72be346"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "visualization_msgs/msg/InteractiveMarker",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("pose", FieldType("geometry_msgs/msg/Pose")),
-            SpecField("name", FieldType("string")),
-            SpecField("description", FieldType("string")),
-            SpecField("scale", FieldType("float32")),
-            SpecField("menu_entries", FieldType("visualization_msgs/msg/MenuEntry", ArrayKind.UNBOUNDED)),
-            SpecField("controls", FieldType("visualization_msgs/msg/InteractiveMarkerControl", ArrayKind.UNBOUNDED)),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("pose", _s.FieldType("geometry_msgs/msg/Pose")),
+            _s.Field("name", _s.FieldType("string")),
+            _s.Field("description", _s.FieldType("string")),
+            _s.Field("scale", _s.FieldType("float32")),
+            _s.Field("menu_entries", _s.FieldType("visualization_msgs/msg/MenuEntry", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("controls", _s.FieldType("visualization_msgs/msg/InteractiveMarkerControl", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "std_msgs/Header header\n"

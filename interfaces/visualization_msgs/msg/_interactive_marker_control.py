@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Bool, Str, UInt8
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._quaternion import Quaternion
 from interfaces.visualization_msgs.msg._marker import Marker
 
@@ -22,32 +22,32 @@ class InteractiveMarkerControl(Message):
 
     __ros_type__: ClassVar[str] = "visualization_msgs/msg/InteractiveMarkerControl"
     __ros_hash__: ClassVar[str] = "RIHS01_60e2fa36344f5f4791b24a809542a18bffd555f563550d4b22b3bbfc31ec0ed5"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "visualization_msgs/msg/InteractiveMarkerControl",
         fields=(
-            SpecField("name", FieldType("string")),
-            SpecField("orientation", FieldType("geometry_msgs/msg/Quaternion")),
-            SpecField("orientation_mode", FieldType("uint8")),
-            SpecField("interaction_mode", FieldType("uint8")),
-            SpecField("always_visible", FieldType("bool")),
-            SpecField("markers", FieldType("visualization_msgs/msg/Marker", ArrayKind.UNBOUNDED)),
-            SpecField("independent_marker_orientation", FieldType("bool")),
-            SpecField("description", FieldType("string")),
+            _s.Field("name", _s.FieldType("string")),
+            _s.Field("orientation", _s.FieldType("geometry_msgs/msg/Quaternion")),
+            _s.Field("orientation_mode", _s.FieldType("uint8")),
+            _s.Field("interaction_mode", _s.FieldType("uint8")),
+            _s.Field("always_visible", _s.FieldType("bool")),
+            _s.Field("markers", _s.FieldType("visualization_msgs/msg/Marker", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("independent_marker_orientation", _s.FieldType("bool")),
+            _s.Field("description", _s.FieldType("string")),
         ),
         constants=(
-            Constant("INHERIT", "uint8", 0, "0"),
-            Constant("FIXED", "uint8", 1, "1"),
-            Constant("VIEW_FACING", "uint8", 2, "2"),
-            Constant("NONE", "uint8", 0, "0"),
-            Constant("MENU", "uint8", 1, "1"),
-            Constant("BUTTON", "uint8", 2, "2"),
-            Constant("MOVE_AXIS", "uint8", 3, "3"),
-            Constant("MOVE_PLANE", "uint8", 4, "4"),
-            Constant("ROTATE_AXIS", "uint8", 5, "5"),
-            Constant("MOVE_ROTATE", "uint8", 6, "6"),
-            Constant("MOVE_3D", "uint8", 7, "7"),
-            Constant("ROTATE_3D", "uint8", 8, "8"),
-            Constant("MOVE_ROTATE_3D", "uint8", 9, "9"),
+            _s.Constant("INHERIT", "uint8", 0, "0"),
+            _s.Constant("FIXED", "uint8", 1, "1"),
+            _s.Constant("VIEW_FACING", "uint8", 2, "2"),
+            _s.Constant("NONE", "uint8", 0, "0"),
+            _s.Constant("MENU", "uint8", 1, "1"),
+            _s.Constant("BUTTON", "uint8", 2, "2"),
+            _s.Constant("MOVE_AXIS", "uint8", 3, "3"),
+            _s.Constant("MOVE_PLANE", "uint8", 4, "4"),
+            _s.Constant("ROTATE_AXIS", "uint8", 5, "5"),
+            _s.Constant("MOVE_ROTATE", "uint8", 6, "6"),
+            _s.Constant("MOVE_3D", "uint8", 7, "7"),
+            _s.Constant("ROTATE_3D", "uint8", 8, "8"),
+            _s.Constant("MOVE_ROTATE_3D", "uint8", 9, "9"),
         ),
         source=(
             "string name\n"

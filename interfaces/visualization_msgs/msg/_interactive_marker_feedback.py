@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Bool, Str, UInt32, UInt8
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._point import Point
 from interfaces.geometry_msgs.msg._pose import Pose
 from interfaces.std_msgs.msg._header import Header
@@ -20,26 +20,26 @@ class InteractiveMarkerFeedback(Message):
 
     __ros_type__: ClassVar[str] = "visualization_msgs/msg/InteractiveMarkerFeedback"
     __ros_hash__: ClassVar[str] = "RIHS01_6cc48741df9f05d19ba7d9ea3101e9fcd1309c9d6bda3c55668ba607492f725e"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "visualization_msgs/msg/InteractiveMarkerFeedback",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("client_id", FieldType("string")),
-            SpecField("marker_name", FieldType("string")),
-            SpecField("control_name", FieldType("string")),
-            SpecField("event_type", FieldType("uint8")),
-            SpecField("pose", FieldType("geometry_msgs/msg/Pose")),
-            SpecField("menu_entry_id", FieldType("uint32")),
-            SpecField("mouse_point", FieldType("geometry_msgs/msg/Point")),
-            SpecField("mouse_point_valid", FieldType("bool")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("client_id", _s.FieldType("string")),
+            _s.Field("marker_name", _s.FieldType("string")),
+            _s.Field("control_name", _s.FieldType("string")),
+            _s.Field("event_type", _s.FieldType("uint8")),
+            _s.Field("pose", _s.FieldType("geometry_msgs/msg/Pose")),
+            _s.Field("menu_entry_id", _s.FieldType("uint32")),
+            _s.Field("mouse_point", _s.FieldType("geometry_msgs/msg/Point")),
+            _s.Field("mouse_point_valid", _s.FieldType("bool")),
         ),
         constants=(
-            Constant("KEEP_ALIVE", "uint8", 0, "0"),
-            Constant("POSE_UPDATE", "uint8", 1, "1"),
-            Constant("MENU_SELECT", "uint8", 2, "2"),
-            Constant("BUTTON_CLICK", "uint8", 3, "3"),
-            Constant("MOUSE_DOWN", "uint8", 4, "4"),
-            Constant("MOUSE_UP", "uint8", 5, "5"),
+            _s.Constant("KEEP_ALIVE", "uint8", 0, "0"),
+            _s.Constant("POSE_UPDATE", "uint8", 1, "1"),
+            _s.Constant("MENU_SELECT", "uint8", 2, "2"),
+            _s.Constant("BUTTON_CLICK", "uint8", 3, "3"),
+            _s.Constant("MOUSE_DOWN", "uint8", 4, "4"),
+            _s.Constant("MOUSE_UP", "uint8", 5, "5"),
         ),
         source=(
             "std_msgs/Header header\n"

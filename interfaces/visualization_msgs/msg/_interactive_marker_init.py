@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str, UInt64
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.visualization_msgs.msg._interactive_marker import InteractiveMarker
 
 if TYPE_CHECKING:
@@ -21,12 +21,12 @@ class InteractiveMarkerInit(Message):
 
     __ros_type__: ClassVar[str] = "visualization_msgs/msg/InteractiveMarkerInit"
     __ros_hash__: ClassVar[str] = "RIHS01_23fda1b3373b154d9d6408dd7b9f8129b2a2b76b905ee421e8c4109d8bf71f78"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "visualization_msgs/msg/InteractiveMarkerInit",
         fields=(
-            SpecField("server_id", FieldType("string")),
-            SpecField("seq_num", FieldType("uint64")),
-            SpecField("markers", FieldType("visualization_msgs/msg/InteractiveMarker", ArrayKind.UNBOUNDED)),
+            _s.Field("server_id", _s.FieldType("string")),
+            _s.Field("seq_num", _s.FieldType("uint64")),
+            _s.Field("markers", _s.FieldType("visualization_msgs/msg/InteractiveMarker", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "string server_id\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.geometry_msgs.msg._pose import Pose
 from interfaces.std_msgs.msg._header import Header
 
@@ -19,12 +19,12 @@ class InteractiveMarkerPose(Message):
 
     __ros_type__: ClassVar[str] = "visualization_msgs/msg/InteractiveMarkerPose"
     __ros_hash__: ClassVar[str] = "RIHS01_c60e9a4407d5f709a63e0fe9caea324aee08fe717cd090209ebe35012ce7cb66"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "visualization_msgs/msg/InteractiveMarkerPose",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("pose", FieldType("geometry_msgs/msg/Pose")),
-            SpecField("name", FieldType("string")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("pose", _s.FieldType("geometry_msgs/msg/Pose")),
+            _s.Field("name", _s.FieldType("string")),
         ),
         source=(
             "std_msgs/Header header\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str, UInt64, UInt8
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.visualization_msgs.msg._interactive_marker import InteractiveMarker
 from interfaces.visualization_msgs.msg._interactive_marker_pose import InteractiveMarkerPose
 
@@ -22,19 +22,19 @@ class InteractiveMarkerUpdate(Message):
 
     __ros_type__: ClassVar[str] = "visualization_msgs/msg/InteractiveMarkerUpdate"
     __ros_hash__: ClassVar[str] = "RIHS01_0a8b000c4fd4d50876ac716a7de018911599a2f015795388e956a2ca8b0c54f0"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "visualization_msgs/msg/InteractiveMarkerUpdate",
         fields=(
-            SpecField("server_id", FieldType("string")),
-            SpecField("seq_num", FieldType("uint64")),
-            SpecField("type", FieldType("uint8")),
-            SpecField("markers", FieldType("visualization_msgs/msg/InteractiveMarker", ArrayKind.UNBOUNDED)),
-            SpecField("poses", FieldType("visualization_msgs/msg/InteractiveMarkerPose", ArrayKind.UNBOUNDED)),
-            SpecField("erases", FieldType("string", ArrayKind.UNBOUNDED)),
+            _s.Field("server_id", _s.FieldType("string")),
+            _s.Field("seq_num", _s.FieldType("uint64")),
+            _s.Field("type", _s.FieldType("uint8")),
+            _s.Field("markers", _s.FieldType("visualization_msgs/msg/InteractiveMarker", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("poses", _s.FieldType("visualization_msgs/msg/InteractiveMarkerPose", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("erases", _s.FieldType("string", _s.ArrayKind.UNBOUNDED)),
         ),
         constants=(
-            Constant("KEEP_ALIVE", "uint8", 0, "0"),
-            Constant("UPDATE", "uint8", 1, "1"),
+            _s.Constant("KEEP_ALIVE", "uint8", 0, "0"),
+            _s.Constant("UPDATE", "uint8", 1, "1"),
         ),
         source=(
             "string server_id\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Bool, Int32, Str
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.builtin_interfaces.msg._duration import Duration
 from interfaces.geometry_msgs.msg._point import Point
 from interfaces.geometry_msgs.msg._pose import Pose
@@ -29,47 +29,47 @@ class Marker(Message):
 
     __ros_type__: ClassVar[str] = "visualization_msgs/msg/Marker"
     __ros_hash__: ClassVar[str] = "RIHS01_45b13ccf791f225962bf74e746f9644518855d783a6f42ba0cc14fde2b4f3ce0"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "visualization_msgs/msg/Marker",
         fields=(
-            SpecField("header", FieldType("std_msgs/msg/Header")),
-            SpecField("ns", FieldType("string")),
-            SpecField("id", FieldType("int32")),
-            SpecField("type", FieldType("int32")),
-            SpecField("action", FieldType("int32")),
-            SpecField("pose", FieldType("geometry_msgs/msg/Pose")),
-            SpecField("scale", FieldType("geometry_msgs/msg/Vector3")),
-            SpecField("color", FieldType("std_msgs/msg/ColorRGBA")),
-            SpecField("lifetime", FieldType("builtin_interfaces/msg/Duration")),
-            SpecField("frame_locked", FieldType("bool")),
-            SpecField("points", FieldType("geometry_msgs/msg/Point", ArrayKind.UNBOUNDED)),
-            SpecField("colors", FieldType("std_msgs/msg/ColorRGBA", ArrayKind.UNBOUNDED)),
-            SpecField("texture_resource", FieldType("string")),
-            SpecField("texture", FieldType("sensor_msgs/msg/CompressedImage")),
-            SpecField("uv_coordinates", FieldType("visualization_msgs/msg/UVCoordinate", ArrayKind.UNBOUNDED)),
-            SpecField("text", FieldType("string")),
-            SpecField("mesh_resource", FieldType("string")),
-            SpecField("mesh_file", FieldType("visualization_msgs/msg/MeshFile")),
-            SpecField("mesh_use_embedded_materials", FieldType("bool")),
+            _s.Field("header", _s.FieldType("std_msgs/msg/Header")),
+            _s.Field("ns", _s.FieldType("string")),
+            _s.Field("id", _s.FieldType("int32")),
+            _s.Field("type", _s.FieldType("int32")),
+            _s.Field("action", _s.FieldType("int32")),
+            _s.Field("pose", _s.FieldType("geometry_msgs/msg/Pose")),
+            _s.Field("scale", _s.FieldType("geometry_msgs/msg/Vector3")),
+            _s.Field("color", _s.FieldType("std_msgs/msg/ColorRGBA")),
+            _s.Field("lifetime", _s.FieldType("builtin_interfaces/msg/Duration")),
+            _s.Field("frame_locked", _s.FieldType("bool")),
+            _s.Field("points", _s.FieldType("geometry_msgs/msg/Point", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("colors", _s.FieldType("std_msgs/msg/ColorRGBA", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("texture_resource", _s.FieldType("string")),
+            _s.Field("texture", _s.FieldType("sensor_msgs/msg/CompressedImage")),
+            _s.Field("uv_coordinates", _s.FieldType("visualization_msgs/msg/UVCoordinate", _s.ArrayKind.UNBOUNDED)),
+            _s.Field("text", _s.FieldType("string")),
+            _s.Field("mesh_resource", _s.FieldType("string")),
+            _s.Field("mesh_file", _s.FieldType("visualization_msgs/msg/MeshFile")),
+            _s.Field("mesh_use_embedded_materials", _s.FieldType("bool")),
         ),
         constants=(
-            Constant("ARROW", "int32", 0, "0"),
-            Constant("CUBE", "int32", 1, "1"),
-            Constant("SPHERE", "int32", 2, "2"),
-            Constant("CYLINDER", "int32", 3, "3"),
-            Constant("LINE_STRIP", "int32", 4, "4"),
-            Constant("LINE_LIST", "int32", 5, "5"),
-            Constant("CUBE_LIST", "int32", 6, "6"),
-            Constant("SPHERE_LIST", "int32", 7, "7"),
-            Constant("POINTS", "int32", 8, "8"),
-            Constant("TEXT_VIEW_FACING", "int32", 9, "9"),
-            Constant("MESH_RESOURCE", "int32", 10, "10"),
-            Constant("TRIANGLE_LIST", "int32", 11, "11"),
-            Constant("ARROW_STRIP", "int32", 12, "12"),
-            Constant("ADD", "int32", 0, "0"),
-            Constant("MODIFY", "int32", 0, "0"),
-            Constant("DELETE", "int32", 2, "2"),
-            Constant("DELETEALL", "int32", 3, "3"),
+            _s.Constant("ARROW", "int32", 0, "0"),
+            _s.Constant("CUBE", "int32", 1, "1"),
+            _s.Constant("SPHERE", "int32", 2, "2"),
+            _s.Constant("CYLINDER", "int32", 3, "3"),
+            _s.Constant("LINE_STRIP", "int32", 4, "4"),
+            _s.Constant("LINE_LIST", "int32", 5, "5"),
+            _s.Constant("CUBE_LIST", "int32", 6, "6"),
+            _s.Constant("SPHERE_LIST", "int32", 7, "7"),
+            _s.Constant("POINTS", "int32", 8, "8"),
+            _s.Constant("TEXT_VIEW_FACING", "int32", 9, "9"),
+            _s.Constant("MESH_RESOURCE", "int32", 10, "10"),
+            _s.Constant("TRIANGLE_LIST", "int32", 11, "11"),
+            _s.Constant("ARROW_STRIP", "int32", 12, "12"),
+            _s.Constant("ADD", "int32", 0, "0"),
+            _s.Constant("MODIFY", "int32", 0, "0"),
+            _s.Constant("DELETE", "int32", 2, "2"),
+            _s.Constant("DELETEALL", "int32", 3, "3"),
         ),
         source=(
             "int32 ARROW=0\n"

@@ -6,7 +6,7 @@ from typing import TYPE_CHECKING, ClassVar
 import pydantic
 
 from aiorobo._message import Message
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 from interfaces.visualization_msgs.msg._marker import Marker
 
 if TYPE_CHECKING:
@@ -20,10 +20,10 @@ class MarkerArray(Message):
 
     __ros_type__: ClassVar[str] = "visualization_msgs/msg/MarkerArray"
     __ros_hash__: ClassVar[str] = "RIHS01_86cb8800b6fb05b5eff1abd7a56f62a5641d3ae9a1c29e78e67e704f1d067dcf"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "visualization_msgs/msg/MarkerArray",
         fields=(
-            SpecField("markers", FieldType("visualization_msgs/msg/Marker", ArrayKind.UNBOUNDED)),
+            _s.Field("markers", _s.FieldType("visualization_msgs/msg/Marker", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "Marker[] markers\n"

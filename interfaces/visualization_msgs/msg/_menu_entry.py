@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str, UInt32, UInt8
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["MenuEntry"]
 
@@ -17,19 +17,19 @@ class MenuEntry(Message):
 
     __ros_type__: ClassVar[str] = "visualization_msgs/msg/MenuEntry"
     __ros_hash__: ClassVar[str] = "RIHS01_22170c387c70fd4236232ec902de8604e72ff027342c7c0f28ad9f68c64c51d6"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "visualization_msgs/msg/MenuEntry",
         fields=(
-            SpecField("id", FieldType("uint32")),
-            SpecField("parent_id", FieldType("uint32")),
-            SpecField("title", FieldType("string")),
-            SpecField("command", FieldType("string")),
-            SpecField("command_type", FieldType("uint8")),
+            _s.Field("id", _s.FieldType("uint32")),
+            _s.Field("parent_id", _s.FieldType("uint32")),
+            _s.Field("title", _s.FieldType("string")),
+            _s.Field("command", _s.FieldType("string")),
+            _s.Field("command_type", _s.FieldType("uint8")),
         ),
         constants=(
-            Constant("FEEDBACK", "uint8", 0, "0"),
-            Constant("ROSRUN", "uint8", 1, "1"),
-            Constant("ROSLAUNCH", "uint8", 2, "2"),
+            _s.Constant("FEEDBACK", "uint8", 0, "0"),
+            _s.Constant("ROSRUN", "uint8", 1, "1"),
+            _s.Constant("ROSLAUNCH", "uint8", 2, "2"),
         ),
         source=(
             "uint32 id\n"

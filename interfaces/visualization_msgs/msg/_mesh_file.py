@@ -9,7 +9,7 @@ from numpy.typing import NDArray
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Str, array_default, array_of
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
@@ -22,11 +22,11 @@ class MeshFile(Message):
 
     __ros_type__: ClassVar[str] = "visualization_msgs/msg/MeshFile"
     __ros_hash__: ClassVar[str] = "RIHS01_7710ece15a148fb7c9b546364cfb215bb06098087bd6394fe5b73a493508f8c4"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "visualization_msgs/msg/MeshFile",
         fields=(
-            SpecField("filename", FieldType("string")),
-            SpecField("data", FieldType("uint8", ArrayKind.UNBOUNDED)),
+            _s.Field("filename", _s.FieldType("string")),
+            _s.Field("data", _s.FieldType("uint8", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "string filename\n"

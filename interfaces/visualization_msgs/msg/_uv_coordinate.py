@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message
 from aiorobo._message_fields import Float32
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec
+from aiorobo.idl import _spec as _s
 
 __all__ = ["UVCoordinate"]
 
@@ -17,11 +17,11 @@ class UVCoordinate(Message):
 
     __ros_type__: ClassVar[str] = "visualization_msgs/msg/UVCoordinate"
     __ros_hash__: ClassVar[str] = "RIHS01_f27f7ed21fe360c6066944f856b801a0c0d1e94e815b6886444b42d90b196a26"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "visualization_msgs/msg/UVCoordinate",
         fields=(
-            SpecField("u", FieldType("float32")),
-            SpecField("v", FieldType("float32")),
+            _s.Field("u", _s.FieldType("float32")),
+            _s.Field("v", _s.FieldType("float32")),
         ),
         source=(
             "float32 u\n"

@@ -7,7 +7,7 @@ import pydantic
 
 from aiorobo._message import Message, Service
 from aiorobo._message_fields import UInt64
-from aiorobo.idl._spec import ArrayKind, Constant, Field as SpecField, FieldType, MessageSpec, ServiceSpec
+from aiorobo.idl import _spec as _s
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 from interfaces.visualization_msgs.msg._interactive_marker import InteractiveMarker
 
@@ -22,7 +22,7 @@ class GetInteractiveMarkers_Request(Message):
 
     __ros_type__: ClassVar[str] = "visualization_msgs/srv/GetInteractiveMarkers_Request"
     __ros_hash__: ClassVar[str] = "RIHS01_7fa7e0830e3cbe9c15927a29fdc09fedcd9a86757e375f29ce6b0744cb0b6905"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "visualization_msgs/srv/GetInteractiveMarkers_Request",
         source=(
             ""
@@ -35,11 +35,11 @@ class GetInteractiveMarkers_Response(Message):
 
     __ros_type__: ClassVar[str] = "visualization_msgs/srv/GetInteractiveMarkers_Response"
     __ros_hash__: ClassVar[str] = "RIHS01_414620cf7471b5469b159989af34edd1ed9276be592e43d1b7544204f4177302"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "visualization_msgs/srv/GetInteractiveMarkers_Response",
         fields=(
-            SpecField("sequence_number", FieldType("uint64")),
-            SpecField("markers", FieldType("visualization_msgs/msg/InteractiveMarker", ArrayKind.UNBOUNDED)),
+            _s.Field("sequence_number", _s.FieldType("uint64")),
+            _s.Field("markers", _s.FieldType("visualization_msgs/msg/InteractiveMarker", _s.ArrayKind.UNBOUNDED)),
         ),
         source=(
             "uint64 sequence_number\n"
@@ -65,12 +65,12 @@ class GetInteractiveMarkers_Event(Message):
 
     __ros_type__: ClassVar[str] = "visualization_msgs/srv/GetInteractiveMarkers_Event"
     __ros_hash__: ClassVar[str] = "RIHS01_4f89243e7571b9563464f4349ceb14a60808a9a0b6f72944dbdfffd6427da2f4"
-    __ros_spec__: ClassVar[MessageSpec] = MessageSpec(
+    __ros_spec__: ClassVar[_s.MessageSpec] = _s.MessageSpec(
         "visualization_msgs/srv/GetInteractiveMarkers_Event",
         fields=(
-            SpecField("info", FieldType("service_msgs/msg/ServiceEventInfo")),
-            SpecField("request", FieldType("visualization_msgs/srv/GetInteractiveMarkers_Request", ArrayKind.BOUNDED, array_size=1)),
-            SpecField("response", FieldType("visualization_msgs/srv/GetInteractiveMarkers_Response", ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("info", _s.FieldType("service_msgs/msg/ServiceEventInfo")),
+            _s.Field("request", _s.FieldType("visualization_msgs/srv/GetInteractiveMarkers_Request", _s.ArrayKind.BOUNDED, array_size=1)),
+            _s.Field("response", _s.FieldType("visualization_msgs/srv/GetInteractiveMarkers_Response", _s.ArrayKind.BOUNDED, array_size=1)),
         ),
         source=(
             "service_msgs/ServiceEventInfo info\n"
@@ -99,7 +99,7 @@ class GetInteractiveMarkers(Service):
 
     __ros_type__: ClassVar[str] = "visualization_msgs/srv/GetInteractiveMarkers"
     __ros_hash__: ClassVar[str] = "RIHS01_bfdfaa861f4a8422b4ec3bd02c6681e4a45a83bdc2913d8facdf923d8ad1376a"
-    __ros_spec__: ClassVar[ServiceSpec] = ServiceSpec(
+    __ros_spec__: ClassVar[_s.ServiceSpec] = _s.ServiceSpec(
         "visualization_msgs/srv/GetInteractiveMarkers",
         GetInteractiveMarkers_Request.__ros_spec__,
         GetInteractiveMarkers_Response.__ros_spec__,
