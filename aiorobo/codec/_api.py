@@ -1,4 +1,4 @@
-"""``serialize`` and ``deserialize``: classic CDR (XCDR1, PLAIN_CDR) exactly as ROS 2 Jazzy writes it.
+"""``serialize`` and ``deserialize``: classic CDR (XCDR1, PLAIN_CDR) as ROS 2 Jazzy writes it.
 
 Output always starts with the little-endian header ``00 01 00 00`` and has no end padding.
 Input may be little or big endian (representation ids ``00 01`` / ``00 00``); the options
@@ -72,7 +72,7 @@ def serialize(msg: Any) -> bytes:
     enc = _ENCODERS.get(cls) or _encoder(cls)
     try:
         return enc(msg)
-    except Exception:  # noqa: BLE001 - any surprise: the checking encoder explains or accepts
+    except Exception:
         return encode_checked(_PLANS[cls], msg)
 
 
@@ -87,7 +87,9 @@ def _endianness(head: bytes | bytearray | memoryview) -> bool:
             offset=0,
         )
     if head[2] != 0 or head[3] > 3:
-        raise DecodeError(f"unsupported encapsulation options {bytes(head[2:4]).hex(' ')}", offset=2)
+        raise DecodeError(
+            f"unsupported encapsulation options {bytes(head[2:4]).hex(' ')}", offset=2
+        )
     return rep == b"\x00\x01"
 
 
@@ -113,7 +115,7 @@ def deserialize(data: bytes | bytearray | memoryview, cls: type[M]) -> M:
         try:
             result: M = dec(data)
             return result
-        except Exception:  # noqa: BLE001, S110 - the checking reader explains the failure
+        except Exception:
             pass
     reader = CheckedReader(data, little=little)
     msg = reader.message(_plan(cls))

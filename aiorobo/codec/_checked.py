@@ -69,11 +69,11 @@ class CheckedReader:
         """Decode one (nested) message of ``plan``."""
         if plan.empty:
             self.need(1, path or "structure_needs_at_least_one_member")
-            return plan.cls._construct_trusted({})
+            return plan.constructor({})
         values: dict[str, object] = {}
         for fld in plan.fields:
             values[fld.name] = self.field(fld, _join(path, fld.name))
-        return plan.cls._construct_trusted(values)
+        return plan.constructor(values)
 
     def field(self, fld: FieldPlan, path: str) -> object:
         """Decode the value of one field."""
@@ -289,13 +289,16 @@ def _pack_prim(prim: Primitive, value: object, path: str) -> bytes:
                 return bytes((value,))
         raise EncodeError(f"expected one byte, got {value!r:.40}", field_path=path)
     is_float = prim.code in "fd"
-    ok = isinstance(value, (int, float, np.integer, np.floating)) if is_float else (
-        isinstance(value, (int, np.integer))
+    ok = (
+        isinstance(value, (int, float, np.integer, np.floating))
+        if is_float
+        else (isinstance(value, (int, np.integer)))
     )
     if not ok or isinstance(value, (bool, np.bool_)):
         raise EncodeError(f"expected a number for {prim.name}, got {value!r:.40}", field_path=path)
+    number: Any = value
     try:
-        return struct.pack("<" + prim.code, float(value) if is_float else int(value))  # type: ignore[arg-type]
+        return struct.pack("<" + prim.code, float(number) if is_float else int(number))
     except (struct.error, OverflowError):
         raise EncodeError(f"{value!r} is out of range for {prim.name}", field_path=path) from None
 

@@ -26,7 +26,7 @@ from ._plan import FieldPlan, Kind, MessagePlan
 __all__ = ["Bad", "build_decoder"]
 
 
-class Bad(Exception):  # noqa: N818 - a signal, not an error
+class Bad(Exception):
     """Raised by generated decoders: the bytes are wrong; the checking reader will say why."""
 
 
@@ -59,7 +59,9 @@ class _Dec(Emitter):
 
     def off(self, k: int | None = None) -> str:
         k = self.k if k is None else k
-        return f"pos + {k}" if self.pos_defined else str(4 + k)
+        if not self.pos_defined:
+            return str(4 + k)
+        return f"pos + {k}" if k else "pos"
 
     def _advance(self, size: int) -> None:
         self.k += size
@@ -109,12 +111,13 @@ class _Dec(Emitter):
 
     # -- fields ----------------------------------------------------------------------------
     def message(self, plan: MessagePlan) -> str:
-        cls = self.const("C", plan.cls)
+        # The bound classmethod is looked up once, at generation time.
+        make = self.const("K", plan.constructor)
         if plan.empty:
             self.skip(1)
-            return f"{cls}._construct_trusted({{}})"
+            return f"{make}({{}})"
         items = ", ".join(f"{fld.name!r}: {self.field(fld)}" for fld in plan.fields)
-        return f"{cls}._construct_trusted({{{items}}})"
+        return f"{make}({{{items}}})"
 
     def field(self, fld: FieldPlan) -> str:
         if fld.array is ArrayKind.SCALAR:

@@ -23,7 +23,7 @@ from ._plan import FieldPlan, Kind, MessagePlan
 __all__ = ["Slow", "build_encoder"]
 
 
-class Slow(Exception):  # noqa: N818 - a signal, not an error
+class Slow(Exception):
     """Raised by generated encoders: take the checking path."""
 
 

@@ -125,6 +125,8 @@ class MessagePlan:
     #: True for a message without fields: one dummy byte on the wire.
     empty: bool
     min_size: int
+    #: ``cls._construct_trusted``, bound once.
+    constructor: Any = None
 
 
 def _attr_ok(name: str) -> bool:
@@ -172,7 +174,14 @@ def _build(cls: Any, stack: tuple[str, ...]) -> MessagePlan:
     inner = (*stack, spec.name)
     fields = tuple(_field_plan(cls, f, inner) for f in spec.fields)
     min_size = max(1, sum(f.min_size() for f in fields))
-    return MessagePlan(cls=cls, name=spec.name, fields=fields, empty=not fields, min_size=min_size)
+    return MessagePlan(
+        cls=cls,
+        name=spec.name,
+        fields=fields,
+        empty=not fields,
+        min_size=min_size,
+        constructor=cls._construct_trusted,
+    )
 
 
 def plan_for(cls: Any) -> MessagePlan:

@@ -70,10 +70,7 @@ class StandIn:
     def __init__(self, **values: Any) -> None:
         spec = self.__ros_spec__
         for fld in spec.fields:
-            if fld.name in values:
-                value = values.pop(fld.name)
-            else:
-                value = self._default(fld)
+            value = values.pop(fld.name) if fld.name in values else self._default(fld)
             if fld.type.is_array and fld.type.base in _DTYPES:
                 value = np.asarray(value, dtype=_DTYPES[fld.type.base])
             self.__dict__[fld.name] = value
@@ -159,12 +156,22 @@ def build_class(spec: MessageSpec, lookup: dict[str, MessageSpec] | None = None)
 
 
 def message_class(name: str) -> type:
-    """The class of canonical ``name``: a stand-in (``real_class`` gives the generated one)."""
+    """The generated class of canonical ``name``; a stand-in when it is not importable."""
     if name not in _BUILT:
-        spec = interface_set()[name]
-        assert isinstance(spec, MessageSpec), name
-        _BUILT[name] = build_class(spec)
+        cls: type | None = None
+        try:
+            cls = real_class(name)
+        except Exception:  # a broken generated module: test the codec with a stand-in
+            cls = None
+        _BUILT[name] = cls if cls is not None else standin_class(name)
     return _BUILT[name]
+
+
+def standin_class(name: str) -> type:
+    """A stand-in class of canonical ``name`` (the codec contract, without pydantic)."""
+    spec = interface_set()[name]
+    assert isinstance(spec, MessageSpec), name
+    return build_class(spec)
 
 
 def real_class(name: str) -> type | None:
@@ -177,6 +184,33 @@ def real_class(name: str) -> type | None:
 def adhoc_class(text: str, name: str = "codec_test/msg/Adhoc") -> type:
     """A class for an ad-hoc ``.msg`` text (nested types from the vendored tree)."""
     return build_class(parse_message(text, name))
+
+
+def same_message(a: Any, b: Any) -> bool:
+    """Field-by-field equality that treats NaN as equal to NaN and checks array dtypes."""
+    if type(a) is not type(b):
+        return False
+    for fld in type(a).__ros_spec__.fields:
+        if not _same_value(getattr(a, fld.name), getattr(b, fld.name)):
+            return False
+    return True
+
+
+def _same_value(x: Any, y: Any) -> bool:
+    if isinstance(x, np.ndarray):
+        return (
+            isinstance(y, np.ndarray)
+            and x.dtype == y.dtype
+            and x.shape == y.shape
+            and bool(np.array_equal(x, y, equal_nan=x.dtype.kind == "f"))
+        )
+    if isinstance(x, float):
+        return isinstance(y, float) and (x == y or (x != x and y != y))
+    if isinstance(x, (list, tuple)):
+        return len(x) == len(y) and all(_same_value(i, j) for i, j in zip(x, y, strict=True))
+    if hasattr(type(x), "__ros_spec__"):
+        return same_message(x, y)
+    return bool(x == y) and type(x) is type(y)
 
 
 # -- rosbags conversion --------------------------------------------------------------------------

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from codec_helpers import adhoc_class, message_class
+from codec_helpers import adhoc_class, message_class, same_message
 
 from aiorobo.codec import deserialize, serialize
 
@@ -19,7 +19,7 @@ def _check(msg: object, body_hex: str) -> None:
     expected = bytes.fromhex(LE + " " + body_hex)
     data = serialize(msg)
     assert _hex(data) == _hex(expected)
-    assert deserialize(data, type(msg)) == msg
+    assert same_message(deserialize(data, type(msg)), msg)
 
 
 @pytest.mark.parametrize(
@@ -66,7 +66,7 @@ def test_nested_struct_is_not_aligned_itself() -> None:
     data = serialize(msg)
     assert data[4:12] == bytes.fromhex("01 00 00 00 00 00 00 00")
     assert data[12:20] == bytes.fromhex("00 00 00 00 00 00 f0 3f")
-    assert deserialize(data, type(msg)) == msg
+    assert same_message(deserialize(data, type(msg)), msg)
 
 
 def test_string_then_uint64() -> None:

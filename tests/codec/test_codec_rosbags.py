@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from codec_helpers import message_class, message_names, to_rosbags
+from codec_helpers import message_class, message_names, same_message, to_rosbags
 from codec_strategies import has_wstring, messages
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -24,7 +24,7 @@ def _same_as_rosbags(msg: Any) -> None:
     ours = serialize(msg)
     theirs = bytes(STORE.serialize_cdr(to_rosbags(msg, STORE), name))
     assert ours.hex(" ") == theirs.hex(" ")
-    assert deserialize(ours, type(msg)) == msg
+    assert same_message(deserialize(ours, type(msg)), msg)
 
 
 def _header(frame: str = "base_link") -> Any:
@@ -182,7 +182,7 @@ def test_round_trip_every_shipped_type(data: st.DataObject) -> None:
     msg = data.draw(messages(message_class(name)))
     encoded = serialize(msg)
     decoded = deserialize(encoded, type(msg))
-    assert decoded == msg
+    assert same_message(decoded, msg)
     assert serialize(decoded) == encoded
-    assert deserialize(bytearray(encoded), type(msg)) == msg
-    assert deserialize(memoryview(encoded), type(msg)) == msg
+    assert same_message(deserialize(bytearray(encoded), type(msg)), msg)
+    assert same_message(deserialize(memoryview(encoded), type(msg)), msg)

@@ -1,0 +1,192 @@
+"""aiorobo's CDR codec against rosbags (measured in the same run), plus memcpy and zero-copy checks.
+
+Run: /work/venv/bin/python tests/benchmarks/bench_codec.py
+Ratio = rosbags time / aiorobo time (>= 1.0: aiorobo is at least as fast). Best of several
+repeats. Deserialization includes building the (pydantic-based) message objects and sealing
+them; rosbags builds plain dataclasses. rosbags decodes its own serialize_cdr output (a
+memoryview, so it does not copy the buffer either).
+"""
+
+from __future__ import annotations
+
+import sys
+import timeit
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from rosbags.typesys import Stores, get_typestore
+
+from aiorobo.codec import deserialize, serialize
+
+sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[1] / "codec"))
+from codec_helpers import message_class, to_rosbags
+
+STORE = get_typestore(Stores.ROS2_JAZZY)
+C = message_class
+
+
+def best_us(func: Callable[[], object], *, budget: float = 0.25, repeat: int = 7) -> float:
+    """Best time of one call in microseconds (each repeat runs about ``budget`` seconds)."""
+    once = timeit.timeit(func, number=1)
+    number = max(1, int(budget / max(once, 1e-7)))
+    return min(timeit.repeat(func, number=number, repeat=repeat)) / number * 1e6
+
+
+def header(frame: str) -> Any:
+    stamp = C("builtin_interfaces/msg/Time")(sec=1_700_000_000, nanosec=5)
+    return C("std_msgs/msg/Header")(stamp=stamp, frame_id=frame)
+
+
+def image(height: int, width: int) -> Any:
+    data = np.random.default_rng(1).integers(0, 255, height * width * 3, dtype=np.uint8)
+    return C("sensor_msgs/msg/Image")(
+        header=header("camera"),
+        height=height,
+        width=width,
+        encoding="rgb8",
+        step=width * 3,
+        data=data,
+    )
+
+
+def cases() -> dict[str, Any]:
+    rng = np.random.default_rng(0)
+    pose = C("geometry_msgs/msg/Pose")(
+        position=C("geometry_msgs/msg/Point")(x=1.0, y=2.0, z=3.0),
+        orientation=C("geometry_msgs/msg/Quaternion")(x=0.0, y=0.0, z=0.0, w=1.0),
+    )
+    field = C("sensor_msgs/msg/PointField")
+    return {
+        "std_msgs/String": C("std_msgs/msg/String")(data="hello world"),
+        "geometry_msgs/PoseStamped": C("geometry_msgs/msg/PoseStamped")(
+            header=header("map"), pose=pose
+        ),
+        "sensor_msgs/LaserScan 720": C("sensor_msgs/msg/LaserScan")(
+            header=header("laser"),
+            angle_min=-1.5,
+            angle_max=1.5,
+            range_max=30.0,
+            ranges=rng.random(720, dtype=np.float32),
+            intensities=rng.random(720, dtype=np.float32),
+        ),
+        "sensor_msgs/Image 640x480": image(480, 640),
+        "sensor_msgs/PointCloud2 100k": C("sensor_msgs/msg/PointCloud2")(
+            header=header("lidar"),
+            height=1,
+            width=100_000,
+            fields=[field(name=n, offset=4 * i, datatype=7, count=1) for i, n in enumerate("xyzi")],
+            point_step=16,
+            row_step=1_600_000,
+            data=rng.integers(0, 255, 1_600_000, dtype=np.uint8),
+            is_dense=True,
+        ),
+    }
+
+
+def main() -> None:
+    print(
+        f"{'message':30s} {'bytes':>9s} | {'ser us':>8s} {'rosbags':>8s} {'ratio':>6s} |"
+        f" {'deser us':>8s} {'rosbags':>8s} {'ratio':>6s}"
+    )
+    worst = float("inf")
+    for label, msg in cases().items():
+        name = type(msg).__ros_spec__.name
+        cls = type(msg)
+        theirs = to_rosbags(msg, STORE)
+        data = serialize(msg)
+        their_data = STORE.serialize_cdr(theirs, name)
+        assert bytes(their_data) == data, label
+        ser = best_us(lambda m=msg: serialize(m))
+        ser_rb = best_us(lambda t=theirs, n=name: STORE.serialize_cdr(t, n))
+        de = best_us(lambda d=data, c=cls: deserialize(d, c))
+        de_rb = best_us(lambda d=their_data, n=name: STORE.deserialize_cdr(d, n))
+        worst = min(worst, ser_rb / ser, de_rb / de)
+        print(
+            f"{label:30s} {len(data):9d} | {ser:8.2f} {ser_rb:8.2f} {ser_rb / ser:6.2f} |"
+            f" {de:8.2f} {de_rb:8.2f} {de_rb / de:6.2f}"
+        )
+    print(f"worst ratio: {worst:.2f} (target >= 1.0)")
+
+    print("\nserialize vs one memcpy of the payload (target <= 1.3x):")
+    for label in ("sensor_msgs/Image 640x480", "sensor_msgs/PointCloud2 100k"):
+        msg = cases()[label]
+        payload = bytearray(msg.data.tobytes())
+        copy = best_us(lambda p=payload: bytes(p))
+        ser = best_us(lambda m=msg: serialize(m))
+        print(
+            f"  {label:30s} serialize {ser:8.2f} us, bytes(bytearray) {copy:8.2f} us,"
+            f" {ser / copy:5.2f}x"
+        )
+
+    print("\ndeserialize Image at two sizes (zero-copy: should be equal):")
+    for h, w in ((48, 64), (1080, 1920)):
+        msg = image(h, w)
+        data = serialize(msg)
+        decoded = deserialize(data, type(msg))
+        shared = np.shares_memory(decoded.data, np.frombuffer(data, np.uint8))
+        t = best_us(lambda d=data, c=type(msg): deserialize(d, c))
+        print(f"  {w}x{h} rgb8 ({len(data):>8d} B): {t:7.2f} us, shares memory: {shared}")
+
+    print("\nwhere deserialize time goes: the same generated decoder with a trivial constructor")
+    for label, msg in cases().items():
+        data = serialize(msg)
+        full = best_us(lambda d=data, c=type(msg): deserialize(d, c))
+        bare = best_us(lambda d=data, f=_without_messages(type(msg)): f(d))
+        their_data = STORE.serialize_cdr(to_rosbags(msg, STORE), type(msg).__ros_spec__.name)
+        de_rb = best_us(
+            lambda d=their_data, n=type(msg).__ros_spec__.name: STORE.deserialize_cdr(d, n)
+        )
+        print(
+            f"  {label:30s} full {full:7.2f} us, codec only {bare:7.2f} us"
+            f" (ratio vs rosbags {de_rb / bare:5.2f}), Message build + seal {full - bare:7.2f} us"
+        )
+    ps = cases()["geometry_msgs/PoseStamped"]
+    construct = best_us(lambda: _construct_tree(ps))
+    seal = best_us(lambda: _construct_tree(ps)._seal())
+    print(f"  PoseStamped: 6x _construct_trusted {construct:.2f} us; with _seal() {seal:.2f} us")
+
+
+class _Plain(dict):  # type: ignore[type-arg]
+    """Stands in for a Message: what building one costs at the least (a dict copy)."""
+
+    def _seal(self) -> None:
+        pass
+
+
+def _without_messages(cls: type) -> Callable[[Any], Any]:
+    import types
+
+    from aiorobo.codec import _api
+
+    deserialize(serialize(cls()), cls)  # compile
+    func = _api._DECODERS[cls]
+    ns = {k: (_Plain if k.startswith("K") else v) for k, v in func.__globals__.items()}
+    return types.FunctionType(func.__code__, ns)
+
+
+def _construct_tree(ps: Any) -> Any:
+    cls = type(ps)
+    nested = cls._nested_classes()
+    hdr, pose = nested["header"], nested["pose"]
+    time_cls = hdr._nested_classes()["stamp"]
+    point, quat = pose._nested_classes()["position"], pose._nested_classes()["orientation"]
+    return cls._construct_trusted(
+        {
+            "header": hdr._construct_trusted(
+                {"stamp": time_cls._construct_trusted({"sec": 1, "nanosec": 2}), "frame_id": "m"}
+            ),
+            "pose": pose._construct_trusted(
+                {
+                    "position": point._construct_trusted({"x": 1.0, "y": 2.0, "z": 3.0}),
+                    "orientation": quat._construct_trusted(
+                        {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}
+                    ),
+                }
+            ),
+        }
+    )
+
+
+if __name__ == "__main__":
+    main()
