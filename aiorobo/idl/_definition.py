@@ -13,7 +13,7 @@ from collections.abc import Callable, Iterator, Mapping
 
 from aiorobo._errors import InterfaceError
 
-from ._derived import message_text
+from ._derived import event_spec, message_text
 from ._hashing import Lookup, Spec
 from ._msg_parser import parse_message_lines
 from ._names import display_name, split_canonical
@@ -24,6 +24,7 @@ __all__ = ["concatenate_definition", "parse_definition"]
 DELIMITER = "=" * 80
 _DELIMITER_LINE = re.compile(r"={10,}")
 _HEADER = "std_msgs/msg/Header"
+_EVENT_INFO = "service_msgs/msg/ServiceEventInfo"
 
 
 def _getter(lookup: Lookup) -> Callable[[str], Spec]:
@@ -117,65 +118,96 @@ def _remap_header(spec: MessageSpec, specs: Mapping[str, MessageSpec]) -> Messag
     return MessageSpec(spec.name, tuple(fields), spec.constants, spec.source, spec.path)
 
 
+def _event_parts(top: str, start: int, lines: list[str], where: str) -> list[MessageSpec]:
+    """rosbag2 stores a service event's schema as the .srv text (request ``---`` response)."""
+    separators = [i for i, line in enumerate(lines) if line == "---"]
+    if len(separators) != 1:
+        raise InterfaceError(
+            "a service event definition needs exactly one '---' line",
+            path=where,
+            line=start + separators[1] + 1,
+            column=1,
+        )
+    (sep,) = separators
+    service = top[: -len("_Event")]
+    parts = [
+        parse_message_lines(
+            chunk, f"{service}{suffix}", first_line=first, path=where, allow_qualified=True
+        )
+        for chunk, suffix, first in [
+            (lines[:sep], "_Request", start + 1),
+            (lines[sep + 1 :], "_Response", start + sep + 2),
+        ]
+    ]
+    event = event_spec(service, parts[0].name, parts[1].name, where, start + sep + 1)
+    return [event, *parts]
+
+
+def _section_specs(
+    index: int, start: int, lines: list[str], top: str, where: str
+) -> list[MessageSpec]:
+    if index == 0:
+        type_name = top
+        if top.endswith("_Event") and "/msg/" not in top and "---" in lines:
+            return _event_parts(top, start, lines, where)
+    else:
+        while lines and not lines[0].strip():
+            lines, start = lines[1:], start + 1
+        header = lines[0].strip() if lines else ""
+        if header.startswith("IDL:"):
+            raise InterfaceError(
+                "ros2idl sections are not supported", path=where, line=start + 1, column=1
+            )
+        if not header.startswith("MSG:"):
+            raise InterfaceError(
+                "expected 'MSG: pkg/Type' after the ==== line", path=where, line=start + 1, column=1
+            )
+        type_name = _canonical(header[4:].strip(), where, start + 1)
+        lines, start = lines[1:], start + 1
+    source = "".join(line + "\n" for line in lines)
+    spec = parse_message_lines(
+        lines, type_name, first_line=start + 1, source=source, path=where, allow_qualified=True
+    )
+    return [spec]
+
+
 def parse_definition(name: str, text: str) -> dict[str, MessageSpec]:
     """Parse a concatenated ``ros2msg`` definition (rosbag2, MCAP, rosbags, ROS 1 style).
 
     Returns every type it defines by canonical name, ``name`` (``pkg/msg/Type`` or
-    ``pkg/Type``) first. InterfaceError for malformed text or a type it does not define.
+    ``pkg/Type``) first. A ``pkg/srv/X_Event`` whose main text is the .srv text (as rosbag2
+    records service events) gives the event, its request and its response. InterfaceError for
+    malformed text or a type it does not define.
     """
     where = f"<definition of {name}>"
     if not isinstance(text, str):
         raise InterfaceError(f"definition text must be a str, not {type(text).__name__}")
-    top = _canonical(name, where, None) if isinstance(name, str) else ""
-    if not top:
+    if not isinstance(name, str):
         raise InterfaceError(f"type name must be a str, not {type(name).__name__}")
+    top = _canonical(name, where, None)
     specs: dict[str, MessageSpec] = {}
-    for start, lines in _sections(text):
-        line_no = start + 1
-        if not specs:
-            type_name = top
-        else:
-            while lines and not lines[0].strip():
-                lines, start = lines[1:], start + 1
-            line_no = start + 1
-            header = lines[0].strip() if lines else ""
-            if header.startswith("IDL:"):
+    for index, (start, lines) in enumerate(_sections(text)):
+        for spec in _section_specs(index, start, lines, top, where):
+            known = specs.get(spec.name)
+            if known is not None and known != spec:
                 raise InterfaceError(
-                    "ros2idl sections are not supported", path=where, line=line_no, column=1
-                )
-            if not header.startswith("MSG:"):
-                raise InterfaceError(
-                    "expected 'MSG: pkg/Type' after the ==== line",
+                    f"{display_name(spec.name)} is defined twice",
                     path=where,
-                    line=line_no,
+                    line=start + 1,
                     column=1,
                 )
-            type_name = _canonical(header[4:].strip(), where, line_no)
-            lines, start = lines[1:], start + 1
-        source = "".join(line + "\n" for line in lines)
-        spec = parse_message_lines(
-            lines,
-            type_name,
-            first_line=start + 1,
-            source=source,
-            path=where,
-            allow_qualified=True,
-        )
-        known = specs.get(type_name)
-        if known is not None and known != spec:
-            raise InterfaceError(
-                f"{display_name(type_name)} is defined twice", path=where, line=line_no, column=1
-            )
-        specs[type_name] = spec
+            specs[spec.name] = spec
     specs = {key: _remap_header(spec, specs) for key, spec in specs.items()}
     for spec in specs.values():
         for f in spec.fields:
-            if not f.type.is_primitive and f.type.base not in specs:
-                raise InterfaceError(
-                    f"the definition has no 'MSG: {display_name(f.type.base)}' section "
-                    f"(field {f.name!r} of {display_name(spec.name)})",
-                    path=where,
-                    line=f.line or None,
-                    column=f.column or None,
-                )
+            base = f.type.base
+            if f.type.is_primitive or base in specs or (base == _EVENT_INFO and f.name == "info"):
+                continue
+            raise InterfaceError(
+                f"the definition has no 'MSG: {display_name(base)}' section "
+                f"(field {f.name!r} of {display_name(spec.name)})",
+                path=where,
+                line=f.line or None,
+                column=f.column or None,
+            )
     return specs

@@ -8,7 +8,7 @@ from ._msg_parser import parse_message_lines
 from ._names import split_canonical
 from ._spec import ActionSpec, ArrayKind, Constant, Field, FieldType, MessageSpec, ServiceSpec
 
-__all__ = ["message_text", "parse_action", "parse_service"]
+__all__ = ["event_spec", "message_text", "parse_action", "parse_service"]
 
 _SEPARATOR = "---"
 _UUID = "unique_identifier_msgs/msg/UUID"
@@ -50,7 +50,9 @@ def _synthesize(
     return MessageSpec(spec.name, spec.fields, source=message_text(spec), path=path)
 
 
-def _event(service: str, request: str, response: str, path: str | None, line: int) -> MessageSpec:
+def event_spec(
+    service: str, request: str, response: str, path: str | None, line: int
+) -> MessageSpec:
     fields = [
         ("info", FieldType(_EVENT_INFO)),
         ("request", FieldType(request, ArrayKind.BOUNDED, 1)),
@@ -90,7 +92,7 @@ def _service_from_parts(
     path: str | None,
     line: int,
 ) -> ServiceSpec:
-    event = _event(name, request.name, response.name, path, line)
+    event = event_spec(name, request.name, response.name, path, line)
     return ServiceSpec(name, request, response, event, source, path)
 
 
@@ -100,7 +102,7 @@ def parse_service(text: str, name: str, *, path: str | None = None) -> ServiceSp
     Request and Response come from the two parts around the ``---`` line; the implicit
     ``Name_Event`` is synthesized. Raises :class:`~aiorobo.InterfaceError` on bad input.
     """
-    split_canonical(name, ("srv",))
+    split_canonical(name, ("srv",), path=path)
     lines, (sep,) = _split(text, name, 2, path)
     request = _part(lines, 0, sep, f"{name}_Request", path)
     response = _part(lines, sep + 1, len(lines), f"{name}_Response", path)
@@ -125,7 +127,7 @@ def parse_action(text: str, name: str, *, path: str | None = None) -> ActionSpec
     Goal, Result and Feedback come from the three parts; SendGoal, GetResult (each with its
     Event) and FeedbackMessage are synthesized as rcl_action defines them.
     """
-    split_canonical(name, ("action",))
+    split_canonical(name, ("action",), path=path)
     lines, (first, second) = _split(text, name, 3, path)
     goal = _part(lines, 0, first, f"{name}_Goal", path)
     result = _part(lines, first + 1, second, f"{name}_Result", path)

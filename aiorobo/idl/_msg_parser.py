@@ -155,5 +155,5 @@ def parse_message(text: str, name: str, *, path: str | None = None) -> MessageSp
     """
     if not isinstance(text, str):
         raise InterfaceError(f"interface text must be a str, not {type(text).__name__}", path=path)
-    split_canonical(name)
+    split_canonical(name, path=path)
     return parse_message_lines(text.splitlines(), name, source=text, path=path)

@@ -65,21 +65,23 @@ def is_valid_type_name(name: str, *, derived: bool = False) -> bool:
 
 
 def split_canonical(
-    name: str, kinds: tuple[str, ...] = ("msg", "srv", "action")
+    name: str, kinds: tuple[str, ...] = ("msg", "srv", "action"), *, path: str | None = None
 ) -> tuple[str, str, str]:
     """Split and check a canonical name ``pkg/kind/Type``; InterfaceError when it is not one."""
     parts = name.split("/") if isinstance(name, str) else []
+    problem = ""
     if len(parts) != 3:
-        raise InterfaceError(f"type name {name!r} is not of the form 'pkg/{kinds[0]}/Name'")
-    package, kind, short = parts
-    if not is_valid_package_name(package):
-        raise InterfaceError(f"invalid package name {package!r} in type name {name!r}")
-    if kind not in kinds:
+        problem = f"type name {name!r} is not of the form 'pkg/{kinds[0]}/Name'"
+    elif not is_valid_package_name(parts[0]):
+        problem = f"invalid package name {parts[0]!r} in type name {name!r}"
+    elif parts[1] not in kinds:
         expected = " or ".join(repr(k) for k in kinds)
-        raise InterfaceError(f"type name {name!r}: namespace must be {expected}, not {kind!r}")
-    if not is_valid_type_name(short, derived=True):
-        raise InterfaceError(f"invalid type name {short!r} in {name!r}")
-    return package, kind, short
+        problem = f"type name {name!r}: namespace must be {expected}, not {parts[1]!r}"
+    elif not is_valid_type_name(parts[2], derived=True):
+        problem = f"invalid type name {parts[2]!r} in {name!r}"
+    if problem:
+        raise InterfaceError(problem, path=path)
+    return parts[0], parts[1], parts[2]
 
 
 def display_name(canonical: str) -> str:

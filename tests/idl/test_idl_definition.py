@@ -166,3 +166,30 @@ def test_bad_definition_arguments(shipped: InterfaceSet) -> None:
         concatenate_definition("std_srvs/srv/Empty", shipped)
     with pytest.raises(InterfaceError, match=r"unknown type p/msg/Gone \(needed by p/msg/T\)"):
         concatenate_definition("p/msg/T", {"p/msg/T": parse_message("Gone g\n", "p/msg/T")})
+
+
+def test_rosbag2_service_event_schema_holds_the_srv_text(shipped: InterfaceSet) -> None:
+    name = "example_interfaces/srv/AddTwoInts_Event"
+    parsed = parse_definition(name, "int64 a\nint64 b\n---\nint64 sum\n")
+    assert list(parsed) == [
+        name,
+        "example_interfaces/srv/AddTwoInts_Request",
+        "example_interfaces/srv/AddTwoInts_Response",
+    ]
+    for key, spec in parsed.items():
+        assert spec.fields == shipped[key].fields  # type: ignore[union-attr]
+    with pytest.raises(InterfaceError, match="exactly one '---'") as info:
+        parse_definition(name, "int64 a\n---\n---\n")
+    assert info.value.line == 3
+
+
+def test_definition_of_an_action_feedback_message(shipped: InterfaceSet) -> None:
+    name = "example_interfaces/action/Fibonacci_FeedbackMessage"
+    text = concatenate_definition(name, shipped)
+    assert "MSG: example_interfaces/action/Fibonacci_Feedback\nint32[] sequence\n" in text
+    assert "MSG: unique_identifier_msgs/UUID\nuint8[16] uuid\n" in text
+    assert set(parse_definition(name, text)) == {
+        name,
+        "example_interfaces/action/Fibonacci_Feedback",
+        "unique_identifier_msgs/msg/UUID",
+    }

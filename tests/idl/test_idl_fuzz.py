@@ -93,6 +93,7 @@ def check(text: str) -> None:
         (parse_service, "p/srv/T"),
         (parse_action, "p/action/T"),
         (parse_definition, "p/msg/T"),
+        (parse_definition, "p/srv/T_Event"),
     ]:
         try:
             parse(text, name)
