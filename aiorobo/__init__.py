@@ -44,6 +44,14 @@ if TYPE_CHECKING:
     from aiorobo._message import Message as Message
     from aiorobo._message import Service as Service
     from aiorobo._node import Node as Node
+    from aiorobo._registry import get_interface as get_interface
+    from aiorobo._registry import interface_from_definition as interface_from_definition
+    from aiorobo._registry import load_interfaces as load_interfaces
+    from aiorobo._registry import message_definition as message_definition
+    from aiorobo._registry import type_hash as type_hash
+    from aiorobo._registry import type_name as type_name
+    from aiorobo.codec import deserialize as deserialize
+    from aiorobo.codec import serialize as serialize
     from aiorobo._node import Timer as Timer
     from aiorobo._run import run as run
     from aiorobo._run import run_async as run_async
@@ -68,6 +76,14 @@ _LAZY: dict[str, str] = {
     "Message": "aiorobo._message",
     "Service": "aiorobo._message",
     "Node": "aiorobo._node",
+    "get_interface": "aiorobo._registry",
+    "interface_from_definition": "aiorobo._registry",
+    "load_interfaces": "aiorobo._registry",
+    "message_definition": "aiorobo._registry",
+    "type_hash": "aiorobo._registry",
+    "type_name": "aiorobo._registry",
+    "serialize": "aiorobo.codec",
+    "deserialize": "aiorobo.codec",
     "Timer": "aiorobo._node",
     "run": "aiorobo._run",
     "run_async": "aiorobo._run",

@@ -42,7 +42,7 @@ async def run_demo(
                 if received == count:
                     heard.set()
 
-        async with talker, listener:
+        async with listener, talker:
             with anyio.fail_after(30):
                 await heard.wait()
         echo(f"[demo]     done: {count} messages over /demo/chatter")
