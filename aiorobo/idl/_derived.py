@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 from aiorobo._errors import InterfaceError
 
 from ._msg_parser import parse_message_lines
@@ -46,13 +48,15 @@ def message_text(spec: MessageSpec) -> str:
 def _synthesize(
     name: str, fields: list[tuple[str, FieldType]], path: str | None, line: int
 ) -> MessageSpec:
+    """A derived message; its fields point at ``line`` so resolve errors name the file."""
     spec = MessageSpec(name, tuple(Field(n, t, line=line, column=1) for n, t in fields), path=path)
-    return MessageSpec(spec.name, spec.fields, source=message_text(spec), path=path)
+    return dataclasses.replace(spec, source=message_text(spec))
 
 
 def event_spec(
     service: str, request: str, response: str, path: str | None, line: int
 ) -> MessageSpec:
+    """The implicit ``<service>_Event`` message of a service (Iron and later)."""
     fields = [
         ("info", FieldType(_EVENT_INFO)),
         ("request", FieldType(request, ArrayKind.BOUNDED, 1)),
@@ -133,7 +137,7 @@ def parse_action(text: str, name: str, *, path: str | None = None) -> ActionSpec
     result = _part(lines, first + 1, second, f"{name}_Result", path)
     feedback = _part(lines, second + 1, len(lines), f"{name}_Feedback", path)
     uuid = ("goal_id", FieldType(_UUID))
-    line = 1
+    line = 1  # the synthesized types' fields point at the top of the .action file
     send_goal = _derived_service(
         f"{name}_SendGoal",
         [uuid, ("goal", FieldType(goal.name))],
