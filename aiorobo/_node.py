@@ -549,6 +549,36 @@ class Node(ServicesMixin):
     def __repr__(self) -> str:
         return f"<Node {self.fqn} {self._state}>"
 
+    # -- actions (thin: the logic lives in aiorobo._action) ----------------------------------
+
+    def action(self, action_type: Any, name: str, **options: Any) -> Callable[[F], F]:
+        """Decorate an async generator ``execute(goal)`` (yields Feedback, then one Result) to
+        serve the action ``name`` (options as for :meth:`create_action_server`)."""
+        return self._declare("action", (action_type, name, options))
+
+    def create_action_server(
+        self, action_type: Any, name: str, execute: Callable[..., Any], **options: Any
+    ) -> Any:
+        """Serve an action: ``accept=``, ``cancel=``, ``policy=`` (a ``GoalPolicy`` or
+        ``"parallel"``, ``"queue"``, ``"reject_while_busy"``, ``"preempt"``),
+        ``result_timeout=``, ``cancel_grace=``."""
+        from aiorobo._action import create_action_server
+
+        return create_action_server(self, action_type, name, execute, **options)
+
+    def create_action_client(self, action_type: Any, name: str) -> Any:
+        """A client of an action: ``async with client.send_goal(goal) as handle: ...``."""
+        from aiorobo._action import create_action_client
+
+        return create_action_client(self, action_type, name)
+
+    def _realize_extra(self, declaration: _Declaration) -> Callable[[], None] | None:
+        if declaration.kind == "action":
+            action_type, name, options = declaration.args
+            self.create_action_server(action_type, name, declaration.fn, **options)
+            return lambda: None
+        return super()._realize_extra(declaration)
+
 
 async def _publish_from(fn: Callable[..., Any], pub: Publisher[Any]) -> None:
     if inspect.isasyncgenfunction(fn):

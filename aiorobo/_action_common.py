@@ -1,0 +1,77 @@
+"""What action servers and clients share: endpoint names, QoS, goal ids and goal policies."""
+
+from __future__ import annotations
+
+import enum
+from typing import Any
+
+from aiorobo.qos import Durability, QoS
+
+__all__ = ["FEEDBACK_QOS", "STATUS_QOS", "GoalPolicy", "action_endpoints", "goal_id_text"]
+
+#: rcl_action's status topic profile: reliable, transient local, KEEP_LAST 1 (the latest array)
+STATUS_QOS = QoS(depth=1, durability=Durability.TRANSIENT_LOCAL)
+#: rcl_action's feedback topic profile (the default profile); clients keep more per goal
+FEEDBACK_QOS = QoS(depth=10)
+#: requests of the goal and result services handled at once (workers start lazily)
+SERVICE_CONCURRENCY = 1 << 16
+
+
+class GoalPolicy(enum.Enum):
+    """What an action server does with a new goal while others are active.
+
+    - ``PARALLEL``: run every accepted goal at once (rclpy's default);
+    - ``QUEUE``: accept it and run goals one at a time, in the order they came;
+    - ``REJECT_WHILE_BUSY``: reject it while a goal is active;
+    - ``PREEMPT``: accept it, cancel the active goals, and run it once they have ended.
+    """
+
+    PARALLEL = "parallel"
+    QUEUE = "queue"
+    REJECT_WHILE_BUSY = "reject_while_busy"
+    PREEMPT = "preempt"
+
+    @classmethod
+    def of(cls, value: GoalPolicy | str) -> GoalPolicy:
+        """The policy named ``value`` (an enum member or its string value)."""
+        try:
+            return cls(value)
+        except ValueError:
+            names = ", ".join(repr(p.value) for p in cls)
+            raise ValueError(f"unknown goal policy {value!r}: choose one of {names}") from None
+
+
+def action_endpoints(action: str) -> dict[str, str]:
+    """rcl_action's service and topic names under a fully qualified action name."""
+    prefix = f"{action}/_action"
+    return {
+        "send_goal": f"{prefix}/send_goal",
+        "cancel_goal": f"{prefix}/cancel_goal",
+        "get_result": f"{prefix}/get_result",
+        "feedback": f"{prefix}/feedback",
+        "status": f"{prefix}/status",
+    }
+
+
+def goal_id_bytes(uuid_msg: Any) -> bytes:
+    """The 16 bytes of a ``unique_identifier_msgs/msg/UUID``."""
+    return bytes(uuid_msg.uuid)
+
+
+def goal_id_text(goal_id: bytes) -> str:
+    """A goal id in the usual 8-4-4-4-12 hex form."""
+    h = goal_id.hex()
+    return f"{h[:8]}-{h[8:12]}-{h[12:16]}-{h[16:20]}-{h[20:]}"
+
+
+def time_ns(stamp: Any) -> int:
+    """Nanoseconds of a ``builtin_interfaces/msg/Time``."""
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def time_msg(ns: int) -> Any:
+    """A ``builtin_interfaces/msg/Time`` for ``ns`` nanoseconds."""
+    from interfaces.builtin_interfaces.msg import Time
+
+    sec, nanosec = divmod(ns, 1_000_000_000)
+    return Time(sec=sec, nanosec=nanosec)
