@@ -109,9 +109,23 @@ class Channel(Generic[T]):
 
     def offer(self, item: T) -> bool:
         """Add ``item`` if there is room (or under KEEP_LAST); return False if KEEP_ALL is full."""
-        if self._keep_all and len(self._items) >= self._depth and not self._closed:
-            return False
-        self.push(item)
+        items = self._items
+        if len(items) >= self._depth:
+            if self._closed:
+                return True
+            if self._keep_all:
+                return False
+            items.popleft()
+            self.dropped += 1
+        elif self._closed:
+            return True
+        items.append(item)
+        self.received += 1
+        self.last = item
+        reader = self._reader
+        if reader is not None:
+            self._reader = None
+            reader.set()
         return True
 
     async def put(self, item: T) -> None:

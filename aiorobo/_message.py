@@ -50,6 +50,15 @@ def _sealed_error(what: str) -> SealedMessageError:
     )
 
 
+_SHARED_SEAL = _SealedPrivate()
+_new = object.__new__
+# pydantic's instance slots, set through their descriptors (faster than object.__setattr__)
+_set_dict = BaseModel.__dict__["__dict__"].__set__
+_set_fields_set = BaseModel.__dict__["__pydantic_fields_set__"].__set__
+_set_extra = BaseModel.__dict__["__pydantic_extra__"].__set__
+_set_private = BaseModel.__dict__["__pydantic_private__"].__set__
+
+
 class SealedList(list[Any]):
     """The immutable list a sealed message holds for ``string[]`` and message-array fields."""
 
@@ -163,6 +172,28 @@ class Message(BaseModel):
         _object_setattr(msg, "__pydantic_fields_set__", _plan(cls).all_fields)
         _object_setattr(msg, "__pydantic_extra__", None)
         _object_setattr(msg, "__pydantic_private__", None)
+        return msg
+
+    @classmethod
+    def _construct_sealed(cls, values: dict[str, Any]) -> Self:
+        """Build a sealed instance from valid ``values`` (every field) without validation.
+
+        For decoders: nested messages in ``values`` must already be sealed (built this way);
+        arrays are made read-only and lists immutable here, in place.
+        """
+        msg = _new(cls)
+        plan = _PLANS.get(cls) or _plan(cls)
+        for name, kind in plan.seal:
+            value = values[name]
+            if kind == _ARRAY:
+                if value.flags.writeable:
+                    value.flags.writeable = False
+            elif kind != _NESTED and type(value) is not SealedList:
+                values[name] = SealedList(value)
+        _set_dict(msg, values)
+        _set_fields_set(msg, plan.all_fields)
+        _set_extra(msg, None)
+        _set_private(msg, _SHARED_SEAL)  # sealed messages can hold no private values
         return msg
 
     def _seal(self) -> None:

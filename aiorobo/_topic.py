@@ -18,6 +18,7 @@ import anyio.lowlevel
 
 from aiorobo._channel import CHECKPOINT_EVERY, Channel
 from aiorobo._errors import ClosedError, WouldBlock
+from aiorobo._message import _SealedPrivate
 from aiorobo.clock import Clock, SystemClock
 from aiorobo.qos import Liveliness, QoS
 from aiorobo.transport._base import (
@@ -206,7 +207,8 @@ class Publisher(_Endpoint, Generic[M]):
         # the hot path: kept flat on purpose (one frame, no helper calls when all is well)
         if msg.__class__ is not self.msg_type or self._closed:
             self._check_message(msg)
-        msg._seal()  # type: ignore[attr-defined]
+        if msg.__pydantic_private__.__class__ is not _SealedPrivate:  # type: ignore[attr-defined]
+            msg._seal()  # type: ignore[attr-defined]
         seq = self._seq = self._seq + 1
         now = self.last_publish_ns = self._now_ns()
         sample = (msg, now, seq, self._origin)

@@ -260,9 +260,7 @@ def build_decoder(plan: MessagePlan, *, view: bool) -> tuple[Callable[[Any], Any
     expr = dec.message(plan)
     dec.flush()
     dec.line(f"if not 0 <= len(buf) - ({dec.off()}) <= 3: raise Bad")
-    dec.line(f"r = {expr}")
-    dec.line("r._seal()")
-    dec.line("return r")
+    dec.line(f"return {expr}")  # built sealed, bottom-up
     name = "decode_" + plan.name.replace("/", "_")
     source = f"def {name}(buf):\n" + "\n".join(dec.lines) + "\n"
     code = compile(source, f"<aiorobo.codec decoder {plan.name}>", "exec")

@@ -125,7 +125,7 @@ class MessagePlan:
     #: True for a message without fields: one dummy byte on the wire.
     empty: bool
     min_size: int
-    #: ``cls._construct_trusted``, bound once.
+    #: ``cls._construct_sealed``, bound once (builds the message already sealed).
     constructor: Any = None
 
 
@@ -180,7 +180,7 @@ def _build(cls: Any, stack: tuple[str, ...]) -> MessagePlan:
         fields=fields,
         empty=not fields,
         min_size=min_size,
-        constructor=cls._construct_trusted,
+        constructor=cls._construct_sealed,
     )
 
 

@@ -18,7 +18,7 @@ from __future__ import annotations
 import abc
 import os
 import threading
-from collections.abc import Awaitable, Callable
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -31,6 +31,7 @@ __all__ = [
     "ClientLink",
     "EndpointEvent",
     "EndpointSpec",
+    "IncomingRequest",
     "IncompatibleQoS",
     "IncompatibleType",
     "LivelinessChanged",
@@ -38,6 +39,8 @@ __all__ = [
     "MessageInfo",
     "Origin",
     "PublisherLink",
+    "RequestContext",
+    "RequestHandler",
     "Sample",
     "ServiceLink",
     "SubscriptionLink",
@@ -198,17 +201,44 @@ class SubscriptionLink(abc.ABC):
         """Stop delivery and withdraw the subscription from the graph."""
 
 
-#: A server's request handler: (request payload, deadline) -> reply payload
-RequestHandler = Callable[[Any, "RequestContext"], Awaitable[Any]]
-
-
 @dataclass(frozen=True, slots=True)
 class RequestContext:
-    """Where a request comes from: the client's GID and its sequence number."""
+    """Where a request comes from: the client's GID, its sequence number and send time (ns)."""
 
     client_gid: bytes
     sequence_number: int
     source_timestamp: int
+
+
+class IncomingRequest(abc.ABC):
+    """One request as a server receives it; the server answers it exactly once.
+
+    The transport sets :attr:`withdrawn` and calls :attr:`on_withdrawn` (which the server may
+    set) when the client gives up (its call was cancelled or timed out, or it closed); answers
+    after that are ignored.
+    """
+
+    payload: Any
+    context: RequestContext
+    withdrawn: bool = False
+    on_withdrawn: Callable[[], None] | None = None
+
+    @abc.abstractmethod
+    def reply(self, payload: Any) -> None:
+        """Send the response (the client's call returns it)."""
+
+    @abc.abstractmethod
+    def reply_error(self, error_type: str, message: str) -> None:
+        """Tell the client the handler raised (its call raises ServiceError)."""
+
+    @abc.abstractmethod
+    def reject(self, reason: str) -> None:
+        """Refuse the request unserved, e.g. when busy (the call raises ServiceUnavailable)."""
+
+
+#: A server's request sink, called on the event loop's thread for each request; it must not
+#: block or raise, and answers later through the request object.
+RequestHandler = Callable[[IncomingRequest], None]
 
 
 class ServiceLink(abc.ABC):
@@ -216,11 +246,12 @@ class ServiceLink(abc.ABC):
 
     @abc.abstractmethod
     def close(self) -> None:
-        """Withdraw the server."""
+        """Withdraw the server; requests not answered yet fail with ServiceUnavailable."""
 
 
 class ClientLink(abc.ABC):
-    """A transport's service client."""
+    """A transport's service client. ``spec.on_event`` receives Matched events as servers
+    come and go."""
 
     @abc.abstractmethod
     def server_count(self) -> int:
@@ -228,11 +259,19 @@ class ClientLink(abc.ABC):
 
     @abc.abstractmethod
     async def request(self, payload: Any, sequence_number: int) -> Any:
-        """Send one request and wait for its reply (cancel the call to withdraw it)."""
+        """Send one request and wait for its reply.
+
+        Raises ServiceUnavailable (no server, the server went away or refused the request),
+        ServiceError (the handler raised). Cancelling the call withdraws the request.
+        """
+
+    @abc.abstractmethod
+    def pending_count(self) -> int:
+        """Requests sent and not answered yet."""
 
     @abc.abstractmethod
     def close(self) -> None:
-        """Withdraw the client."""
+        """Withdraw the client (pending requests fail with ClosedError)."""
 
 
 # -- the transport ------------------------------------------------------------------------------
@@ -274,7 +313,7 @@ class Transport(abc.ABC):
         """Create a subscription filling ``channel`` (with bytes payloads when ``raw``)."""
 
     def create_service(self, spec: EndpointSpec, handler: RequestHandler) -> ServiceLink:
-        """Create a service server that answers requests with ``handler``."""
+        """Create a service server; ``handler`` receives every :class:`IncomingRequest`."""
         raise NotImplementedError(f"the {self.name} transport has no services yet")
 
     def create_client(self, spec: EndpointSpec) -> ClientLink:

@@ -13,12 +13,15 @@ from typing import Any
 from aiorobo._channel import Channel
 from aiorobo.qos import Durability, check_compatibility
 from aiorobo.transport._base import (
+    ClientLink,
     EndpointSpec,
     IncompatibleQoS,
     IncompatibleType,
     Matched,
     PublisherLink,
+    RequestHandler,
     Sample,
+    ServiceLink,
     SubscriptionLink,
     Transport,
 )
@@ -75,6 +78,16 @@ class _MemoryPublisher(PublisherLink):
         self.raw_channels = [s.channel for s in self.subscriptions if s.raw]
         self.keep_all_channels = [s.channel for s in self.subscriptions if s.channel.keep_all]
         self.blocking = bool(self.keep_all_channels)
+        #: True when a sample goes out as it is (no CDR round trip, history or raw peers)
+        self.direct = not self.transport.cdr and self.history is None and not self.raw_channels
+        # one direct peer (the common case): publish straight into its channel, no extra call
+        if self.direct and len(self.channels) == 1:
+            self.try_send = self.channels[0].offer  # type: ignore[method-assign]
+            if not self.blocking:
+                self.send_nowait = self.channels[0].push  # type: ignore[method-assign]
+        else:
+            self.__dict__.pop("try_send", None)
+            self.__dict__.pop("send_nowait", None)
 
     def _prepare(self, sample: Sample) -> Sample:
         if self.transport.cdr:
@@ -89,6 +102,10 @@ class _MemoryPublisher(PublisherLink):
         return (_serialize(msg), stamp, seq, origin)
 
     def send_nowait(self, sample: Sample) -> None:
+        if self.direct and not self.blocking:
+            for channel in self.channels:
+                channel.push(sample)
+            return
         for channel in self.keep_all_channels:
             if not channel.has_room():
                 channel.push(sample)  # raises WouldBlock before anything was delivered
@@ -104,7 +121,11 @@ class _MemoryPublisher(PublisherLink):
         for channel in self.keep_all_channels:
             if not channel.has_room():
                 return False
-        self.send_nowait(sample)
+        if self.direct:
+            for channel in self.channels:
+                channel.push(sample)
+        else:
+            self.send_nowait(sample)
         return True
 
     async def send(self, sample: Sample) -> None:
@@ -222,3 +243,15 @@ class MemoryTransport(Transport):
             pub.spec.on_event(Matched(len(pub.subscriptions), -1, sub.spec.info))
         sub.publishers.clear()
         sub.channel.close()
+
+    # -- services -----------------------------------------------------------------------------
+
+    def create_service(self, spec: EndpointSpec, handler: RequestHandler) -> ServiceLink:
+        from aiorobo.transport._memory_services import services_of
+
+        return services_of(self).create_service(spec, handler)
+
+    def create_client(self, spec: EndpointSpec) -> ClientLink:
+        from aiorobo.transport._memory_services import services_of
+
+        return services_of(self).create_client(spec)

@@ -106,6 +106,12 @@ class StandIn:
         obj.__dict__.update(values)
         return obj
 
+    @classmethod
+    def _construct_sealed(cls, values: dict[str, Any]) -> Any:
+        obj = cls._construct_trusted(values)
+        obj._seal()
+        return obj
+
     def _seal(self) -> None:
         for name, value in self.__dict__.items():
             if isinstance(value, np.ndarray) and value.flags.writeable:
