@@ -35,6 +35,7 @@ from aiorobo._errors import (
     GoalCanceled,
     GoalRejected,
     ServiceUnavailable,
+    WouldBlock,
 )
 
 if TYPE_CHECKING:
@@ -79,6 +80,7 @@ class ClientGoalHandle:
             return
         self._status = state
         if state.terminal:
+            self.client._drain_feedback()
             self._feedback.close()
 
     def _finish(self, outcome: tuple[GoalState, Any] | BaseException) -> None:
@@ -86,6 +88,7 @@ class ClientGoalHandle:
             self._outcome = outcome
             if isinstance(outcome, tuple):
                 self._status = outcome[0]
+        self.client._drain_feedback()
         self._feedback.close()
         self._ended.set()
 
@@ -209,9 +212,24 @@ class ActionClient:
 
     async def _route_feedback(self) -> None:
         async for message in self._feedback:
-            handle = self._handles.get(goal_id_bytes(message.goal_id))
-            if handle is not None:
-                handle._feedback.push(message.feedback)
+            self._deliver_feedback(message)
+
+    def _deliver_feedback(self, message: Any) -> None:
+        handle = self._handles.get(goal_id_bytes(message.goal_id))
+        if handle is not None and not handle._feedback.closed:
+            handle._feedback.push(message.feedback)
+
+    def _drain_feedback(self) -> None:
+        """Route the feedback that arrived but was not routed yet (before a goal's feedback
+        iterator ends: everything sent before the goal ended reaches it)."""
+        if self._feedback.closed:
+            return
+        while True:
+            try:
+                message = self._feedback.receive_nowait()
+            except WouldBlock:
+                return
+            self._deliver_feedback(message)
 
     async def _route_status(self) -> None:
         async for array in self._status:
