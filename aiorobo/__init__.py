@@ -39,22 +39,29 @@ from aiorobo.qos import QoS as QoS
 from aiorobo.qos import Reliability as Reliability
 
 if TYPE_CHECKING:
+    from aiorobo._action_client import ActionClient as ActionClient
+    from aiorobo._action_client import ClientGoalHandle as ClientGoalHandle
+    from aiorobo._action_common import GoalPolicy as GoalPolicy
+    from aiorobo._action_fsm import GoalState as GoalState
+    from aiorobo._action_fsm import InvalidTransition as InvalidTransition
+    from aiorobo._action_server import ActionServer as ActionServer
+    from aiorobo._args import ArgumentError as ArgumentError
     from aiorobo._context import Context as Context
     from aiorobo._message import Action as Action
     from aiorobo._message import Message as Message
     from aiorobo._message import Service as Service
     from aiorobo._node import Node as Node
+    from aiorobo._node import Timer as Timer
     from aiorobo._registry import get_interface as get_interface
     from aiorobo._registry import interface_from_definition as interface_from_definition
     from aiorobo._registry import load_interfaces as load_interfaces
     from aiorobo._registry import message_definition as message_definition
     from aiorobo._registry import type_hash as type_hash
     from aiorobo._registry import type_name as type_name
-    from aiorobo.codec import deserialize as deserialize
-    from aiorobo.codec import serialize as serialize
-    from aiorobo._node import Timer as Timer
     from aiorobo._run import run as run
     from aiorobo._run import run_async as run_async
+    from aiorobo._service import Client as Client
+    from aiorobo._service import ServiceServer as ServiceServer
     from aiorobo._topic import GenericSubscription as GenericSubscription
     from aiorobo._topic import Publisher as Publisher
     from aiorobo._topic import RawMessage as RawMessage
@@ -62,6 +69,10 @@ if TYPE_CHECKING:
     from aiorobo._topic import SubscriptionStatistics as SubscriptionStatistics
     from aiorobo.clock import Clock as Clock
     from aiorobo.clock import Rate as Rate
+    from aiorobo.clock import VirtualClock as VirtualClock
+    from aiorobo.codec import EncodeError as EncodeError
+    from aiorobo.codec import deserialize as deserialize
+    from aiorobo.codec import serialize as serialize
     from aiorobo.transport._base import DeadlineMissed as DeadlineMissed
     from aiorobo.transport._base import IncompatibleQoS as IncompatibleQoS
     from aiorobo.transport._base import IncompatibleType as IncompatibleType
@@ -71,6 +82,17 @@ if TYPE_CHECKING:
     from aiorobo.transport._base import MessageInfo as MessageInfo
 
 _LAZY: dict[str, str] = {
+    "GoalPolicy": "aiorobo._action_common",
+    "GoalState": "aiorobo._action_fsm",
+    "InvalidTransition": "aiorobo._action_fsm",
+    "ActionServer": "aiorobo._action_server",
+    "ActionClient": "aiorobo._action_client",
+    "ClientGoalHandle": "aiorobo._action_client",
+    "ServiceServer": "aiorobo._service",
+    "Client": "aiorobo._service",
+    "ArgumentError": "aiorobo._args",
+    "EncodeError": "aiorobo.codec",
+    "VirtualClock": "aiorobo.clock",
     "Context": "aiorobo._context",
     "Action": "aiorobo._message",
     "Message": "aiorobo._message",

@@ -136,7 +136,7 @@ class GoalCanceled(AioroboError):
         super().__init__(message)
 
 
-class Abort(AioroboError):  # noqa: N818 - the name reads as a verb at the raise site
+class Abort(AioroboError):
     """Raised inside an action ``execute`` to end the goal ABORTED with ``result``."""
 
     def __init__(self, result: object | None = None) -> None:
@@ -144,7 +144,7 @@ class Abort(AioroboError):  # noqa: N818 - the name reads as a verb at the raise
         super().__init__("goal aborted by the server")
 
 
-class Canceled(AioroboError):  # noqa: N818
+class Canceled(AioroboError):
     """Raised inside an action ``execute`` to end the goal CANCELED with a partial ``result``."""
 
     def __init__(self, result: object | None = None) -> None:

@@ -150,6 +150,8 @@ class Node(ServicesMixin):
         self._endpoints: list[_Endpoint] = []
         self._task_group: anyio.abc.TaskGroup | None = None
         self._running_handlers: dict[int, str] = {}
+        self._handler_scopes: set[anyio.CancelScope] = set()
+        self._cancelling = False
         self._state: Literal["new", "running", "closing", "closed"] = "new"
         self._host_task: asyncio.Task[None] | None = None
         self._stop_event: anyio.Event | None = None
@@ -362,14 +364,15 @@ class Node(ServicesMixin):
         return await self._shutdown(exc_type, exc, tb)
 
     async def _shutdown(self, exc_type: Any, exc: Any, tb: Any) -> bool | None:
-        if self._state in ("closing", "closed"):
+        task_group, self._task_group = self._task_group, None
+        if task_group is None:
             return None
-        self._state = "closing"
-        assert self._task_group is not None
-        self._task_group.cancel_scope.cancel()
+        released = self._state == "closed"  # closed from outside the block already
+        self._state = "closing" if not released else "closed"
+        self._cancel_handlers()
         watchdog = self._start_watchdog()
         try:
-            await self._task_group.__aexit__(exc_type, exc, tb)
+            await task_group.__aexit__(exc_type, exc, tb)
         except BaseExceptionGroup as group:
             failures = [
                 e for e in group.exceptions if not isinstance(e, anyio.get_cancelled_exc_class())
@@ -379,10 +382,18 @@ class Node(ServicesMixin):
             raise
         finally:
             watchdog.cancel()
-            self._release()
-            if self._context is not None:
-                await self._context._detach(self)
+            if not released:
+                self._release()
+                if self._context is not None:
+                    await self._context._detach(self)
         return None
+
+    def _cancel_handlers(self) -> None:
+        """Cancel every handler task (each runs in a scope of its own, so that the body of
+        ``async with node:`` is never cancelled by closing the node)."""
+        self._cancelling = True
+        for scope in list(self._handler_scopes):
+            scope.cancel()
 
     def _release(self) -> None:
         for endpoint in list(self._endpoints):
@@ -498,9 +509,9 @@ class Node(ServicesMixin):
             await asyncio.shield(task) if not task.done() else None
             return
         if self._state == "running" and self._task_group is not None:
-            # closed from outside its `async with` block: cancel the handlers; the block's exit
-            # finishes the job
-            self._task_group.cancel_scope.cancel()
+            # closed from outside its `async with` block: cancel the handlers and withdraw
+            # everything now; the block's exit waits for the handlers
+            self._cancel_handlers()
             self._release()
             if self._context is not None:
                 await self._context._detach(self)
@@ -523,14 +534,19 @@ class Node(ServicesMixin):
     async def _guard(self, fn: Callable[[], Awaitable[Any]], name: str) -> None:
         key = id(fn) ^ id(name)
         self._running_handlers[key] = name
-        try:
-            await fn()
-        except Exception:
-            if self.on_error == "raise":
-                raise
-            self.logger.exception("handler %s of node %s failed", name, self.fqn)
-        finally:
-            self._running_handlers.pop(key, None)
+        with anyio.CancelScope() as scope:
+            if self._cancelling:  # the node closed before this task started: run its cleanup
+                scope.cancel()
+            self._handler_scopes.add(scope)
+            try:
+                await fn()
+            except Exception:
+                if self.on_error == "raise":
+                    raise
+                self.logger.exception("handler %s of node %s failed", name, self.fqn)
+            finally:
+                self._handler_scopes.discard(scope)
+                self._running_handlers.pop(key, None)
 
     def _start_sim_time(self) -> None:
         """Follow ``/clock``: the node's clock becomes a ManualClock set by each message."""

@@ -6,8 +6,8 @@
   time (driven by ``/clock``) and of :class:`VirtualClock`, which tests advance instantly.
 
 Every clock sleeps until an absolute time, so that :class:`Rate` and timers never drift:
-tick ``n`` is due at ``start + n * period``; ticks that are already past when the loop comes
-back are skipped and counted in :attr:`Rate.missed`.
+tick ``n`` is due at ``start + n * period``; after an overrun, the latest due slot fires at
+once and the earlier ones are skipped and counted in :attr:`Rate.missed`.
 """
 
 from __future__ import annotations
@@ -182,8 +182,8 @@ class VirtualClock(ManualClock):
 class Rate:
     """Ticks ``0, 1, 2, ...`` at a fixed rate on a clock, without drift.
 
-    The first tick comes at once. A loop body that overruns makes the following ticks that
-    are already past be skipped; they are counted in :attr:`missed`.
+    The first tick comes at once. After a loop body that overruns, the latest slot that is
+    already due fires at once and the earlier ones are skipped, counted in :attr:`missed`.
     """
 
     def __init__(self, clock: Clock, hz: float) -> None:

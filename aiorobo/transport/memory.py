@@ -82,9 +82,9 @@ class _MemoryPublisher(PublisherLink):
         self.direct = not self.transport.cdr and self.history is None and not self.raw_channels
         # one direct peer (the common case): publish straight into its channel, no extra call
         if self.direct and len(self.channels) == 1:
-            self.try_send = self.channels[0].offer  # type: ignore[method-assign]
+            self.try_send = self.channels[0].offer  # type: ignore[method-assign,assignment]
             if not self.blocking:
-                self.send_nowait = self.channels[0].push  # type: ignore[method-assign]
+                self.send_nowait = self.channels[0].push  # type: ignore[method-assign,assignment]
         else:
             self.__dict__.pop("try_send", None)
             self.__dict__.pop("send_nowait", None)
