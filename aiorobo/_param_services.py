@@ -10,12 +10,11 @@ reads and changes another node's parameters through those services.
 from __future__ import annotations
 
 import builtins
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
-import anyio
-
 from aiorobo._errors import ParameterError, ServiceError
+from aiorobo._rosout import owned_publisher
 from aiorobo.params import (
     FloatingPointRange,
     IntegerRange,
@@ -208,7 +207,10 @@ def start_parameter_services(node: Node) -> None:
     for name, (srv_type, handler) in handlers.items():
         node.create_service(srv_type, f"{base}/{name}", handler, qos=qos)
 
-    events = node.create_publisher(EventMsg, "/parameter_events", qos=QoS.parameter_events())
+    unsubscribe: list[Callable[[], None]] = []
+    events = owned_publisher(
+        node, EventMsg, "/parameter_events", QoS.parameter_events(), lambda: unsubscribe[0]()
+    )
 
     def publish(event: ParameterEvent) -> None:
         if events.closed:
@@ -225,15 +227,7 @@ def start_parameter_services(node: Node) -> None:
         except Exception:
             node.logger.debug("could not publish a parameter event", exc_info=True)
 
-    unsubscribe = store.subscribe(publish)
-
-    async def until_closed() -> None:
-        try:
-            await anyio.sleep_forever()
-        finally:
-            unsubscribe()
-
-    node._spawn_monitor(until_closed(), "parameter events")
+    unsubscribe.append(store.subscribe(publish))
 
 
 # -- the client side ---------------------------------------------------------------------------

@@ -13,15 +13,15 @@ import logging
 import threading
 from typing import TYPE_CHECKING, Any
 
-import anyio
-
+from aiorobo._topic import Publisher
 from aiorobo.qos import Durability, QoS
 
 if TYPE_CHECKING:
-    from aiorobo._node import Node
-    from aiorobo._topic import Publisher
+    from collections.abc import Callable
 
-__all__ = ["ROSOUT_QOS", "RosoutHandler", "ros_level", "start_rosout"]
+    from aiorobo._node import Node
+
+__all__ = ["ROSOUT_QOS", "RosoutHandler", "owned_publisher", "ros_level", "start_rosout"]
 
 NS = 1_000_000_000
 #: The QoS rcl gives ``/rosout``.
@@ -80,26 +80,44 @@ class RosoutHandler(logging.Handler):
             self._busy = False
 
 
+class _OwnedPublisher(Publisher[Any]):
+    """A publisher that runs a cleanup when it closes (with its node, at the latest)."""
+
+    cleanup: Callable[[], None] | None = None
+
+    def close(self) -> None:
+        if not self.closed:
+            super().close()
+            if self.cleanup is not None:
+                self.cleanup()
+
+
+def owned_publisher(
+    node: Node, msg_type: Any, topic: str, qos: QoS, cleanup: Callable[[], None]
+) -> Publisher[Any]:
+    """A publisher of ``node`` that calls ``cleanup()`` once when it is closed (explicitly or
+    by its node closing), even if the node closes before any of its tasks ran."""
+    node._require_running()
+    publisher = _OwnedPublisher(node, msg_type, node.resolve_topic_name(topic), qos)
+    publisher.cleanup = cleanup
+    node._endpoints.append(publisher)
+    return publisher
+
+
 def start_rosout(node: Node) -> None:
     """Publish ``node.logger`` on ``/rosout`` while the node runs, and serve its logger-level
     services."""
     from interfaces.rcl_interfaces.msg import Log
 
-    publisher = node.create_publisher(Log, "/rosout", qos=ROSOUT_QOS)
-    handler = RosoutHandler(publisher)
     logger = node.logger
+    publisher = owned_publisher(
+        node, Log, "/rosout", ROSOUT_QOS, lambda: logger.removeHandler(handler)
+    )
+    handler = RosoutHandler(publisher)
     if logger.level == logging.NOTSET:
         logger.setLevel(logging.INFO)  # ROS's default severity
     logger.addHandler(handler)
     _serve_logger_levels(node)
-
-    async def until_closed() -> None:
-        try:
-            await anyio.sleep_forever()
-        finally:
-            logger.removeHandler(handler)
-
-    node._spawn_monitor(until_closed(), "rosout")
 
 
 def _serve_logger_levels(node: Node) -> None:

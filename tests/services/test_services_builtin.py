@@ -140,6 +140,7 @@ async def test_rosout_receives_logger_calls() -> None:
 async def test_logger_level_services_change_stdlib_levels() -> None:
     async with Node("target") as target, Node("tool") as tool:
         child = logging.getLogger("target.planner")
+        assert target.logger.level == logging.INFO  # ROS's default severity while it runs
         setter = tool.create_client(SetLoggerLevels, "/target/set_logger_levels")
         getter = tool.create_client(GetLoggerLevels, "/target/get_logger_levels")
         request = SetLoggerLevels.Request(
