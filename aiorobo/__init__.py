@@ -52,6 +52,7 @@ if TYPE_CHECKING:
     from aiorobo._message import Service as Service
     from aiorobo._node import Node as Node
     from aiorobo._node import Timer as Timer
+    from aiorobo._param_services import RemoteParameters as RemoteParameters
     from aiorobo._registry import get_interface as get_interface
     from aiorobo._registry import interface_from_definition as interface_from_definition
     from aiorobo._registry import load_interfaces as load_interfaces
@@ -82,6 +83,7 @@ if TYPE_CHECKING:
     from aiorobo.transport._base import MessageInfo as MessageInfo
 
 _LAZY: dict[str, str] = {
+    "RemoteParameters": "aiorobo._param_services",
     "GoalPolicy": "aiorobo._action_common",
     "GoalState": "aiorobo._action_fsm",
     "InvalidTransition": "aiorobo._action_fsm",

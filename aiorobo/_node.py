@@ -108,7 +108,9 @@ class Node(ServicesMixin):
     - ``on_error``: ``"log"`` (default: a failing handler is logged with its name and the node
       keeps its other handlers) or ``"raise"`` (any handler failure cancels the node and is
       re-raised from ``async with`` / :func:`aiorobo.run`);
-    - ``use_sim_time``: follow ``/clock`` (also a parameter, as in rclpy).
+    - ``use_sim_time``: follow ``/clock`` (also a parameter, as in rclpy);
+    - ``parameter_services``: serve the parameter and logger-level services and publish
+      ``/parameter_events`` and ``/rosout``, as every rclpy node does (default True).
     """
 
     def __init__(
@@ -122,6 +124,7 @@ class Node(ServicesMixin):
         on_error: ErrorPolicy = "log",
         use_sim_time: bool | None = None,
         grace_period: float = DEFAULT_GRACE_PERIOD,
+        parameter_services: bool = True,
     ) -> None:
         if on_error not in ("log", "raise"):
             raise ValueError(f"on_error must be 'log' or 'raise', not {on_error!r}")
@@ -134,6 +137,8 @@ class Node(ServicesMixin):
         self._explicit_context = context
         self._context: Context | None = None
         self.on_error: ErrorPolicy = on_error
+        #: parameter services, /parameter_events, /rosout and logger-level services
+        self._enable_builtin_services = parameter_services
         self.grace_period = grace_period
         self.logger = logging.getLogger(self.fqn.lstrip("/").replace("/", "."))
         self._explicit_overrides = dict(parameter_overrides or {})
