@@ -17,6 +17,8 @@ import numpy as np
 from pydantic import GetCoreSchemaHandler, GetJsonSchemaHandler, StringConstraints
 from pydantic_core import PydanticCustomError, core_schema
 
+from aiorobo.idl._spec import INT_RANGES as _INT_RANGES
+
 if TYPE_CHECKING:
     from pydantic.json_schema import JsonSchemaValue
 
@@ -48,19 +50,8 @@ __all__ = [
 #: Largest finite float32 value.
 FLOAT32_MAX: Final = float(np.finfo(np.float32).max)
 
-#: Inclusive value ranges of the integer primitives (``char`` and ``byte`` are 0..255).
-INT_RANGES: Final[dict[str, tuple[int, int]]] = {
-    "int8": (-(2**7), 2**7 - 1),
-    "uint8": (0, 2**8 - 1),
-    "int16": (-(2**15), 2**15 - 1),
-    "uint16": (0, 2**16 - 1),
-    "int32": (-(2**31), 2**31 - 1),
-    "uint32": (0, 2**32 - 1),
-    "int64": (-(2**63), 2**63 - 1),
-    "uint64": (0, 2**64 - 1),
-    "char": (0, 255),
-    "byte": (0, 255),
-}
+#: Inclusive value ranges of the integer primitives (shared with the parser).
+INT_RANGES: Final = _INT_RANGES
 
 #: numpy dtype of each primitive that becomes a numpy array element.
 DTYPES: Final[dict[str, np.dtype[Any]]] = {

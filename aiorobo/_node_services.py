@@ -115,9 +115,6 @@ class ServicesMixin:
         start_parameter_services(node)
         start_rosout(node)
 
-    def _extra_repr(self) -> str:
-        return ""
-
     def _services_state(self) -> dict[str, Any]:
         """Sizes of the internal tables of every service and client (for leak tests)."""
         from aiorobo._service import Client, ServiceServer

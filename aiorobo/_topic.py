@@ -7,7 +7,6 @@ lifespan, deadline and liveliness QoS are applied here, on the node's clock.
 
 from __future__ import annotations
 
-import logging
 import time
 from collections.abc import AsyncIterator, Callable
 from dataclasses import dataclass
@@ -100,6 +99,7 @@ class _Endpoint:
         self._closed = False
         self.deadline_missed = 0
         self.incompatible: list[EndpointEvent] = []
+        self._change: anyio.Event | None = None  # set on the next event (for waiters)
 
     @property
     def topic(self) -> str:
@@ -120,6 +120,12 @@ class _Endpoint:
             self._log_incompatible(event)
         self._events.push(event)
         self._matched_changed(event)
+        self._wake_waiters()
+
+    def _wake_waiters(self) -> None:
+        change, self._change = self._change, None
+        if change is not None:
+            change.set()
 
     def _matched_changed(self, event: EndpointEvent) -> None:
         """Hook for subclasses."""
@@ -163,6 +169,7 @@ class _Endpoint:
     def _close_events(self) -> None:
         self._closed = True
         self._events.close()
+        self._wake_waiters()
 
     def close(self) -> None:
         """Withdraw the endpoint (also done when its node closes)."""
@@ -488,11 +495,14 @@ async def _watch_period(
 async def _wait_until(
     condition: Callable[[], bool], endpoint: _Endpoint, timeout: float | None
 ) -> bool:
-    """Wait (polling on matching events) until ``condition()`` holds; False on timeout."""
+    """Wait until ``condition()`` holds, re-checking at each event of the endpoint; False on
+    timeout (ClosedError if the endpoint closes meanwhile)."""
     with anyio.move_on_after(timeout):
         while not condition():
             endpoint._check_open()
-            await anyio.sleep(0.005)
+            if endpoint._change is None:
+                endpoint._change = anyio.Event()
+            await endpoint._change.wait()
         return True
     return False
 
@@ -509,6 +519,3 @@ def _type_name(msg_type: Any) -> str:
     if isinstance(name, str):
         return name
     return f"{msg_type.__module__}/{msg_type.__qualname__}"
-
-
-logging.getLogger(__name__).addHandler(logging.NullHandler())

@@ -11,6 +11,7 @@ import enum
 from dataclasses import dataclass, field
 
 __all__ = [
+    "INT_RANGES",
     "PRIMITIVE_TYPES",
     "ActionSpec",
     "ArrayKind",
@@ -41,6 +42,21 @@ PRIMITIVE_TYPES: frozenset[str] = frozenset(
         "wstring",
     }
 )
+
+
+#: Inclusive value ranges of the integer primitives (``char`` and ``byte`` are 0..255).
+INT_RANGES: dict[str, tuple[int, int]] = {
+    "int8": (-(2**7), 2**7 - 1),
+    "uint8": (0, 2**8 - 1),
+    "int16": (-(2**15), 2**15 - 1),
+    "uint16": (0, 2**16 - 1),
+    "int32": (-(2**31), 2**31 - 1),
+    "uint32": (0, 2**32 - 1),
+    "int64": (-(2**63), 2**63 - 1),
+    "uint64": (0, 2**64 - 1),
+    "char": (0, 255),
+    "byte": (0, 255),
+}
 
 
 class ArrayKind(enum.Enum):

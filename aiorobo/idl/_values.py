@@ -10,22 +10,11 @@ from __future__ import annotations
 import re
 import struct
 
+from ._spec import INT_RANGES as _INT_RANGES
 from ._spec import ArrayKind, FieldType
 
 __all__ = ["ValueTextError", "parse_default", "parse_primitive"]
 
-_INT_RANGES: dict[str, tuple[int, int]] = {
-    "int8": (-(2**7), 2**7 - 1),
-    "uint8": (0, 2**8 - 1),
-    "int16": (-(2**15), 2**15 - 1),
-    "uint16": (0, 2**16 - 1),
-    "int32": (-(2**31), 2**31 - 1),
-    "uint32": (0, 2**32 - 1),
-    "int64": (-(2**63), 2**63 - 1),
-    "uint64": (0, 2**64 - 1),
-    "byte": (0, 255),
-    "char": (0, 255),
-}
 _QUOTES = ('"', "'")
 # More digits than any 64-bit value needs: refuse early rather than let int() grind.
 _MAX_INT_TEXT = 80

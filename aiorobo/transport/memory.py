@@ -11,6 +11,7 @@ from collections import defaultdict, deque
 from typing import Any
 
 from aiorobo._channel import Channel
+from aiorobo._errors import WouldBlock
 from aiorobo.qos import Durability, check_compatibility
 from aiorobo.transport._base import (
     ClientLink,
@@ -108,7 +109,10 @@ class _MemoryPublisher(PublisherLink):
             return
         for channel in self.keep_all_channels:
             if not channel.has_room():
-                channel.push(sample)  # raises WouldBlock before anything was delivered
+                raise WouldBlock(
+                    f"a KEEP_ALL subscription on {self.spec.info.name} is full "
+                    f"(depth {channel.depth}); use `await publish()` to wait for room"
+                )
         sample = self._prepare(sample)
         for channel in self.channels:
             channel.push(sample)
