@@ -48,3 +48,14 @@ def interface_generate(
     if check:
         argv.append("--check")
     raise typer.Exit(codegen_main(argv))
+
+
+def _register_command_groups() -> None:
+    """Each command group lives in a module of its own and adds itself here."""
+    from aiorobo.cli import _bag, _foxglove, _introspection, _launch, _router
+
+    for module in (_introspection, _launch, _router, _bag, _foxglove):
+        module.register(app)
+
+
+_register_command_groups()
