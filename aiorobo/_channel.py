@@ -42,7 +42,8 @@ class Channel(Generic[T]):
         "_reader",
         "_ready_count",
         "_room_waiters",
-        "dropped",
+        "evicted",
+        "lost",
         "last",
         "received",
     )
@@ -50,17 +51,25 @@ class Channel(Generic[T]):
     def __init__(self, depth: int, *, keep_all: bool = False) -> None:
         self._depth = depth
         self._keep_all = keep_all
-        self._items: deque[T] = deque()
+        # KEEP_LAST: a bounded deque drops its oldest item by itself on append
+        self._items: deque[T] = deque(maxlen=None if keep_all else depth)
         self._reader: anyio.Event | None = None
         self._room_waiters: deque[anyio.Event] = deque()
         self._ready_count = 0
         self._closed = False
         #: items accepted into the queue (after a KEEP_LAST drop, the new item still counts)
         self.received = 0
-        #: items dropped because the queue was full (KEEP_LAST) or refused after waiting
-        self.dropped = 0
+        #: items pushed out of a full KEEP_LAST queue by newer ones
+        self.evicted = 0
+        #: items lost before reaching the queue (counted by transports and bridges)
+        self.lost = 0
         #: the newest item accepted (even if already taken or dropped), None before the first
         self.last: T | None = None
+
+    @property
+    def dropped(self) -> int:
+        """Items dropped: evicted from a full KEEP_LAST queue, or lost before reaching it."""
+        return self.evicted + self.lost
 
     @property
     def depth(self) -> int:
@@ -97,8 +106,7 @@ class Channel(Generic[T]):
                     f"the KEEP_ALL queue (depth {self._depth}) of a subscription is full; "
                     "use `await publish()` to wait for room"
                 )
-            items.popleft()
-            self.dropped += 1
+            self.evicted += 1  # the append below pushes the oldest out
         items.append(item)
         self.received += 1
         self.last = item
@@ -115,8 +123,7 @@ class Channel(Generic[T]):
                 return True
             if self._keep_all:
                 return False
-            items.popleft()
-            self.dropped += 1
+            self.evicted += 1  # the append below pushes the oldest out
         elif self._closed:
             return True
         items.append(item)
@@ -148,7 +155,7 @@ class Channel(Generic[T]):
 
     def count_drop(self, n: int = 1) -> None:
         """Count items lost before reaching the queue (bridges, gaps in sequence numbers)."""
-        self.dropped += n
+        self.lost += n
 
     # -- consumer side ------------------------------------------------------------------------
 

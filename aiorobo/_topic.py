@@ -185,6 +185,8 @@ class Publisher(_Endpoint, Generic[M]):
         super().__init__(node, msg_type, name, qos, _type_name(msg_type))
         self._now_ns = _now_function(node.context.clock)
         self._origin = Origin(self.gid, round(qos.lifespan * NS) if qos.lifespan else 0)
+        #: the class publish() accepts without further checks; None once closed
+        self._accepts: Any = msg_type
         self._seq = 0
         self.last_publish_ns = self._now_ns()
         self._link: PublisherLink = node.context.transport.create_publisher(self._spec())
@@ -194,7 +196,7 @@ class Publisher(_Endpoint, Generic[M]):
             node._spawn_monitor(self._watch_lease(), f"liveliness of publisher {name}")
 
     def _sample(self, msg: Any) -> Sample:
-        if msg.__class__ is not self.msg_type or self._closed:
+        if msg.__class__ is not self._accepts:
             self._check_message(msg)
         msg._seal()
         self._seq += 1
@@ -212,7 +214,7 @@ class Publisher(_Endpoint, Generic[M]):
     async def publish(self, msg: M) -> None:
         """Publish ``msg`` (sealing it). Waits only under KEEP_ALL backpressure."""
         # the hot path: kept flat on purpose (one frame, no helper calls when all is well)
-        if msg.__class__ is not self.msg_type or self._closed:
+        if msg.__class__ is not self._accepts:
             self._check_message(msg)
         if msg.__pydantic_private__.__class__ is not _SealedPrivate:  # type: ignore[attr-defined]
             msg._seal()  # type: ignore[attr-defined]
@@ -263,6 +265,7 @@ class Publisher(_Endpoint, Generic[M]):
     def close(self) -> None:
         """Withdraw the publisher (also done when its node closes)."""
         if not self._closed:
+            self._accepts = None
             self._link.close()
             self._close_events()
             self.node._forget(self)
@@ -287,7 +290,6 @@ class Subscription(_Endpoint, Generic[M]):
         self._now_ns = _now_function(node.context.clock)
         self._channel: Channel[Sample] = Channel(qos.depth, keep_all=qos.keep_all)
         self.expired = 0
-        self.taken = 0
         self.last_receive_ns = self._now_ns()
         self._alive = 0
         self._link: SubscriptionLink = node.context.transport.create_subscription(
@@ -307,7 +309,6 @@ class Subscription(_Endpoint, Generic[M]):
                 raise ClosedError(f"the subscription on {self.topic} is closed") from None
             if sample[3].lifespan_ns and self._expired(sample):
                 continue
-            self.taken += 1
             return sample
 
     def _expired(self, sample: Sample) -> bool:
@@ -324,7 +325,6 @@ class Subscription(_Endpoint, Generic[M]):
                 raise WouldBlock(f"no message is waiting on {self.topic}") from None
             if sample[3].lifespan_ns and self._expired(sample):
                 continue
-            self.taken += 1
             return sample
 
     async def receive(self) -> M:
@@ -349,7 +349,6 @@ class Subscription(_Endpoint, Generic[M]):
                 raise StopAsyncIteration from None
         if sample[3].lifespan_ns and self._expired(sample):
             return await self.__anext__()
-        self.taken += 1
         return sample[0]  # type: ignore[no-any-return]
 
     def with_info(self) -> AsyncIterator[tuple[M, MessageInfo]]:
@@ -373,7 +372,7 @@ class Subscription(_Endpoint, Generic[M]):
             received=channel.received,
             dropped=channel.dropped,
             expired=self.expired,
-            taken=self.taken,
+            taken=channel.received - channel.evicted - self.expired - len(channel),
             queued=len(channel),
             deadline_missed=self.deadline_missed,
             publishers=self._link.matched_count(),

@@ -76,6 +76,7 @@ class _MemoryPublisher(PublisherLink):
     def _refresh(self) -> None:
         """Recompute the delivery lists after a match or unmatch."""
         self.channels = [s.channel for s in self.subscriptions if not s.raw]
+        self.pushes = [channel.push for channel in self.channels]  # bound once, not per sample
         self.raw_channels = [s.channel for s in self.subscriptions if s.raw]
         self.keep_all_channels = [s.channel for s in self.subscriptions if s.channel.keep_all]
         self.blocking = bool(self.keep_all_channels)
@@ -104,8 +105,8 @@ class _MemoryPublisher(PublisherLink):
 
     def send_nowait(self, sample: Sample) -> None:
         if self.direct and not self.blocking:
-            for channel in self.channels:
-                channel.push(sample)
+            for push in self.pushes:
+                push(sample)
             return
         for channel in self.keep_all_channels:
             if not channel.has_room():
@@ -126,8 +127,8 @@ class _MemoryPublisher(PublisherLink):
             if not channel.has_room():
                 return False
         if self.direct:
-            for channel in self.channels:
-                channel.push(sample)
+            for push in self.pushes:
+                push(sample)
         else:
             self.send_nowait(sample)
         return True
