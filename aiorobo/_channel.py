@@ -43,8 +43,8 @@ class Channel(Generic[T]):
         "_ready_count",
         "_room_waiters",
         "evicted",
-        "lost",
         "last",
+        "lost",
         "received",
     )
 
