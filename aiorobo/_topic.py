@@ -32,6 +32,7 @@ from aiorobo.transport._base import (
     MessageInfo,
     Origin,
     PublisherLink,
+    RemoteLiveliness,
     Sample,
     SubscriptionLink,
     new_gid,
@@ -118,7 +119,8 @@ class _Endpoint:
         if isinstance(event, (IncompatibleQoS, IncompatibleType)):
             self.incompatible.append(event)
             self._log_incompatible(event)
-        self._events.push(event)
+        if not isinstance(event, RemoteLiveliness):  # internal: becomes LivelinessChanged
+            self._events.push(event)
         self._matched_changed(event)
         self._wake_waiters()
 
@@ -185,8 +187,10 @@ class Publisher(_Endpoint, Generic[M]):
         super().__init__(node, msg_type, name, qos, _type_name(msg_type))
         self._now_ns = _now_function(node.context.clock)
         self._origin = Origin(self.gid, round(qos.lifespan * NS) if qos.lifespan else 0)
-        #: the class publish() accepts without further checks; None once closed
+        #: the class publish() accepts without further checks; None once closed or while not
+        #: alive (MANUAL_BY_TOPIC), so that the hot path needs a single check
         self._accepts: Any = msg_type
+        self._alive = True
         self._seq = 0
         self.last_publish_ns = self._now_ns()
         self._link: PublisherLink = node.context.transport.create_publisher(self._spec())
@@ -205,6 +209,8 @@ class Publisher(_Endpoint, Generic[M]):
 
     def _check_message(self, msg: Any) -> None:
         self._check_open()
+        if not self._alive:
+            self._revive()
         if not isinstance(msg, self.msg_type):  # type: ignore[arg-type]
             raise TypeError(
                 f"publisher on {self.topic} publishes {_type_name(self.msg_type)}, "
@@ -242,6 +248,21 @@ class Publisher(_Endpoint, Generic[M]):
     def assert_liveliness(self) -> None:
         """Show that the publisher is alive without publishing (MANUAL_BY_TOPIC)."""
         self.last_publish_ns = self._now_ns()
+        if not self._alive:
+            self._revive()
+
+    def _lose_liveliness(self) -> None:
+        """The lease passed without a publish: subscriptions count this publisher not alive
+        until it publishes (the next publish takes the slow path, which revives it)."""
+        if self._alive and not self._closed:
+            self._alive = False
+            self._accepts = None
+            self._link.set_alive(False)
+
+    def _revive(self) -> None:
+        self._alive = True
+        self._accepts = self.msg_type
+        self._link.set_alive(True)
 
     @property
     def subscription_count(self) -> int:
@@ -260,7 +281,9 @@ class Publisher(_Endpoint, Generic[M]):
     async def _watch_lease(self) -> None:
         assert self.qos.liveliness_lease_duration is not None
         period = round(self.qos.liveliness_lease_duration * NS)
-        await _watch_period(self, period, LivelinessLost, lambda: self.last_publish_ns)
+        await _watch_period(
+            self, period, LivelinessLost, lambda: self.last_publish_ns, self._lose_liveliness
+        )
 
     def close(self) -> None:
         """Withdraw the publisher (also done when its node closes)."""
@@ -290,8 +313,8 @@ class Subscription(_Endpoint, Generic[M]):
         self._now_ns = _now_function(node.context.clock)
         self._channel: Channel[Sample] = Channel(qos.depth, keep_all=qos.keep_all)
         self.expired = 0
-        self.last_receive_ns = self._now_ns()
-        self._alive = 0
+        self._alive_gids: set[bytes] = set()
+        self._not_alive_gids: set[bytes] = set()
         self._link: SubscriptionLink = node.context.transport.create_subscription(
             self._spec(), self._channel, raw=self._raw
         )
@@ -388,9 +411,31 @@ class Subscription(_Endpoint, Generic[M]):
         return await _wait_until(lambda: self.publisher_count >= count, self, timeout)
 
     def _matched_changed(self, event: EndpointEvent) -> None:
+        """Keep ROS 2's liveliness-changed status: matched publishers are alive or not."""
+        alive, not_alive = self._alive_gids, self._not_alive_gids
+        before = (len(alive), len(not_alive))
         if isinstance(event, Matched):
-            self._alive = event.current_count
-            self._emit(LivelinessChanged(self._alive, 0, event.change, 0))
+            gid = event.remote.gid
+            if event.change > 0:
+                alive.add(gid)
+            else:
+                alive.discard(gid)
+                not_alive.discard(gid)
+        elif isinstance(event, RemoteLiveliness):
+            gid = event.remote.gid
+            if event.alive and gid in not_alive:
+                not_alive.discard(gid)
+                alive.add(gid)
+            elif not event.alive and gid in alive:
+                alive.discard(gid)
+                not_alive.add(gid)
+        else:
+            return
+        after = (len(alive), len(not_alive))
+        if after != before:
+            self._emit(
+                LivelinessChanged(after[0], after[1], after[0] - before[0], after[1] - before[1])
+            )
 
     async def _watch_deadline(self) -> None:
         assert self.qos.deadline is not None
@@ -469,7 +514,11 @@ class GenericSubscription(Subscription[RawMessage]):
 
 
 async def _watch_period(
-    endpoint: _Endpoint, period: int, event_type: type[Any], last_activity: Callable[[], int]
+    endpoint: _Endpoint,
+    period: int,
+    event_type: type[Any],
+    last_activity: Callable[[], int],
+    on_missed: Callable[[], None] | None = None,
 ) -> None:
     """Emit ``event_type`` each time ``period`` ns pass with no activity (DDS deadline and
     lease semantics: the period restarts at every message)."""
@@ -488,6 +537,8 @@ async def _watch_period(
         if event_type is DeadlineMissed:
             endpoint.deadline_missed = count
         endpoint._emit(event_type(count, 1))
+        if on_missed is not None:
+            on_missed()
         due += period
 
 

@@ -39,6 +39,7 @@ __all__ = [
     "MessageInfo",
     "Origin",
     "PublisherLink",
+    "RemoteLiveliness",
     "RequestContext",
     "RequestHandler",
     "Sample",
@@ -109,6 +110,18 @@ class LivelinessChanged:
     not_alive_count: int
     alive_count_change: int
     not_alive_count_change: int
+
+
+@dataclass(frozen=True, slots=True)
+class RemoteLiveliness:
+    """A matched MANUAL_BY_TOPIC publisher lost (``alive=False``) or regained its liveliness.
+
+    Transports deliver it to the publisher's matched subscriptions, which turn it into
+    :class:`LivelinessChanged`.
+    """
+
+    remote: EndpointInfo
+    alive: bool
 
 
 @dataclass(frozen=True, slots=True)
@@ -183,6 +196,10 @@ class PublisherLink(abc.ABC):
     @abc.abstractmethod
     def matched_count(self) -> int:
         """How many subscriptions are matched."""
+
+    def set_alive(self, alive: bool) -> None:  # noqa: B027 - optional
+        """Tell matched subscriptions that a MANUAL_BY_TOPIC publisher lost or regained its
+        liveliness (a :class:`RemoteLiveliness` event for each)."""
 
     @abc.abstractmethod
     def close(self) -> None:

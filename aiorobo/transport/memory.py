@@ -20,6 +20,7 @@ from aiorobo.transport._base import (
     IncompatibleType,
     Matched,
     PublisherLink,
+    RemoteLiveliness,
     RequestHandler,
     Sample,
     ServiceLink,
@@ -148,6 +149,10 @@ class _MemoryPublisher(PublisherLink):
 
     def matched_count(self) -> int:
         return len(self.subscriptions)
+
+    def set_alive(self, alive: bool) -> None:
+        for sub in self.subscriptions:
+            sub.spec.on_event(RemoteLiveliness(self.spec.info, alive))
 
     def close(self) -> None:
         self.transport._remove_publisher(self)

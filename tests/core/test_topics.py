@@ -246,3 +246,41 @@ async def test_publisher_never_starves_other_tasks() -> None:
                 await pub.publish(msg)
             assert ticks - start >= 10
             tg.cancel_scope.cancel()
+
+
+async def test_manual_liveliness_lost_and_regained() -> None:
+    from aiorobo import Liveliness, LivelinessChanged, LivelinessLost
+
+    manual = QoS(liveliness=Liveliness.MANUAL_BY_TOPIC, liveliness_lease_duration=1.0)
+    clock = VirtualClock()
+    async with Context(clock=clock) as ctx, Node("n", context=ctx) as node:
+        pub = node.create_publisher(Text, "t", qos=manual)
+        sub = node.create_subscription(Text, "t", qos=manual)
+        sub_events = sub.events()
+        changed = [e for e in [await anext(sub_events), await anext(sub_events)]]
+        assert isinstance(changed[1], LivelinessChanged) and changed[1].alive_count == 1
+        await pub.publish(Text(data="a"))
+        await clock.advance(1.5)
+        lost = [e for e in [await anext(pub.events()) for _ in range(2)]]
+        assert any(isinstance(e, LivelinessLost) for e in lost)
+        event = await anext(sub_events)
+        assert isinstance(event, LivelinessChanged)
+        assert (event.alive_count, event.not_alive_count) == (0, 1)
+        assert event.alive_count_change == -1 and event.not_alive_count_change == 1
+        await pub.publish(Text(data="b"))
+        event = await anext(sub_events)
+        assert isinstance(event, LivelinessChanged)
+        assert (event.alive_count, event.not_alive_count) == (1, 0)
+        assert (await sub.receive()).data == "a"
+
+
+async def test_publisher_going_away_changes_liveliness() -> None:
+    from aiorobo import LivelinessChanged
+
+    async with Node("n") as node:
+        sub = node.create_subscription(Text, "t")
+        pub = node.create_publisher(Text, "t")
+        pub.close()
+        events = [await anext(sub.events()) for _ in range(4)]
+        changes = [e for e in events if isinstance(e, LivelinessChanged)]
+        assert [(c.alive_count, c.alive_count_change) for c in changes] == [(1, 1), (0, -1)]
