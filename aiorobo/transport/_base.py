@@ -147,6 +147,7 @@ EndpointEvent = (
     | LivelinessChanged
     | DeadlineMissed
     | LivelinessLost
+    | RemoteLiveliness
 )
 
 
