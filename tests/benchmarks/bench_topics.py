@@ -110,6 +110,31 @@ async def bench_fanout(items: list[object], subscribers: int) -> float:
     return elapsed
 
 
+async def bench_slow_reader(items: list[object], with_reader: bool) -> float:
+    """A KEEP_LAST(10) publisher at full speed, with or without a reader that sleeps 1 ms per
+    message: the publisher's time should not change."""
+    from interfaces.std_msgs.msg import String
+
+    async with Context("memory") as ctx, Node("slow", context=ctx) as node:
+        pub = node.create_publisher(String, "slow")
+        sub = node.create_subscription(String, "slow", qos=10)
+
+        async def read_slowly() -> None:
+            async for _ in sub:
+                await anyio.sleep(0.001)
+
+        async with anyio.create_task_group() as tg:
+            if with_reader:
+                tg.start_soon(read_slowly)
+            await anyio.sleep(0)
+            start = time.perf_counter()
+            for item in items:
+                await pub.publish(item)  # type: ignore[arg-type]
+            elapsed = time.perf_counter() - start
+            tg.cancel_scope.cancel()
+    return elapsed
+
+
 def best_of(fn: Callable[[], Awaitable[float]]) -> float:
     times = []
     for _ in range(REPEATS):
@@ -153,6 +178,8 @@ def main() -> None:
     robo10_t = best_of(lambda: bench_aiorobo(items, subscribers=10))
     fan1_t = best_of(lambda: bench_fanout(items, 1))
     fan10_t = best_of(lambda: bench_fanout(items, 10))
+    alone_t = best_of(lambda: bench_slow_reader(items, False))
+    slow_t = best_of(lambda: bench_slow_reader(items, True))
     rate = lambda t: N / t / 1e3  # noqa: E731
     print(f"messages: {N}, best of {REPEATS}, asyncio backend")
     print(f"asyncio.Queue(100)      {rate(queue_t):8.0f} k msg/s")
@@ -169,6 +196,10 @@ def main() -> None:
     print(
         f"publisher-side fan-out cost 1->10 / 1->1 (readers idle)        = "
         f"{fan10_t / fan1_t:.2f}  (target < 3.0)"
+    )
+    print(
+        f"KEEP_LAST publisher with a 1 ms/message reader: rate {alone_t / slow_t:.2f}x of its "
+        "rate with an idle subscription (target >= 0.90)"
     )
     publishes = 200_000 if QUICK else 1_000_000
     grown, received, dropped = asyncio.run(memory_check(publishes))
