@@ -13,6 +13,8 @@ import asyncio
 import dataclasses
 import inspect
 import logging
+import os
+import sys
 from collections.abc import AsyncIterator, Awaitable, Callable, Coroutine, Mapping, Sequence
 from typing import Any, Literal, TypeVar
 
@@ -41,6 +43,8 @@ ErrorPolicy = Literal["log", "raise"]
 
 #: How long closing a node waits for its handlers before naming the ones that did not stop.
 DEFAULT_GRACE_PERIOD = 2.0
+#: The exit status of a script under :func:`aiorobo.run` whose handlers did not stop in time.
+EXIT_STUCK = 3
 
 
 class Timer:
@@ -140,6 +144,7 @@ class Node(ServicesMixin):
         #: parameter services, /parameter_events, /rosout and logger-level services
         self._enable_builtin_services = parameter_services
         self.grace_period = grace_period
+        self._exit_when_stuck = False  # set by aiorobo.run()
         self.logger = logging.getLogger(self.fqn.lstrip("/").replace("/", "."))
         self._explicit_overrides = dict(parameter_overrides or {})
         overrides = self._ros_args.parameter_overrides(self.fqn)
@@ -410,13 +415,16 @@ class Node(ServicesMixin):
         self._state = "closed"
 
     def _start_watchdog(self) -> anyio.CancelScope:
-        """After the grace period, name the handlers that did not stop (in a thread-free way:
-        a deadline on the event loop, via a shielded sibling scope)."""
+        """After the grace period, name the handlers that did not stop (a deadline on the
+        event loop, outside the node's task group). Under :func:`aiorobo.run` the process then
+        exits with status :data:`EXIT_STUCK`, so that a script always ends within the grace
+        period; elsewhere (tests, notebooks) the node keeps waiting for them."""
         scope = anyio.CancelScope()
         running = self._running_handlers
         logger = self.logger
         grace = self.grace_period
         fqn = self.fqn
+        exit_when_stuck = self._exit_when_stuck
 
         async def watch() -> None:
             with scope:
@@ -428,6 +436,11 @@ class Node(ServicesMixin):
                         ", ".join(sorted(running.values())),
                         grace,
                     )
+                    if exit_when_stuck:
+                        for handler in logging.getLogger().handlers + logger.handlers:
+                            handler.flush()
+                        sys.stderr.flush()
+                        os._exit(EXIT_STUCK)
 
         backend = sniffio.current_async_library()
         if backend == "asyncio":

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import signal
 import sys
 from collections.abc import Sequence
@@ -48,6 +49,16 @@ async def run_async(
                 await anyio.sleep_forever()
 
 
+def _log_to_console(level: str | None) -> None:
+    """Print log records on stderr as rclpy does, unless the application set logging up."""
+    root = logging.getLogger()
+    if not root.handlers:
+        logging.basicConfig(
+            level=(level or "INFO").upper(),
+            format="[%(levelname)s] [%(created).6f] [%(name)s]: %(message)s",
+        )
+
+
 def run(
     *nodes: Node,
     args: Sequence[str] | None = None,
@@ -58,6 +69,10 @@ def run(
 ) -> None:
     """Run ``nodes`` until SIGINT/SIGTERM: the entry point of a script.
 
+    On a signal every node closes within its grace period; if a handler does not stop in
+    time (it ignores cancellation), it is named in the log and the process exits with status
+    3, so that a script always ends.
+
     ROS-style arguments are read from ``sys.argv`` after ``--ros-args`` (or from ``args``) and
     applied to every node: remaps, ``-p`` parameters, ``__ns``/``__node``.
     """
@@ -66,6 +81,9 @@ def run(
     if ros_args.remaps or ros_args.parameters or ros_args.params_files:
         for node in nodes:
             node._apply_ros_args(ros_args)
+    for node in nodes:
+        node._exit_when_stuck = True
+    _log_to_console(ros_args.log_level)
     anyio.run(
         lambda: run_async(*nodes, context=context, duration=duration),
         backend=backend,

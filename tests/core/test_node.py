@@ -299,3 +299,36 @@ def test_run_stops_cleanly_on_sigint(tmp_path: object) -> None:
         proc.kill()
     assert proc.returncode == 0, err
     assert "stopped" in out
+
+
+def test_run_ends_within_grace_period_naming_a_stuck_handler() -> None:
+    script = textwrap.dedent(
+        """
+        import asyncio, aiorobo
+        from aiorobo import Node
+        node = Node("stubborn", grace_period=0.5)
+
+        @node.task()
+        async def ignores_cancellation():
+            print("ready", flush=True)
+            while True:
+                try:
+                    await asyncio.sleep(10)
+                except asyncio.CancelledError:
+                    pass
+
+        aiorobo.run(node)
+        """
+    )
+    proc = subprocess.Popen(
+        [sys.executable, "-c", script], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
+    try:
+        assert proc.stdout is not None
+        assert proc.stdout.readline().strip() == "ready"
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=10)
+    finally:
+        proc.kill()
+    assert proc.returncode == 3
+    assert "ignores_cancellation" in err and "did not stop within the 0.5 s grace period" in err
