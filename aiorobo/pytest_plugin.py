@@ -1,3 +1,271 @@
-"""aiorobo's pytest plugin (registered as a pytest11 entry point): fixtures for node tests."""
+"""aiorobo's pytest plugin (registered as the ``pytest11`` entry point ``aiorobo``).
+
+Fixtures, usable from pytest-asyncio suites (strict and auto mode) and from
+``@pytest.mark.anyio`` tests (asyncio and trio) alike, because none of them is an async
+fixture: contexts are created synchronously, bind when their first node starts, and are closed
+at the end of the test *inside the test's own event loop* (the test function is wrapped).
+
+- ``robo_context``: a fresh, isolated :class:`~aiorobo.Context` per test (memory transport by
+  default; uses ``virtual_clock`` when the test asks for it too);
+- ``make_node`` (alias ``node_factory``): ``make_node("talker", namespace="", **options)``
+  builds a :class:`~aiorobo.Node` bound to ``robo_context``;
+- ``virtual_clock``: a :class:`~aiorobo.testing.VirtualClock`;
+- ``robo_transport``: the transport name ``robo_context`` uses; ``@pytest.mark.aiorobo_transports
+  ("memory", "zenoh")`` runs a test once per transport, ``--aiorobo-transport=zenoh`` changes
+  the default of a whole run;
+- ``zenoh_router``: a loopback Zenoh router on a free port (session scope; multicast scouting
+  off), started and stopped by the fixture; ``zenoh_context``: a context connected to it.
+
+Zenoh fixtures skip the test when the Zenoh transport is not installed.
+"""
 
 from __future__ import annotations
+
+import functools
+import inspect
+import os
+import socket
+import subprocess
+import sys
+import time
+import warnings
+from collections.abc import Callable, Iterator
+from typing import TYPE_CHECKING, Any
+
+import pytest
+
+if TYPE_CHECKING:  # imported lazily: loading the plugin must not import aiorobo's core
+    from aiorobo._context import Context
+    from aiorobo._node import Node
+    from aiorobo.testing import VirtualClock
+
+__all__ = [
+    "make_node",
+    "node_factory",
+    "robo_context",
+    "robo_transport",
+    "virtual_clock",
+    "zenoh_context",
+    "zenoh_router",
+]
+
+_CONTEXTS = pytest.StashKey["list[Context]"]()
+_WRAPPED = pytest.StashKey[bool]()
+#: how long the router fixture waits for the router to listen
+ROUTER_START_TIMEOUT = 15.0
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    group = parser.getgroup("aiorobo")
+    group.addoption(
+        "--aiorobo-transport",
+        default=None,
+        help="transport of the robo_context fixture (memory, memory+cdr, zenoh); default memory",
+    )
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    config.addinivalue_line(
+        "markers",
+        "aiorobo_transports(*names): run the test once per aiorobo transport "
+        "(robo_context / make_node use it), e.g. aiorobo_transports('memory', 'zenoh')",
+    )
+
+
+def pytest_generate_tests(metafunc: pytest.Metafunc) -> None:
+    marker = metafunc.definition.get_closest_marker("aiorobo_transports")
+    if marker is not None and "robo_transport" in metafunc.fixturenames:
+        names = list(marker.args) or ["memory", "zenoh"]
+        metafunc.parametrize("robo_transport", names, indirect=True, ids=names)
+
+
+def zenoh_available() -> str | None:
+    """None if the Zenoh transport imports; else why not."""
+    try:
+        import aiorobo.transport.zenoh as module
+    except ImportError as exc:
+        return f"the zenoh transport is not available ({exc})"
+    if not hasattr(module, "ZenohTransport"):
+        return "the zenoh transport is not available (aiorobo.transport.zenoh has no transport yet)"
+    return None
+
+
+# -- closing contexts inside the test's event loop -------------------------------------------
+
+
+def _register(item: pytest.Item, ctx: Context) -> None:
+    """Remember ``ctx`` for closing at the end of the test, in the test's event loop."""
+    item.stash.setdefault(_CONTEXTS, []).append(ctx)
+    if item.stash.get(_WRAPPED, False) or not isinstance(item, pytest.Function):
+        return
+    original = item.obj
+    if not inspect.iscoroutinefunction(original) or hasattr(original, "hypothesis"):
+        return
+    contexts = item.stash[_CONTEXTS]
+
+    import anyio
+
+    @functools.wraps(original)
+    async def test_then_close_contexts(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return await original(*args, **kwargs)
+        finally:
+            with anyio.CancelScope(shield=True):
+                for context in reversed(contexts):
+                    await context.aclose()
+
+    item.obj = test_then_close_contexts
+    item.stash[_WRAPPED] = True
+
+
+def _finish(ctx: Context) -> None:
+    """Teardown of a context the test's event loop did not close (a sync test)."""
+    if ctx.closed:
+        return
+    if ctx.nodes:
+        warnings.warn(
+            f"aiorobo: nodes still running after the test: "
+            f"{', '.join(n.fqn for n in ctx.nodes)}; close them (async with node:) in the test",
+            stacklevel=1,
+        )
+        return
+    import anyio
+
+    anyio.run(ctx.aclose)
+
+
+# -- fixtures ----------------------------------------------------------------------------------
+
+
+@pytest.fixture
+def virtual_clock() -> VirtualClock:
+    """A :class:`VirtualClock` (time moves only by ``await clock.advance(seconds)``).
+
+    When a test asks for it and for ``robo_context``, the context runs on this clock."""
+    from aiorobo.testing import VirtualClock
+
+    return VirtualClock()
+
+
+@pytest.fixture
+def robo_transport(request: pytest.FixtureRequest) -> str:
+    """The transport name of ``robo_context`` (``memory`` unless parametrized)."""
+    name = getattr(request, "param", None) or request.config.getoption("--aiorobo-transport")
+    name = str(name or "memory")
+    if name == "zenoh":
+        reason = zenoh_available()
+        if reason is not None:
+            pytest.skip(reason)
+    return name
+
+
+def _context_for(request: pytest.FixtureRequest, transport: str) -> Context:
+    clock = None
+    if "virtual_clock" in request.fixturenames:
+        clock = request.getfixturevalue("virtual_clock")
+    options: dict[str, Any] = {}
+    if transport == "zenoh":
+        endpoint = request.getfixturevalue("zenoh_router")
+        options = {"connect": [endpoint], "listen": []}
+    from aiorobo._context import Context
+
+    return Context(transport=transport, clock=clock, **options)
+
+
+@pytest.fixture
+def robo_context(request: pytest.FixtureRequest, robo_transport: str) -> Iterator[Context]:
+    """A fresh, isolated context for one test, closed at its end (with any node left)."""
+    ctx = _context_for(request, robo_transport)
+    _register(request.node, ctx)
+    yield ctx
+    _finish(ctx)
+
+
+@pytest.fixture
+def make_node(robo_context: Context) -> Callable[..., Node]:
+    """``make_node(name, namespace="", **options)``: a Node bound to ``robo_context``."""
+
+    from aiorobo._node import Node
+
+    def factory(name: str, namespace: str = "", **options: Any) -> Node:
+        options.setdefault("context", robo_context)
+        return Node(name, namespace, **options)
+
+    return factory
+
+
+@pytest.fixture
+def node_factory(make_node: Callable[..., Node]) -> Callable[..., Node]:
+    """An alias of ``make_node``."""
+    return make_node
+
+
+# -- Zenoh ---------------------------------------------------------------------------------------
+
+
+def free_tcp_port() -> int:
+    """A TCP port on 127.0.0.1 that nothing listens on now."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+        sock.bind(("127.0.0.1", 0))
+        port: int = sock.getsockname()[1]
+        return port
+
+
+def _wait_listening(port: int, process: subprocess.Popen[bytes], timeout: float) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if process.poll() is not None:
+            out = process.stdout.read().decode(errors="replace") if process.stdout else ""
+            raise RuntimeError(f"the zenoh router exited with {process.returncode}: {out}")
+        with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+            sock.settimeout(0.2)
+            if sock.connect_ex(("127.0.0.1", port)) == 0:
+                return
+        time.sleep(0.05)
+    raise RuntimeError(f"the zenoh router did not listen on 127.0.0.1:{port} within {timeout} s")
+
+
+@pytest.fixture(scope="session")
+def zenoh_router() -> Iterator[str]:
+    """A Zenoh router listening on ``tcp/127.0.0.1:<free port>`` (multicast scouting off), for
+    the whole session; yields its endpoint and stops it at the end."""
+    reason = zenoh_available()
+    if reason is not None:
+        pytest.skip(reason)
+    port = free_tcp_port()
+    endpoint = f"tcp/127.0.0.1:{port}"
+    command = [
+        sys.executable,
+        "-c",
+        "from aiorobo.cli import main; main()",
+        "router",
+        "--listen",
+        endpoint,
+    ]
+    process = subprocess.Popen(
+        command,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        env={**os.environ, "PYTHONUNBUFFERED": "1"},
+    )
+    try:
+        _wait_listening(port, process, ROUTER_START_TIMEOUT)
+        yield endpoint
+    finally:
+        process.terminate()
+        try:
+            process.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait(timeout=5)
+        if process.stdout is not None:
+            process.stdout.close()
+
+
+@pytest.fixture
+def zenoh_context(request: pytest.FixtureRequest, zenoh_router: str) -> Iterator[Context]:
+    """A fresh context on the Zenoh transport, connected to ``zenoh_router``."""
+    ctx = _context_for(request, "zenoh")
+    _register(request.node, ctx)
+    yield ctx
+    _finish(ctx)
