@@ -1,0 +1,182 @@
+"""Handing work from Zenoh's threads to the event loop, in batches.
+
+Zenoh calls back on its own threads, which must never touch a :class:`~aiorobo._channel.Channel`
+or any other loop-owned object. Each bridge keeps a thread-safe deque and asks the loop for ONE
+wake-up when the deque goes from empty to non-empty (asyncio ``loop.call_soon_threadsafe``,
+trio ``TrioToken.run_sync_soon``, whichever runs the code that created the bridge); the loop
+then drains everything that arrived meanwhile.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from collections import deque
+from collections.abc import Callable
+from typing import Any
+
+import sniffio
+
+from aiorobo._channel import Channel
+
+__all__ = ["LoopCaller", "SampleInbox", "loop_scheduler"]
+
+_log = logging.getLogger("aiorobo.transport.zenoh")
+
+Scheduler = Callable[[Callable[[], None]], None]
+
+
+def loop_scheduler() -> Scheduler:
+    """The running event loop's thread-safe "call this soon" function (asyncio or trio)."""
+    if sniffio.current_async_library() == "trio":
+        import trio
+
+        token = trio.lowlevel.current_trio_token()
+
+        def schedule_trio(fn: Callable[[], None]) -> None:
+            token.run_sync_soon(fn)
+
+        return schedule_trio
+    import asyncio
+
+    loop = asyncio.get_running_loop()
+
+    def schedule(fn: Callable[[], None]) -> None:
+        loop.call_soon_threadsafe(fn)
+
+    return schedule
+
+
+class _Waker:
+    """One loop wake-up per batch: ``wake()`` schedules ``run`` unless it is already due."""
+
+    def __init__(self, run: Callable[[], None]) -> None:
+        self._schedule = loop_scheduler()
+        self._run = run
+        self._due = False
+        self.loop_thread = threading.get_ident()
+
+    def wake(self) -> None:
+        if self._due:
+            return
+        self._due = True
+        try:
+            self._schedule(self._fire)
+        except RuntimeError:  # the loop is closed (trio's RunFinishedError is one too)
+            self._due = False
+
+    def _fire(self) -> None:
+        self._due = False  # before draining: anything added from now on wakes again
+        self._run()
+
+
+class LoopCaller:
+    """Runs callables on the loop's thread, from any thread, in arrival order."""
+
+    def __init__(self) -> None:
+        self._calls: deque[Callable[[], None]] = deque()
+        self._waker = _Waker(self._run)
+
+    def call_soon(self, fn: Callable[[], None]) -> None:
+        """Run ``fn()`` on the loop soon (exceptions are logged, never raised)."""
+        self._calls.append(fn)
+        self._waker.wake()
+
+    def _run(self) -> None:
+        calls = self._calls
+        while calls:
+            fn = calls.popleft()
+            try:
+                fn()
+            except Exception:
+                _log.exception("a Zenoh event handler failed")
+
+
+class SampleInbox:
+    """Samples from Zenoh threads on their way into one subscription's channel.
+
+    KEEP_LAST: at most ``depth`` samples wait; beyond that the oldest is dropped and counted.
+    KEEP_ALL: a Zenoh thread waits up to ``wait`` seconds for room (queue plus channel below
+    ``depth``), then drops the sample and counts it; it never waits on the loop's own thread.
+    """
+
+    def __init__(self, channel: Channel[Any], *, wait: float = 1.0) -> None:
+        self.channel = channel
+        self.depth = channel.depth
+        self.keep_all = channel.keep_all
+        self.wait = wait
+        self._pending: deque[Any] = deque()
+        self._lock = threading.Lock()
+        self._lost = 0
+        self._waker = _Waker(self._drain)
+
+    def count_lost(self, n: int = 1) -> None:
+        """Count samples lost before the queue (malformed, dropped); added to the channel's
+        ``dropped`` at the next drain."""
+        self._lost += n
+        self._waker.wake()
+
+    def offer(self, sample: Any) -> None:
+        """Queue ``sample`` from any thread."""
+        pending = self._pending
+        if self.keep_all:
+            self._offer_waiting(sample)
+            return
+        if len(pending) >= self.depth:
+            try:
+                pending.popleft()
+                self._lost += 1
+            except IndexError:
+                pass
+        pending.append(sample)
+        if threading.get_ident() == self._waker.loop_thread:
+            self._drain()
+        else:
+            self._waker.wake()
+
+    def _offer_waiting(self, sample: Any) -> None:
+        pending, channel = self._pending, self.channel
+        on_loop = threading.get_ident() == self._waker.loop_thread
+        deadline = None
+        while True:
+            with self._lock:
+                if len(pending) + len(channel) < self.depth or channel.closed:
+                    pending.append(sample)
+                    break
+            if on_loop:
+                self._lost += 1
+                self._waker.wake()
+                return
+            now = time.monotonic()
+            if deadline is None:
+                deadline = now + self.wait
+                self._waker.wake()
+            elif now >= deadline:
+                self._lost += 1
+                self._waker.wake()
+                return
+            time.sleep(0.0005)
+        if on_loop:
+            self._drain()
+        else:
+            self._waker.wake()
+
+    def _drain(self) -> None:
+        channel, pending = self.channel, self._pending
+        if self._lost:
+            lost, self._lost = self._lost, 0
+            channel.count_drop(lost)
+        if channel.closed:
+            pending.clear()
+            return
+        if self.keep_all:
+            with self._lock:
+                while pending:
+                    if not channel.offer(pending[0]):
+                        break  # cannot happen while offers respect the bound
+                    pending.popleft()
+            return
+        push = channel.push
+        while pending:
+            push(pending.popleft())

@@ -1,0 +1,295 @@
+"""Services over Zenoh as rmw_zenoh maps them: a server is a queryable on the service key, a
+client a querier; request and reply carry the 33-byte attachment (the client's sequence
+number and GID) and CDR payloads.
+
+Errors travel as Zenoh error replies (which ROS 2 peers log and drop): ``E<type>\\n<message>``
+when the handler raised, ``U<reason>`` when the server refused the request. Pending calls fail
+with :class:`~aiorobo.ServiceUnavailable` as soon as the last server leaves the graph.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from typing import TYPE_CHECKING, Any
+
+import anyio
+
+import zenoh
+from aiorobo._errors import ClosedError, ServiceError, ServiceUnavailable
+from aiorobo.transport._base import (
+    ClientLink,
+    IncomingRequest,
+    RequestContext,
+    RequestHandler,
+    ServiceLink,
+)
+from aiorobo.transport.zenoh._attachment import (
+    AttachmentError,
+    pack_attachment,
+    unpack_attachment,
+)
+from aiorobo.transport.zenoh._matching import LocalEndpoint
+
+if TYPE_CHECKING:
+    from aiorobo.transport.zenoh._transport import ZenohTransport
+
+__all__ = ["ZenohClient", "ZenohServer"]
+
+_log = logging.getLogger("aiorobo.transport.zenoh")
+#: rcl_action's result requests wait as long as the goal runs
+_UNBOUNDED_S = 10.0**9
+
+
+def _drop(query: Any) -> None:
+    query.drop()
+
+
+def _cancel(token: Any) -> None:
+    token.cancel()
+
+
+def _codec() -> tuple[Any, Any]:
+    from aiorobo.codec import deserialize, serialize
+
+    return serialize, deserialize
+
+
+class _ZenohRequest(IncomingRequest):
+    def __init__(
+        self, server: ZenohServer, query: zenoh.Query, payload: Any, context: RequestContext
+    ) -> None:
+        self.server = server
+        self.query: zenoh.Query | None = query
+        self.payload = payload
+        self.context = context
+        self.withdrawn = False
+        self.on_withdrawn = None
+
+    def _finish(self) -> zenoh.Query | None:
+        query, self.query = self.query, None
+        self.server.pending.pop(self, None)
+        return query
+
+    def reply(self, payload: Any) -> None:
+        query = self._finish()
+        if query is None:
+            return
+        serialize, _ = _codec()
+        ctx = self.context
+        attachment = pack_attachment(ctx.sequence_number, time.time_ns(), ctx.client_gid)
+        try:
+            query.reply(self.server.key, serialize(payload), attachment=attachment)
+        finally:
+            _drop(query)
+
+    def _error(self, text: str) -> None:
+        query = self._finish()
+        if query is not None:
+            try:
+                query.reply_err(text.encode())
+            finally:
+                _drop(query)
+
+    def reply_error(self, error_type: str, message: str) -> None:
+        self._error(f"E{error_type}\n{message}")
+
+    def reject(self, reason: str) -> None:
+        self._error(f"U{reason}")
+
+
+class ZenohServer(ServiceLink):
+    """A service server: a complete queryable on the service key."""
+
+    def __init__(
+        self, transport: ZenohTransport, local: LocalEndpoint, key: str, handler: RequestHandler
+    ) -> None:
+        self.transport = transport
+        self.local = local
+        self.key = key
+        self.handler = handler
+        self.request_type = local.spec.msg_type.Request
+        self.pending: dict[_ZenohRequest, None] = {}
+        self.closed = False
+        self._bad_sources: set[str] = set()
+        callback = zenoh.handlers.Callback(self._on_query, indirect=False)
+        self._queryable = transport.session.declare_queryable(key, callback, complete=True)
+
+    def _on_query(self, query: zenoh.Query) -> None:
+        """On a Zenoh thread: check the attachment, then hand the query to the loop."""
+        attachment = query.attachment
+        payload = query.payload
+        try:
+            seq, stamp, gid = unpack_attachment(
+                None if attachment is None else attachment.to_bytes()
+            )
+        except AttachmentError as exc:
+            self._drop_bad(query, str(exc))
+            return
+        if payload is None:
+            self._drop_bad(query, "the request has no payload")
+            return
+        data = payload.to_bytes()
+        context = RequestContext(gid, seq, stamp)
+        self.transport.caller.call_soon(lambda: self._deliver(query, data, context))
+
+    def _drop_bad(self, query: zenoh.Query, why: str) -> None:
+        source = str(query.key_expr)
+        if source not in self._bad_sources:
+            self._bad_sources.add(source)
+            _log.warning("service %s dropped a malformed request: %s", self.key, why)
+        query.reply_err(f"Umalformed request: {why}".encode())
+        _drop(query)
+
+    def _deliver(self, query: zenoh.Query, data: bytes, context: RequestContext) -> None:
+        if self.closed:
+            query.reply_err(f"Uthe server of {self.local.info.name} is closed".encode())
+            _drop(query)
+            return
+        _, deserialize = _codec()
+        try:
+            payload = deserialize(data, self.request_type)
+        except Exception as exc:
+            query.reply_err(f"Uthe request could not be decoded: {exc}".encode())
+            _drop(query)
+            return
+        request = _ZenohRequest(self, query, payload, context)
+        self.pending[request] = None
+        self.handler(request)
+
+    def close(self) -> None:
+        if self.closed:
+            return
+        self.closed = True
+        reason = f"the server of {self.local.info.name} went away before answering"
+        for request in list(self.pending):
+            request.reject(reason)
+        if self.transport.withdraw(self.local):
+            self.transport.undeclare(self._queryable)
+
+
+class _Call:
+    __slots__ = ("done", "error", "result", "token")
+
+    def __init__(self) -> None:
+        self.done = anyio.Event()
+        self.result: Any = None
+        self.error: BaseException | None = None
+        self.token = zenoh.CancellationToken()
+
+    def finish(self, result: Any = None, error: BaseException | None = None) -> None:
+        if not self.done.is_set():
+            self.result, self.error = result, error
+            self.done.set()
+
+
+class _ClientEndpoint(LocalEndpoint):
+    client: ZenohClient
+
+    def on_unmatched_all(self) -> None:
+        self.client.fail_pending(
+            ServiceUnavailable(f"the server of {self.info.name} went away before answering")
+        )
+
+
+class ZenohClient(ClientLink):
+    """A service client: a querier on the service key (target ALL_COMPLETE, no consolidation)."""
+
+    def __init__(self, transport: ZenohTransport, local: LocalEndpoint, key: str) -> None:
+        self.transport = transport
+        self.local = local
+        if isinstance(local, _ClientEndpoint):
+            local.client = self
+        self.key = key
+        self.name = local.info.name
+        self.response_type = local.spec.msg_type.Response
+        self.pending: dict[int, _Call] = {}
+        self.closed = False
+        timeout = _UNBOUNDED_S if "/_action/get_result" in self.name else None
+        self._querier = transport.session.declare_querier(
+            key,
+            target=zenoh.QueryTarget.ALL_COMPLETE,
+            consolidation=zenoh.ConsolidationMode.NONE,
+            timeout=timeout,
+        )
+
+    endpoint_class = _ClientEndpoint
+
+    def server_count(self) -> int:
+        return self.local.matched_count()
+
+    def pending_count(self) -> int:
+        return len(self.pending)
+
+    def fail_pending(self, error: BaseException) -> None:
+        """Fail every pending call with ``error`` (on the loop)."""
+        for call in list(self.pending.values()):
+            _cancel(call.token)
+            call.finish(error=error)
+
+    async def request(self, payload: Any, sequence_number: int) -> Any:
+        if self.closed:
+            raise ClosedError(f"the client of {self.name} is closed")
+        if not self.local.matched_count():
+            raise ServiceUnavailable(f"no server for service {self.name}")
+        serialize, _ = _codec()
+        call = _Call()
+        self.pending[sequence_number] = call
+        caller = self.transport.caller
+
+        def on_reply(reply: zenoh.Reply) -> None:
+            ok = reply.ok
+            if ok is not None:
+                data = ok.payload.to_bytes()
+                caller.call_soon(lambda: self._on_reply(call, data))
+            else:
+                err = reply.err
+                text = err.payload.to_bytes() if err is not None else b"U"
+                caller.call_soon(lambda: self._on_error(call, text))
+
+        def on_done() -> None:
+            caller.call_soon(
+                lambda: call.finish(error=ServiceUnavailable(f"no server of {self.name} answered"))
+            )
+
+        attachment = pack_attachment(sequence_number, time.time_ns(), self.local.info.gid)
+        try:
+            self._querier.get(
+                zenoh.handlers.Callback(on_reply, on_done, indirect=False),
+                payload=serialize(payload),
+                attachment=attachment,
+                cancellation_token=call.token,
+            )
+            await call.done.wait()
+        finally:
+            self.pending.pop(sequence_number, None)
+            if not call.done.is_set():
+                _cancel(call.token)
+        if call.error is not None:
+            raise call.error
+        return call.result
+
+    def _on_reply(self, call: _Call, data: bytes) -> None:
+        if call.done.is_set():
+            return  # a second server answered too: the first answer wins
+        _, deserialize = _codec()
+        try:
+            call.finish(deserialize(data, self.response_type))
+        except Exception as exc:
+            call.finish(error=ServiceError("DecodeError", str(exc), service=self.name))
+
+    def _on_error(self, call: _Call, text: bytes) -> None:
+        message = text.decode("utf-8", "replace")
+        if message.startswith("E"):
+            error_type, _, detail = message[1:].partition("\n")
+            call.finish(error=ServiceError(error_type, detail, service=self.name))
+        else:
+            call.finish(error=ServiceUnavailable(message[1:] or f"{self.name} refused the call"))
+
+    def close(self) -> None:
+        if self.closed:
+            return
+        self.closed = True
+        self.fail_pending(ClosedError(f"the client of {self.name} was closed"))
+        if self.transport.withdraw(self.local):
+            self.transport.undeclare(self._querier)

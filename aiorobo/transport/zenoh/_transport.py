@@ -1,0 +1,319 @@
+"""The Zenoh transport: nodes of several processes and machines, in rmw_zenoh's wire format.
+
+One Zenoh session per context, opened in a worker thread. The graph comes from rmw_zenoh's
+liveliness tokens (``@ros2_lv/<domain>/**``, with history), fed into the transport's
+:class:`GraphCache` on the loop's thread; local endpoints match against it
+(:mod:`._matching`). See ``research/rmw_zenoh.md`` for every wire fact.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import itertools
+import logging
+from collections.abc import Sequence
+from typing import Any
+
+import anyio
+
+import zenoh
+from aiorobo._channel import Channel
+from aiorobo._errors import ClosedError, TransportError
+from aiorobo.transport._base import (
+    ClientLink,
+    EndpointSpec,
+    PublisherLink,
+    RequestHandler,
+    Sample,
+    ServiceLink,
+    SubscriptionLink,
+    Transport,
+)
+from aiorobo.transport._graph import EndpointInfo, NodeInfo
+from aiorobo.transport.zenoh._bridge import LoopCaller
+from aiorobo.transport.zenoh._config import session_config
+from aiorobo.transport.zenoh._keys import data_key, dds_type_name, ros_type_name, strip_name
+from aiorobo.transport.zenoh._matching import LocalEndpoint, Matcher
+from aiorobo.transport.zenoh._tokens import (
+    LIVELINESS_PREFIX,
+    TokenInfo,
+    entity_token,
+    gid_of,
+    node_token,
+    parse_token,
+)
+
+__all__ = ["UNSET_HASH", "ZenohTransport"]
+
+_log = logging.getLogger("aiorobo.transport.zenoh")
+#: what rosidl writes for a type without a hash
+UNSET_HASH = "RIHS00_" + "0" * 64
+
+
+def _registered_hash(type_name: str) -> str:
+    """The RIHS01 hash of a known interface by name ('' if unknown)."""
+    from aiorobo._registry import get_interface
+
+    try:
+        return str(getattr(get_interface(type_name), "__ros_hash__", ""))
+    except Exception:
+        return ""
+
+
+class ZenohTransport(Transport):
+    """Nodes anywhere a Zenoh network reaches (``Context(transport="zenoh")``).
+
+    Options: ``connect`` / ``listen`` (endpoint lists, default ``tcp/127.0.0.1:7447`` and
+    ``tcp/127.0.0.1:0``), ``lease_ms`` (how soon a hung peer is declared gone; rmw_zenoh's
+    60000 by default), ``config_file`` (else ``ZENOH_SESSION_CONFIG_URI``), ``config`` (more
+    ``{key/path: value}`` settings), ``keep_all_wait`` (seconds a Zenoh thread waits for room
+    in a full KEEP_ALL subscription before dropping, 1.0). ``ZENOH_CONFIG_OVERRIDE`` applies.
+    """
+
+    name = "zenoh"
+    serializes = True
+
+    def __init__(
+        self,
+        domain_id: int = 0,
+        *,
+        connect: Sequence[str] | None = None,
+        listen: Sequence[str] | None = None,
+        lease_ms: int | None = None,
+        config_file: str | None = None,
+        config: dict[str, Any] | None = None,
+        keep_all_wait: float = 1.0,
+        enclave: str = "/",
+    ) -> None:
+        super().__init__()
+        self.domain_id = int(domain_id)
+        self.keep_all_wait = keep_all_wait
+        self.enclave = enclave
+        self._config = session_config(
+            connect=connect,
+            listen=listen,
+            lease_ms=lease_ms,
+            config_file=config_file,
+            extra=config,
+        )
+        self._session: zenoh.Session | None = None
+        self.zid = ""
+        self._ids = itertools.count()
+        self._nids: dict[tuple[str, str], int] = {}
+        self._node_tokens: dict[object, Any] = {}
+        self._tokens: dict[bytes, Any] = {}  # wire gid -> liveliness token (local endpoints)
+        self._locals: dict[bytes, LocalEndpoint] = {}
+        self._invalid_logged: set[str] = set()
+        self.matcher = Matcher()
+        self._graph_sub: Any = None
+        self.caller: LoopCaller
+
+    # -- lifecycle ---------------------------------------------------------------------------
+
+    @property
+    def session(self) -> zenoh.Session:
+        """The open Zenoh session."""
+        if self._session is None:
+            raise ClosedError("the Zenoh transport is not started (or already closed)")
+        return self._session
+
+    async def start(self) -> None:
+        self.caller = LoopCaller()
+        try:
+            self._session = await anyio.to_thread.run_sync(zenoh.open, self._config)
+        except Exception as exc:
+            raise TransportError(f"cannot open a Zenoh session: {exc}") from exc
+        self.zid = str(self._session.zid())
+        prefix = f"{LIVELINESS_PREFIX}/{self.domain_id}/**"
+        caller = self.caller
+
+        def on_token(sample: zenoh.Sample) -> None:
+            key, alive = str(sample.key_expr), sample.kind is zenoh.SampleKind.PUT
+            caller.call_soon(lambda: self._on_token(key, alive))
+
+        self._graph_sub = self._session.liveliness().declare_subscriber(
+            prefix, zenoh.handlers.Callback(on_token, indirect=False), history=True
+        )
+
+    async def aclose(self) -> None:
+        session, self._session = self._session, None
+        if session is None:
+            return
+        for local in list(self._locals.values()):
+            self.withdraw(local)
+        for token in self._node_tokens.values():
+            _undeclare(token)
+        self._node_tokens.clear()
+        await anyio.to_thread.run_sync(session.close)
+
+    # -- graph from liveliness ----------------------------------------------------------------
+
+    def _on_token(self, key: str, alive: bool) -> None:
+        try:
+            info = parse_token(key)
+        except ValueError as exc:
+            if key not in self._invalid_logged:
+                self._invalid_logged.add(key)
+                _log.warning("ignoring an invalid liveliness token: %s", exc)
+            return
+        if info.zid == self.zid or info.domain_id != self.domain_id:
+            return  # our own entities are in the graph already
+        if info.kind is None:
+            node = NodeInfo(info.node_name, info.namespace, info.enclave, local=False)
+            if alive:
+                self.graph.add_node(node, (info.zid, info.nid))
+            else:
+                self.graph.remove_node(node, (info.zid, info.nid))
+            return
+        endpoint = _endpoint_info(info, gid_of(key))
+        if alive:
+            if self.graph.endpoint(endpoint.gid) is None:
+                self.graph.add_endpoint(endpoint)
+                self.matcher.appeared(endpoint)
+        elif self.graph.endpoint(endpoint.gid) is not None:
+            self.graph.remove_endpoint(endpoint.gid)
+            self.matcher.vanished(endpoint)
+
+    # -- nodes -------------------------------------------------------------------------------
+
+    def _nid(self, namespace: str, name: str) -> int:
+        nid = self._nids.get((namespace, name))
+        if nid is None:
+            nid = self._nids[(namespace, name)] = next(self._ids)
+        return nid
+
+    def add_node(self, node: NodeInfo, key: object) -> None:
+        nid = next(self._ids)
+        self._nids[(node.namespace, node.name)] = nid
+        token = node_token(self.domain_id, self.zid, nid, node.namespace, node.name, self.enclave)
+        self._node_tokens[key] = self.session.liveliness().declare_token(token)
+        self.graph.add_node(node, key)
+
+    def remove_node(self, node: NodeInfo, key: object) -> None:
+        token = self._node_tokens.pop(key, None)
+        if token is not None:
+            _undeclare(token)
+        self.graph.remove_node(node, key)
+
+    # -- entities ----------------------------------------------------------------------------
+
+    def _type_of(self, spec: EndpointSpec) -> tuple[str, str]:
+        """The (DDS type name, type hash) of an endpoint's key and token."""
+        info = spec.info
+        if not info.type_name:
+            return "", ""
+        type_hash = info.type_hash or _registered_hash(info.type_name) or UNSET_HASH
+        return dds_type_name(info.type_name), type_hash
+
+    def _declare(
+        self, spec: EndpointSpec, dds_type: str, type_hash: str, cls: type[LocalEndpoint]
+    ) -> LocalEndpoint:
+        """Give the endpoint its token and wire GID; put it in the graph and match it."""
+        info = spec.info
+        eid = next(self._ids)
+        nid = self._nid(info.node_namespace, info.node_name)
+        token = entity_token(
+            self.domain_id, self.zid, nid, eid, info.kind, info.node_namespace, info.node_name,
+            info.name, dds_type or "aiorobo::msg::dds_::Any_", type_hash or UNSET_HASH,
+            info.qos, self.enclave,
+        )  # fmt: skip
+        wire = dataclasses.replace(info, gid=gid_of(token), type_hash=type_hash)
+        local = cls(spec, wire)
+        self._locals[wire.gid] = local
+        self.graph.add_endpoint(wire)
+        self.matcher.add_local(local, self.graph.endpoints(name=info.name))
+        self._tokens[wire.gid] = token
+        return local
+
+    def _announce(self, local: LocalEndpoint) -> None:
+        """Declare the liveliness token (after the Zenoh entity, as rmw_zenoh does)."""
+        gid = local.info.gid
+        self._tokens[gid] = self.session.liveliness().declare_token(self._tokens[gid])
+
+    def withdraw(self, local: LocalEndpoint) -> bool:
+        """Remove a local endpoint from the graph; False if it was withdrawn already."""
+        gid = local.info.gid
+        if self._locals.pop(gid, None) is None:
+            return False
+        token = self._tokens.pop(gid, None)
+        if token is not None and not isinstance(token, str):
+            _undeclare(token)
+        self.graph.remove_endpoint(gid)
+        self.matcher.remove_local(local)
+        return True
+
+    def undeclare(self, entity: Any) -> None:
+        """Undeclare a Zenoh entity, ignoring a session closed meanwhile."""
+        if self._session is not None:
+            _undeclare(entity)
+
+    def _key(self, name: str, dds_type: str, type_hash: str) -> str:
+        return data_key(self.domain_id, name, dds_type, type_hash)
+
+    def create_publisher(self, spec: EndpointSpec) -> PublisherLink:
+        from aiorobo.transport.zenoh._topics import ZenohPublisher
+
+        dds_type, type_hash = self._type_of(spec)
+        local = self._declare(spec, dds_type, type_hash, LocalEndpoint)
+        link = ZenohPublisher(self, local, self._key(spec.info.name, dds_type, type_hash))
+        self._announce(local)
+        return link
+
+    def create_subscription(
+        self, spec: EndpointSpec, channel: Channel[Sample], *, raw: bool = False
+    ) -> SubscriptionLink:
+        from aiorobo.qos import Durability
+        from aiorobo.transport.zenoh._topics import ZenohSubscription
+
+        dds_type, type_hash = self._type_of(spec)
+        local = self._declare(spec, dds_type, type_hash, LocalEndpoint)
+        name = spec.info.name
+        if not dds_type:
+            key = subscribe_key = f"{self.domain_id}/{strip_name(name)}/*/*"
+        else:
+            key = self._key(name, dds_type, type_hash)
+            volatile = spec.info.qos.durability is Durability.VOLATILE
+            subscribe_key = self._key(name, dds_type, "*") if volatile or raw else key
+        link = ZenohSubscription(
+            self, local, key, channel, spec.msg_type, subscribe_key=subscribe_key, raw=raw
+        )
+        self._announce(local)
+        return link
+
+    def create_service(self, spec: EndpointSpec, handler: RequestHandler) -> ServiceLink:
+        from aiorobo.transport.zenoh._services import ZenohServer
+
+        dds_type, type_hash = self._type_of(spec)
+        local = self._declare(spec, dds_type, type_hash, LocalEndpoint)
+        link = ZenohServer(self, local, self._key(spec.info.name, dds_type, type_hash), handler)
+        self._announce(local)
+        return link
+
+    def create_client(self, spec: EndpointSpec) -> ClientLink:
+        from aiorobo.transport.zenoh._services import ZenohClient
+
+        dds_type, type_hash = self._type_of(spec)
+        local = self._declare(spec, dds_type, type_hash, ZenohClient.endpoint_class)
+        link = ZenohClient(self, local, self._key(spec.info.name, dds_type, type_hash))
+        self._announce(local)
+        return link
+
+
+def _endpoint_info(info: TokenInfo, gid: bytes) -> EndpointInfo:
+    assert info.kind is not None and info.qos is not None
+    return EndpointInfo(
+        kind=info.kind,
+        name=info.topic,
+        type_name=ros_type_name(info.dds_type) or info.dds_type,
+        type_hash=info.type_hash if info.type_hash.startswith("RIHS01_") else "",
+        qos=info.qos,
+        node_name=info.node_name,
+        node_namespace=info.namespace,
+        gid=gid,
+    )
+
+
+def _undeclare(entity: Any) -> None:
+    with contextlib.suppress(Exception):  # the session closed first: nothing to withdraw
+        entity.undeclare()
