@@ -61,6 +61,7 @@ _ROUTER: dict[str, Any] = {
     "connect/endpoints": [],
     "listen/endpoints": [DEFAULT_ROUTER_ENDPOINT],
     "routing/router/peers_failover_brokering": False,
+    "scouting/delay": 0,  # multicast is off: nothing to wait for, start at once
 }
 
 

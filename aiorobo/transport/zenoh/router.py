@@ -1,0 +1,8 @@
+"""``python -m aiorobo.transport.zenoh.router``: run a Zenoh router (see :mod:`._router`)."""
+
+from __future__ import annotations
+
+from aiorobo.transport.zenoh._router import main
+
+if __name__ == "__main__":
+    raise SystemExit(main())
