@@ -7,7 +7,8 @@ back on other threads hand items in through a bridge). Items are opaque to the c
 - KEEP_ALL: :meth:`Channel.put` waits for room (backpressure); :meth:`Channel.push` on a full
   queue raises :class:`~aiorobo.WouldBlock`.
 
-Waiting uses one ``anyio.Event`` per wait, created only when a side must block, so a busy
+Waiting uses one one-shot :class:`_Signal` per wait (a bare future on asyncio, an anyio event
+elsewhere), created only when a side must block, so a busy
 stream costs a deque operation per item. Receivers yield to the scheduler every
 :data:`CHECKPOINT_EVERY` items even when data is always ready, so that a hot stream never
 starves other tasks.
@@ -15,6 +16,7 @@ starves other tasks.
 
 from __future__ import annotations
 
+import asyncio
 from collections import deque
 from typing import Generic, TypeVar
 
@@ -29,6 +31,39 @@ T = TypeVar("T")
 
 #: A receiver or a publisher that never has to wait yields to the scheduler this often.
 CHECKPOINT_EVERY = 256
+
+
+class _Signal:
+    """A one-shot wake-up: a bare asyncio future on asyncio (much cheaper than an
+    ``anyio.Event``), an ``anyio.Event`` on other backends. Cancelling the waiter is safe."""
+
+    __slots__ = ("_event", "_future")
+
+    def __init__(self) -> None:
+        try:
+            loop = asyncio.get_running_loop()
+        except RuntimeError:  # not asyncio (trio)
+            self._future: asyncio.Future[None] | None = None
+            self._event: anyio.Event | None = anyio.Event()
+        else:
+            self._future = loop.create_future()
+            self._event = None
+
+    def set(self) -> None:
+        future = self._future
+        if future is not None:
+            if not future.done():
+                future.set_result(None)
+        else:
+            assert self._event is not None
+            self._event.set()
+
+    async def wait(self) -> None:
+        if self._future is not None:
+            await self._future
+        else:
+            assert self._event is not None
+            await self._event.wait()
 
 
 class Channel(Generic[T]):
@@ -53,8 +88,8 @@ class Channel(Generic[T]):
         self._keep_all = keep_all
         # KEEP_LAST: a bounded deque drops its oldest item by itself on append
         self._items: deque[T] = deque(maxlen=None if keep_all else depth)
-        self._reader: anyio.Event | None = None
-        self._room_waiters: deque[anyio.Event] = deque()
+        self._reader: _Signal | None = None
+        self._room_waiters: deque[_Signal] = deque()
         self._ready_count = 0
         self._closed = False
         #: items accepted into the queue (after a KEEP_LAST drop, the new item still counts)
@@ -138,7 +173,7 @@ class Channel(Generic[T]):
     async def put(self, item: T) -> None:
         """Add ``item``, waiting for room under KEEP_ALL (a closed channel discards it)."""
         while self._keep_all and len(self._items) >= self._depth and not self._closed:
-            event = anyio.Event()
+            event = _Signal()
             self._room_waiters.append(event)
             try:
                 await event.wait()
@@ -194,7 +229,7 @@ class Channel(Generic[T]):
                     raise ClosedError("the subscription is closed")
                 event = self._reader
                 if event is None:
-                    event = self._reader = anyio.Event()
+                    event = self._reader = _Signal()
                 await event.wait()
             self._ready_count = 0  # we suspended: the fairness budget starts again
         elif self._ready_count >= CHECKPOINT_EVERY:

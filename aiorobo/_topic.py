@@ -191,6 +191,7 @@ class Publisher(_Endpoint, Generic[M]):
         #: alive (MANUAL_BY_TOPIC), so that the hot path needs a single check
         self._accepts: Any = msg_type
         self._alive = True
+        self._waited = False  # publish() waited for room since its last checkpoint
         self._seq = 0
         self.last_publish_ns = self._now_ns()
         self._link: PublisherLink = node.context.transport.create_publisher(self._spec())
@@ -231,9 +232,13 @@ class Publisher(_Endpoint, Generic[M]):
         if not link.blocking:
             link.send_nowait(sample)
         elif not link.try_send(sample):
-            await link.send(sample)
+            await link.send(sample)  # waits for room: the scheduler ran meanwhile
+            self._waited = True
         if not seq % CHECKPOINT_EVERY:
-            await anyio.lowlevel.checkpoint()
+            if self._waited:
+                self._waited = False
+            else:
+                await anyio.lowlevel.checkpoint()
 
     def publish_nowait(self, msg: M) -> None:
         """Publish without waiting; raises :class:`~aiorobo.WouldBlock` if a KEEP_ALL
