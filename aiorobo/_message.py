@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import copy
 import typing
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from typing import TYPE_CHECKING, Any, ClassVar, NoReturn
 
 import numpy as np
@@ -129,6 +129,7 @@ def _strip_annotated(tp: Any) -> Any:
 
 
 _PLANS: dict[type[Message], _FieldPlan] = {}
+_FACTORIES: dict[type[Message], Callable[[dict[str, Any]], Any]] = {}
 
 
 def _plan(cls: type[Message]) -> _FieldPlan:
@@ -195,6 +196,35 @@ class Message(BaseModel):
         _set_extra(msg, None)
         _set_private(msg, _SHARED_SEAL)  # sealed messages can hold no private values
         return msg
+
+    @classmethod
+    def _sealed_factory(cls) -> Callable[[dict[str, Any]], Self]:
+        """``_construct_sealed`` specialized for this class (cached): for decoders.
+
+        A class with no array or list field gets a function that only fills pydantic's slots.
+        """
+        factory = _FACTORIES.get(cls)
+        if factory is None:
+            plan = _plan(cls)
+            if plan.seal:
+                factory = cls._construct_sealed
+            else:
+                fields_set = plan.all_fields
+
+                def factory(
+                    values: dict[str, Any],
+                    _cls: type[Message] = cls,
+                    _fields: Any = fields_set,
+                ) -> Message:
+                    msg = _new(_cls)
+                    _set_dict(msg, values)
+                    _set_fields_set(msg, _fields)
+                    _set_extra(msg, None)
+                    _set_private(msg, _SHARED_SEAL)
+                    return msg
+
+            _FACTORIES[cls] = factory
+        return factory  # type: ignore[return-value]
 
     def _seal(self) -> None:
         """Make this message, its nested messages, arrays and lists read-only (idempotent, O(1)

@@ -180,10 +180,16 @@ def _build(cls: Any, stack: tuple[str, ...]) -> MessagePlan:
         fields=fields,
         empty=not fields,
         min_size=min_size,
-        constructor=cls._construct_sealed,
+        constructor=_sealed_constructor(cls),
     )
 
 
 def plan_for(cls: Any) -> MessagePlan:
     """The plan of message class ``cls`` (built from its spec and nested classes)."""
     return _build(cls, ())
+
+
+def _sealed_constructor(cls: Any) -> Any:
+    """The fastest way to build a sealed instance of ``cls`` from decoded values."""
+    factory = getattr(cls, "_sealed_factory", None)
+    return factory() if factory is not None else cls._construct_sealed
