@@ -49,6 +49,8 @@ __all__ = ["UNSET_HASH", "ZenohTransport"]
 _log = logging.getLogger("aiorobo.transport.zenoh")
 #: what rosidl writes for a type without a hash
 UNSET_HASH = "RIHS00_" + "0" * 64
+#: the type chunk of a raw subscription that takes any type
+ANY_TYPE = "aiorobo::msg::dds_::Any_"
 
 
 def _registered_hash(type_name: str) -> str:
@@ -129,7 +131,7 @@ class ZenohTransport(Transport):
         caller = self.caller
 
         def on_token(sample: zenoh.Sample) -> None:
-            key, alive = str(sample.key_expr), sample.kind is zenoh.SampleKind.PUT
+            key, alive = str(sample.key_expr), sample.kind == zenoh.SampleKind.PUT
             caller.call_soon(lambda: self._on_token(key, alive))
 
         self._graph_sub = self._session.liveliness().declare_subscriber(
@@ -215,7 +217,7 @@ class ZenohTransport(Transport):
         nid = self._nid(info.node_namespace, info.node_name)
         token = entity_token(
             self.domain_id, self.zid, nid, eid, info.kind, info.node_namespace, info.node_name,
-            info.name, dds_type or "aiorobo::msg::dds_::Any_", type_hash or UNSET_HASH,
+            info.name, dds_type or ANY_TYPE, type_hash or UNSET_HASH,
             info.qos, self.enclave,
         )  # fmt: skip
         wire = dataclasses.replace(info, gid=gid_of(token), type_hash=type_hash)
@@ -305,7 +307,9 @@ def _endpoint_info(info: TokenInfo, gid: bytes) -> EndpointInfo:
     return EndpointInfo(
         kind=info.kind,
         name=info.topic,
-        type_name=ros_type_name(info.dds_type) or info.dds_type,
+        type_name=""
+        if info.dds_type == ANY_TYPE
+        else ros_type_name(info.dds_type) or info.dds_type,
         type_hash=info.type_hash if info.type_hash.startswith("RIHS01_") else "",
         qos=info.qos,
         node_name=info.node_name,
