@@ -49,10 +49,15 @@ def loop_scheduler() -> Scheduler:
 
 
 class _Waker:
-    """One loop wake-up per batch: ``wake()`` schedules ``run`` unless it is already due."""
+    """One loop wake-up per batch: ``wake()`` schedules ``run`` unless it is already due.
+
+    ``run`` executes as a bare loop callback; on asyncio no task is current there, so the
+    library name is set for sniffio (and anyio) while it runs.
+    """
 
     def __init__(self, run: Callable[[], None]) -> None:
         self._schedule = loop_scheduler()
+        self._library = sniffio.current_async_library()
         self._run = run
         self._due = False
         self.loop_thread = threading.get_ident()
@@ -68,7 +73,12 @@ class _Waker:
 
     def _fire(self) -> None:
         self._due = False  # before draining: anything added from now on wakes again
-        self._run()
+        local = sniffio.thread_local
+        previous, local.name = local.name, self._library
+        try:
+            self._run()
+        finally:
+            local.name = previous
 
 
 class LoopCaller:
