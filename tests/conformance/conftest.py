@@ -16,7 +16,7 @@ import pytest
 from aiorobo import Context
 
 sys.path.insert(0, str(Path(__file__).parent.parent / "zenoh"))
-from zenoh_helpers import router_process, zenoh_options  # noqa: E402
+from zenoh_helpers import router_process, zenoh_options
 
 Pair = Callable[[], AbstractAsyncContextManager[tuple[Context, Context]]]
 

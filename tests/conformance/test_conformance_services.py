@@ -23,27 +23,30 @@ async def _add(request: AddTwoInts.Request) -> AddTwoInts.Response:
 
 
 async def test_service_call_and_handler_error(pair: Pair) -> None:
-    async with pair() as (a, b), Node("server", context=a) as server:
-        async with Node("client", context=b) as caller:
-            server.create_service(AddTwoInts, "add_two_ints", _add)
-            client = caller.create_client(AddTwoInts, "add_two_ints")
-            assert await client.wait_for_service(timeout=WAIT)
-            response = await client.call(AddTwoInts.Request(a=2, b=3), timeout=WAIT)
-            assert response.sum == 5
-            results = []
+    async with (
+        pair() as (a, b),
+        Node("server", context=a) as server,
+        Node("client", context=b) as caller,
+    ):
+        server.create_service(AddTwoInts, "add_two_ints", _add)
+        client = caller.create_client(AddTwoInts, "add_two_ints")
+        assert await client.wait_for_service(timeout=WAIT)
+        response = await client.call(AddTwoInts.Request(a=2, b=3), timeout=WAIT)
+        assert response.sum == 5
+        results = []
 
-            async def call(n: int) -> None:
-                r = await client.call(AddTwoInts.Request(a=n, b=n), timeout=WAIT)
-                results.append(r.sum)
+        async def call(n: int) -> None:
+            r = await client.call(AddTwoInts.Request(a=n, b=n), timeout=WAIT)
+            results.append(r.sum)
 
-            async with anyio.create_task_group() as tg:
-                for n in range(10):
-                    tg.start_soon(call, n)
-            assert sorted(results) == [2 * n for n in range(10)]
-            with pytest.raises(ServiceError) as info:
-                await client.call(AddTwoInts.Request(a=-1, b=0), timeout=WAIT)
-            assert info.value.error_type == "ValueError"
-            assert "negative numbers" in info.value.error_message
+        async with anyio.create_task_group() as tg:
+            for n in range(10):
+                tg.start_soon(call, n)
+        assert sorted(results) == [2 * n for n in range(10)]
+        with pytest.raises(ServiceError) as info:
+            await client.call(AddTwoInts.Request(a=-1, b=0), timeout=WAIT)
+        assert info.value.error_type == "ValueError"
+        assert "negative numbers" in info.value.error_message
 
 
 async def test_no_server_means_service_unavailable(pair: Pair) -> None:
@@ -62,21 +65,24 @@ async def test_a_server_closing_fails_the_pending_call(pair: Pair) -> None:
         await anyio.sleep(30)
         return AddTwoInts.Response(sum=0)
 
-    async with pair() as (a, b), Node("client", context=b) as caller:
-        async with Node("server", context=a) as server:
-            service = server.create_service(AddTwoInts, "slow", slow)
-            client = caller.create_client(AddTwoInts, "slow")
-            assert await client.wait_for_service(timeout=WAIT)
-            with anyio.fail_after(WAIT):
-                async with anyio.create_task_group() as tg:
+    async with (
+        pair() as (a, b),
+        Node("client", context=b) as caller,
+        Node("server", context=a) as server,
+    ):
+        service = server.create_service(AddTwoInts, "slow", slow)
+        client = caller.create_client(AddTwoInts, "slow")
+        assert await client.wait_for_service(timeout=WAIT)
+        with anyio.fail_after(WAIT):
+            async with anyio.create_task_group() as tg:
 
-                    async def close_later() -> None:
-                        await started.wait()
-                        service.close()
+                async def close_later() -> None:
+                    await started.wait()
+                    service.close()
 
-                    tg.start_soon(close_later)
-                    with pytest.raises(ServiceUnavailable):
-                        await client.call(AddTwoInts.Request(a=1, b=1))
+                tg.start_soon(close_later)
+                with pytest.raises(ServiceUnavailable):
+                    await client.call(AddTwoInts.Request(a=1, b=1))
 
 
 async def _fibonacci(goal: Fibonacci.Goal):  # type: ignore[no-untyped-def]
@@ -89,18 +95,21 @@ async def _fibonacci(goal: Fibonacci.Goal):  # type: ignore[no-untyped-def]
 
 
 async def test_action_goal_with_feedback_and_result(pair: Pair) -> None:
-    async with pair() as (a, b), Node("server", context=a) as server:
-        async with Node("client", context=b) as caller:
-            server.create_action_server(Fibonacci, "fibonacci", _fibonacci)
-            action = caller.create_action_client(Fibonacci, "fibonacci")
-            assert await action.wait_for_server(timeout=WAIT)
-            with anyio.fail_after(WAIT):
-                async with action.send_goal(Fibonacci.Goal(order=5)) as goal:
-                    feedback = [list(f.partial_sequence) async for f in goal]
-                    result = await goal.result()
-            assert list(result.sequence) == [0, 1, 1, 2, 3, 5]
-            assert feedback[-1] == [0, 1, 1, 2, 3, 5]
-            assert len(feedback) >= 1
+    async with (
+        pair() as (a, b),
+        Node("server", context=a) as server,
+        Node("client", context=b) as caller,
+    ):
+        server.create_action_server(Fibonacci, "fibonacci", _fibonacci)
+        action = caller.create_action_client(Fibonacci, "fibonacci")
+        assert await action.wait_for_server(timeout=WAIT)
+        with anyio.fail_after(WAIT):
+            async with action.send_goal(Fibonacci.Goal(order=5)) as goal:
+                feedback = [list(f.partial_sequence) async for f in goal]
+                result = await goal.result()
+        assert list(result.sequence) == [0, 1, 1, 2, 3, 5]
+        assert feedback[-1] == [0, 1, 1, 2, 3, 5]
+        assert len(feedback) >= 1
 
 
 async def test_graph_sees_remote_nodes_endpoints_and_their_departure(pair: Pair) -> None:
