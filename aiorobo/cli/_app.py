@@ -1,17 +1,45 @@
-"""The typer application and its commands."""
+"""The typer application: global transport options, ``demo``, and the command groups (each
+in a module of its own, added by :func:`_register_command_groups`)."""
 
 from __future__ import annotations
 
 import anyio
 import typer
 
+from aiorobo.cli._common import choice
+
 app = typer.Typer(
     help="aiorobo: asyncio-native ROS 2-compatible robotics.",
     no_args_is_help=True,
     add_completion=True,
+    pretty_exceptions_enable=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
 )
-interface_app = typer.Typer(help="Interfaces (.msg/.srv/.action): list, show, generate.")
-app.add_typer(interface_app, name="interface")
+
+
+@app.callback()
+def _global_options(
+    transport: str = typer.Option(
+        None,
+        "--transport",
+        envvar="AIOROBO_TRANSPORT",
+        help="memory, memory+cdr or zenoh. Introspection commands default to zenoh (to see "
+        "other processes); run, launch and demo to the environment's choice (memory).",
+    ),
+    connect: list[str] = typer.Option(
+        [],
+        "--connect",
+        envvar="AIOROBO_CONNECT",
+        help="Zenoh endpoint(s) to connect to, e.g. tcp/127.0.0.1:7447 (default: the local "
+        "router). Repeat for several.",
+    ),
+) -> None:
+    """aiorobo: asyncio-native ROS 2-compatible robotics.
+
+    Example: aiorobo --connect tcp/127.0.0.1:7447 topic list -t
+    """
+    choice.transport = transport or None
+    choice.connect = [e for item in connect for e in item.split(",") if e]
 
 
 @app.command()
@@ -26,28 +54,6 @@ def demo(
     from aiorobo.tools.demo import run_demo
 
     anyio.run(lambda: run_demo(count=count, rate_hz=rate))
-
-
-@interface_app.command("generate")
-def interface_generate(
-    source: str = typer.Argument(None, help="An interface package folder, or a folder of them."),
-    out: str = typer.Option(None, "--out", "-o", help="Where to write the Python package."),
-    check: bool = typer.Option(False, help="Only check that the generated code is current."),
-) -> None:
-    """Generate Python message classes from .msg/.srv/.action files.
-
-    Example: aiorobo interface generate examples/my_robot_interfaces --out build/
-    """
-    from aiorobo.codegen import main as codegen_main
-
-    argv: list[str] = []
-    if source:
-        argv.append(source)
-    if out:
-        argv += ["--out", out]
-    if check:
-        argv.append("--check")
-    raise typer.Exit(codegen_main(argv))
 
 
 def _register_command_groups() -> None:

@@ -1,0 +1,98 @@
+"""`aiorobo topic hz | bw | delay`: live statistics (rich) and a final summary."""
+
+from __future__ import annotations
+
+import sys
+import time
+from typing import Any
+
+import anyio
+
+from aiorobo.cli._common import introspection_node, say, until_interrupted
+from aiorobo.cli._shared import interface, resolve, settle, wait_for
+
+#: how often the live display (or, without a terminal, a plain line) updates
+UPDATE_PERIOD = 1.0
+
+
+async def run_stats(
+    kind: str,
+    topic: str,
+    window: int,
+    count: int | None,
+    duration: float | None,
+    timeout: float | None,
+) -> None:
+    """Measure ``kind`` (hz, bw, delay) on ``topic`` until count/duration/Ctrl-C."""
+    from aiorobo.tools.topic_stats import make_meter, measure
+
+    meter = make_meter(kind, window)  # type: ignore[arg-type]
+    async with introspection_node() as node:
+        await settle(node)
+        name = resolve(node, topic)
+        await wait_for(
+            f"a publisher on {name}", lambda: node.graph.count_publishers(name) > 0, node, timeout
+        )
+        msg_type = None
+        if kind == "delay":
+            types = sorted({p.type_name for p in node.graph.publishers(name)})
+            msg_type = interface(types[0])
+        started = time.monotonic()
+        say(f"subscribed to {name}")
+        live = _Display(sys.stdout.isatty())
+
+        async def work() -> None:
+            async with anyio.create_task_group() as group:
+                group.start_soon(_refresh, live, meter)
+                await measure(node, name, meter, count=count, msg_type=msg_type)
+                group.cancel_scope.cancel()
+
+        with live:
+            await until_interrupted(work, duration=duration)
+        elapsed = time.monotonic() - started
+        summary = meter.summary()
+        print(f"summary: {meter.count} messages in {elapsed:.1f} s")
+        if summary is None:
+            print("not enough messages for statistics")
+            if kind == "delay" and getattr(meter, "without_header", False):
+                print("the messages have no header.stamp")
+        else:
+            print(summary)
+        sys.stdout.flush()
+
+
+async def _refresh(live: _Display, meter: Any) -> None:
+    while True:
+        await anyio.sleep(UPDATE_PERIOD)
+        summary = meter.summary()
+        if summary is not None:
+            live.update(str(summary))
+
+
+class _Display:
+    """A rich Live panel on a terminal; plain lines otherwise (pipes, tests)."""
+
+    def __init__(self, terminal: bool) -> None:
+        self.terminal = terminal
+        self._live: Any = None
+
+    def __enter__(self) -> _Display:
+        if self.terminal:
+            from rich.live import Live
+            from rich.text import Text
+
+            self._live = Live(Text("waiting for messages..."), refresh_per_second=4)
+            self._live.__enter__()
+        return self
+
+    def update(self, text: str) -> None:
+        if self._live is not None:
+            from rich.text import Text
+
+            self._live.update(Text(text))
+        else:
+            print(text, flush=True)
+
+    def __exit__(self, *exc: object) -> None:
+        if self._live is not None:
+            self._live.__exit__(None, None, None)
