@@ -84,3 +84,37 @@ def start_peer(role: str, endpoint: str, *args: str) -> subprocess.Popen[str]:
             return proc
     stop(proc)
     raise AssertionError(f"peer {role} did not start")
+
+
+class LineReader:
+    """Reads a child's stdout on a thread of its own; ``wait_for`` a line with a prefix."""
+
+    def __init__(self, proc: subprocess.Popen[str]) -> None:
+        import queue
+        import threading
+
+        self.lines: queue.Queue[str] = queue.Queue()
+        assert proc.stdout is not None
+        stdout = proc.stdout
+
+        def pump() -> None:
+            for line in stdout:
+                self.lines.put(line.rstrip("\n"))
+
+        threading.Thread(target=pump, daemon=True).start()
+
+    def wait_for(self, prefix: str, timeout: float) -> str:
+        """The next line starting with ``prefix``; AssertionError after ``timeout`` s."""
+        import queue
+
+        deadline = time.monotonic() + timeout
+        while True:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                raise AssertionError(f"no line starting with {prefix!r} within {timeout} s")
+            try:
+                line = self.lines.get(timeout=left)
+            except queue.Empty:
+                continue
+            if line.startswith(prefix):
+                return line
