@@ -28,6 +28,8 @@ __all__ = [
 METADATA_FILE = "metadata.yaml"
 METADATA_VERSION = 9
 ROS_DISTRO = "jazzy"
+_DUMPER: Any = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+_LOADER: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
 @dataclass(slots=True)
@@ -115,12 +117,14 @@ class BagMetadata:
 
     def serialized(self) -> str:
         """The ``serialized_metadata`` text of the ``rosbag2`` MCAP record."""
-        return yaml.safe_dump(self.to_dict(), sort_keys=False)
+        return str(yaml.dump(self.to_dict(), Dumper=_DUMPER, sort_keys=False))
 
     def write_yaml(self, directory: Path) -> Path:
         """Write ``directory/metadata.yaml`` atomically and return its path."""
         path = directory / METADATA_FILE
-        text = yaml.safe_dump({"rosbag2_bagfile_information": self.to_dict()}, sort_keys=False)
+        text = yaml.dump(
+            {"rosbag2_bagfile_information": self.to_dict()}, Dumper=_DUMPER, sort_keys=False
+        )
         tmp = path.with_suffix(".yaml.tmp")
         tmp.write_text(text, encoding="utf-8")
         tmp.replace(path)
@@ -170,7 +174,7 @@ def read_metadata_yaml(directory: Path) -> BagMetadata | None:
     """The metadata of a bag directory, or None if it has no readable ``metadata.yaml``."""
     path = directory / METADATA_FILE
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
+        data = yaml.load(path.read_text(encoding="utf-8"), Loader=_LOADER)
     except (OSError, yaml.YAMLError):
         return None
     if not isinstance(data, dict) or "rosbag2_bagfile_information" not in data:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import random
 from pathlib import Path
 
 import anyio
@@ -106,12 +107,14 @@ async def test_metadata_yaml_matches_rosbag2(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("compression", ["lz4", "none", "zstd"])
 async def test_split_by_size_with_each_compression(tmp_path: Path, compression: str) -> None:
-    msgs = {k: v * 3 for k, v in sample_messages().items()}
+    noise = random.Random(7)
+    msgs = sample_messages(4)
+    msgs["/chatter"] = [String(data=noise.randbytes(600).hex()) for _ in range(40)]
     summary, _ = await record_traffic(
-        tmp_path / "bag", msgs, compression=compression, max_bag_size=2048, chunk_size=512
+        tmp_path / "bag", msgs, compression=compression, max_bag_size=8192, chunk_size=4096
     )
     files = sorted(p.name for p in (tmp_path / "bag").glob("*.mcap"))
-    assert len(files) >= 2 and len(summary.metadata.files) == len(files)
+    assert 3 <= len(files) <= 20 and len(summary.metadata.files) == len(files)
     assert [f.path for f in summary.metadata.files] == [f"bag_{i}.mcap" for i in range(len(files))]
     got = [m for _, m, _ in read(tmp_path / "bag", topics=["/chatter"])]
     assert got == msgs["/chatter"]
