@@ -166,7 +166,7 @@ def _context_for(request: pytest.FixtureRequest, transport: str) -> Context:
     options: dict[str, Any] = {}
     if transport == "zenoh":
         endpoint = request.getfixturevalue("zenoh_router")
-        options = {"connect": [endpoint], "listen": []}
+        options = {"connect": [endpoint], "listen": ["tcp/127.0.0.1:0"]}
     from aiorobo._context import Context
 
     return Context(transport=transport, clock=clock, **options)
