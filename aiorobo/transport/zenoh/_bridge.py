@@ -25,10 +25,12 @@ __all__ = ["LoopCaller", "SampleInbox", "loop_scheduler"]
 _log = logging.getLogger("aiorobo.transport.zenoh")
 
 Scheduler = Callable[[Callable[[], None]], None]
+#: how long (s) the loop waits, GIL released, before looking again after a batch (asyncio)
+LINGER = 0.0001
 
 
-def loop_scheduler() -> Scheduler:
-    """The running event loop's thread-safe "call this soon" function (asyncio or trio)."""
+def loop_scheduler() -> tuple[Scheduler, Scheduler]:
+    """The running loop's thread-safe "call this soon" and its cheaper same-thread variant."""
     if sniffio.current_async_library() == "trio":
         import trio
 
@@ -37,7 +39,7 @@ def loop_scheduler() -> Scheduler:
         def schedule_trio(fn: Callable[[], None]) -> None:
             token.run_sync_soon(fn)
 
-        return schedule_trio
+        return schedule_trio, schedule_trio
     import asyncio
 
     loop = asyncio.get_running_loop()
@@ -45,20 +47,26 @@ def loop_scheduler() -> Scheduler:
     def schedule(fn: Callable[[], None]) -> None:
         loop.call_soon_threadsafe(fn)
 
-    return schedule
+    def schedule_local(fn: Callable[[], None]) -> None:
+        loop.call_later(LINGER, fn)
+
+    return schedule, schedule_local
 
 
 class _Waker:
     """One loop wake-up per batch: ``wake()`` schedules ``run`` unless it is already due.
 
+    After a batch the waker stays due for one more loop iteration and looks again (cheap, on
+    the loop's own thread): a steady stream then costs no cross-thread wake-up per sample.
     ``run`` executes as a bare loop callback; on asyncio no task is current there, so the
     library name is set for sniffio (and anyio) while it runs.
     """
 
-    def __init__(self, run: Callable[[], None]) -> None:
-        self._schedule = loop_scheduler()
+    def __init__(self, run: Callable[[], None], has_work: Callable[[], bool]) -> None:
+        self._schedule, self._schedule_local = loop_scheduler()
         self._library = sniffio.current_async_library()
         self._run = run
+        self._has_work = has_work
         self._due = False
         self.loop_thread = threading.get_ident()
 
@@ -72,13 +80,21 @@ class _Waker:
             self._due = False
 
     def _fire(self) -> None:
-        self._due = False  # before draining: anything added from now on wakes again
         local = sniffio.thread_local
         previous, local.name = local.name, self._library
         try:
             self._run()
         finally:
             local.name = previous
+        self._schedule_local(self._linger)
+
+    def _linger(self) -> None:
+        if self._has_work():
+            self._fire()
+            return
+        self._due = False  # from now on an arrival wakes the loop again
+        if self._has_work():  # one arrived between the check and the reset
+            self.wake()
 
 
 class LoopCaller:
@@ -86,7 +102,7 @@ class LoopCaller:
 
     def __init__(self) -> None:
         self._calls: deque[Callable[[], None]] = deque()
-        self._waker = _Waker(self._run)
+        self._waker = _Waker(self._run, lambda: bool(self._calls))
 
     def call_soon(self, fn: Callable[[], None]) -> None:
         """Run ``fn()`` on the loop soon (exceptions are logged, never raised)."""
@@ -119,7 +135,7 @@ class SampleInbox:
         self._pending: deque[Any] = deque()
         self._lock = threading.Lock()
         self._lost = 0
-        self._waker = _Waker(self._drain)
+        self._waker = _Waker(self._drain, lambda: bool(self._pending or self._lost))
 
     def count_lost(self, n: int = 1) -> None:
         """Count samples lost before the queue (malformed, dropped); added to the channel's

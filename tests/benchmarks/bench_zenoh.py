@@ -1,0 +1,269 @@
+"""Zenoh transport benchmark: aiorobo over Zenoh against raw zenoh-python, two processes.
+
+Throughput: a raw zenoh-python sender puts N samples in rmw_zenoh's format (BLOCK congestion
+control, so nothing is dropped) to a receiver process that is one of
+  raw       a zenoh-python callback that only counts,
+  rosbags   a hand-written zenoh-python callback decoding the CDR with rosbags,
+  aiorobo   an aiorobo Subscription over the Zenoh transport (async for ... count).
+Latency: ping-pong medians (>= 1000 round trips), raw zenoh echo vs aiorobo echo, interleaved.
+Every session: peer mode, tcp/127.0.0.1 only, multicast scouting off, shared memory OFF.
+
+Run: /work/venv/bin/python tests/benchmarks/bench_zenoh.py [--quick]
+"""
+
+from __future__ import annotations
+
+import json
+import socket
+import statistics
+import subprocess
+import sys
+import threading
+import time
+
+SMALL_N, LARGE_N, RTT_N = 100_000, 1_000, 1_000
+
+
+def _port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _config(listen: list[str], connect: list[str]):  # type: ignore[no-untyped-def]
+    from aiorobo.transport.zenoh._config import session_config
+
+    return session_config(connect=connect, listen=listen, extra={"scouting/delay": 0})
+
+
+def _payload(size: str) -> tuple[str, bytes, str]:
+    """(key, CDR bytes, type name) of the message used for ``size``."""
+    from aiorobo import serialize
+    from aiorobo.transport.zenoh._keys import data_key, dds_type_name
+
+    if size == "small":
+        from interfaces.std_msgs.msg import String as T
+
+        msg = T(data="x" * 52)  # 64 bytes of CDR
+    else:
+        from interfaces.std_msgs.msg import UInt8MultiArray as T  # type: ignore[assignment]
+
+        msg = T(data=bytes(1_000_000))  # type: ignore[call-arg]
+    name = T.__ros_type__
+    return data_key(0, "/bench", dds_type_name(name), T.__ros_hash__), serialize(msg), name
+
+
+# -- child processes ---------------------------------------------------------------------------
+
+
+def receiver(kind: str, size: str, port: int, count: int) -> None:
+    import zenoh
+
+    key, _, type_name = _payload(size)
+    listen = [f"tcp/127.0.0.1:{port}"]
+    done = threading.Event()
+    stamps: list[float] = []
+    if kind == "aiorobo":
+        import anyio
+
+        from aiorobo import Context, History, Node, QoS, get_interface
+
+        async def run() -> None:
+            qos = QoS(
+                depth=1000,
+                history=History.KEEP_ALL if "--keep-all" in sys.argv else History.KEEP_LAST,
+            )
+            opts = {"connect": [], "listen": listen, "config": {"scouting/delay": 0}}
+            async with Context("zenoh", **opts) as ctx, Node("sink", context=ctx) as node:
+                sub = node.create_subscription(get_interface(type_name), "bench", qos=qos)
+                print("ready", flush=True)
+                n = 0
+                async for _ in sub:
+                    n += 1
+                    if n == 1:
+                        stamps.append(time.perf_counter())
+                    if n == count:
+                        stamps.append(time.perf_counter())
+                        return
+
+        anyio.run(run)
+    else:
+        session = zenoh.open(_config(listen, []))
+        decode: object = None
+        if kind == "rosbags":
+            from rosbags.typesys import Stores, get_typestore
+
+            store = get_typestore(Stores.ROS2_JAZZY)
+            decode = lambda data: store.deserialize_cdr(data, type_name)  # noqa: E731
+        n = [0]
+
+        def on_sample(sample: zenoh.Sample) -> None:
+            if decode is not None:
+                decode(sample.payload.to_bytes())  # type: ignore[operator]
+            n[0] += 1
+            if n[0] == 1:
+                stamps.append(time.perf_counter())
+            if n[0] == count:
+                stamps.append(time.perf_counter())
+                done.set()
+
+        _sub = session.declare_subscriber(key, zenoh.handlers.Callback(on_sample, indirect=False))
+        print("ready", flush=True)
+        done.wait(120)
+    print(json.dumps({"seconds": stamps[-1] - stamps[0], "count": count}), flush=True)
+
+
+def sender(size: str, port: int, count: int) -> None:
+    import zenoh
+
+    from aiorobo.transport.zenoh._attachment import pack_attachment
+
+    key, payload, _ = _payload(size)
+    session = zenoh.open(_config([f"tcp/127.0.0.1:{_port()}"], [f"tcp/127.0.0.1:{port}"]))
+    pub = session.declare_publisher(key, congestion_control=zenoh.CongestionControl.BLOCK)
+    time.sleep(0.5)
+    gid = bytes(16)
+    for seq in range(1, count + 1):
+        pub.put(payload, attachment=pack_attachment(seq, time.time_ns(), gid))
+    time.sleep(1.0)
+
+
+def echo(kind: str, port: int) -> None:
+    """Re-publish every ping as a pong."""
+    if kind == "raw":
+        import zenoh
+
+        session = zenoh.open(_config([f"tcp/127.0.0.1:{port}"], []))
+        pong = session.declare_publisher("pong")
+        _sub = session.declare_subscriber(
+            "ping",
+            zenoh.handlers.Callback(
+                lambda s: pong.put(s.payload, attachment=s.attachment), indirect=False
+            ),
+        )
+        print("ready", flush=True)
+        time.sleep(120)
+        return
+    import anyio
+
+    from aiorobo import Context, Node
+    from interfaces.std_msgs.msg import String
+
+    async def run() -> None:
+        opts = {"connect": [], "listen": [f"tcp/127.0.0.1:{port}"], "config": {"scouting/delay": 0}}
+        async with Context("zenoh", **opts) as ctx, Node("echo", context=ctx) as node:
+            pub = node.create_publisher(String, "pong", qos=10)
+            sub = node.create_subscription(String, "ping", qos=10)
+            print("ready", flush=True)
+            with anyio.move_on_after(120):
+                async for msg in sub:
+                    await pub.publish(msg)
+
+    anyio.run(run)
+
+
+# -- the driver --------------------------------------------------------------------------------
+
+
+def _child(*args: str) -> subprocess.Popen[str]:
+    proc = subprocess.Popen([sys.executable, __file__, *args], stdout=subprocess.PIPE, text=True)
+    assert proc.stdout is not None
+    assert proc.stdout.readline().startswith("ready")
+    return proc
+
+
+def throughput(kind: str, size: str, count: int) -> float:
+    port = _port()
+    rx = _child("receiver", kind, size, str(port), str(count))
+    tx = subprocess.Popen([sys.executable, __file__, "sender", size, str(port), str(count)])
+    try:
+        assert rx.stdout is not None
+        result = json.loads(rx.stdout.readline())
+        return count / result["seconds"]
+    finally:
+        for proc in (tx, rx):
+            proc.kill()
+            proc.wait()
+
+
+def ping(kind: str, rounds: int) -> float:
+    """Median round trip in µs against an echo process of ``kind``."""
+    import anyio
+    import zenoh
+
+    port = _port()
+    child = _child("echo", kind, str(port))
+    try:
+        if kind == "raw":
+            session = zenoh.open(_config([f"tcp/127.0.0.1:{_port()}"], [f"tcp/127.0.0.1:{port}"]))
+            got = threading.Event()
+            _sub = session.declare_subscriber(
+                "pong", zenoh.handlers.Callback(lambda s: got.set(), indirect=False)
+            )
+            pub = session.declare_publisher("ping")
+            time.sleep(0.5)
+            rtts = []
+            for _ in range(rounds + 50):
+                got.clear()
+                t = time.perf_counter()
+                pub.put(b"x" * 64, attachment=bytes(33))
+                got.wait(2)
+                rtts.append(time.perf_counter() - t)
+            session.close()
+            return statistics.median(rtts[50:]) * 1e6
+
+        from aiorobo import Context, Node
+        from interfaces.std_msgs.msg import String
+
+        async def run() -> float:
+            opts = {"connect": [f"tcp/127.0.0.1:{port}"], "listen": [f"tcp/127.0.0.1:{_port()}"]}
+            async with Context("zenoh", **opts) as ctx, Node("pinger", context=ctx) as node:
+                pub = node.create_publisher(String, "ping", qos=10)
+                sub = node.create_subscription(String, "pong", qos=10)
+                await sub.wait_for_publishers(1, timeout=5)
+                await pub.wait_for_subscribers(1, timeout=5)
+                msg = String(data="x" * 52)
+                rtts = []
+                for _ in range(rounds + 50):
+                    t = time.perf_counter()
+                    await pub.publish(msg)
+                    with anyio.fail_after(2):
+                        await sub.receive()
+                    rtts.append(time.perf_counter() - t)
+                return statistics.median(rtts[50:]) * 1e6
+
+        return anyio.run(run)
+    finally:
+        child.kill()
+        child.wait()
+
+
+def main() -> None:
+    quick = "--quick" in sys.argv
+    small_n, large_n = (SMALL_N // 5, LARGE_N // 5) if quick else (SMALL_N, LARGE_N)
+    print("Zenoh benchmark: two processes, tcp/127.0.0.1, multicast off, shared memory OFF")
+    for size, count in (("small", small_n), ("large", large_n)):
+        rates = {k: throughput(k, size, count) for k in ("raw", "rosbags", "aiorobo")}
+        label = "64 B" if size == "small" else "1 MB"
+        print(
+            f"{label:>5}: raw {rates['raw']:>9.0f}/s  rosbags {rates['rosbags']:>9.0f}/s  "
+            f"aiorobo {rates['aiorobo']:>9.0f}/s  -> {rates['aiorobo'] / rates['rosbags']:.2f}x "
+            f"hand-written, {rates['aiorobo'] / rates['raw']:.2f}x raw counting"
+        )
+    raw_rtt, ours_rtt = [], []
+    for _ in range(2):  # interleaved runs
+        raw_rtt.append(ping("raw", RTT_N))
+        ours_rtt.append(ping("aiorobo", RTT_N))
+    r, o = statistics.median(raw_rtt), statistics.median(ours_rtt)
+    print(f"64 B RTT median: raw {r:.0f} µs, aiorobo {o:.0f} µs -> {o / r:.2f}x raw")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) > 1 and sys.argv[1] == "receiver":
+        receiver(sys.argv[2], sys.argv[3], int(sys.argv[4]), int(sys.argv[5]))
+    elif len(sys.argv) > 1 and sys.argv[1] == "sender":
+        sender(sys.argv[2], int(sys.argv[3]), int(sys.argv[4]))
+    elif len(sys.argv) > 1 and sys.argv[1] == "echo":
+        echo(sys.argv[2], int(sys.argv[3]))
+    else:
+        main()
