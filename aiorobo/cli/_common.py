@@ -14,7 +14,7 @@ from typing import Any, NoReturn, TypeVar
 import anyio
 import typer
 
-from aiorobo._errors import AioroboError
+from aiorobo._errors import AioroboError, TransportError
 
 __all__ = [
     "EXIT_ERROR",
@@ -38,6 +38,8 @@ EXIT_ERROR = 2
 EXIT_TIMEOUT = 1
 #: ``--transport``/``--connect`` set by the app callback; read by every command
 _INTROSPECTION_DEFAULT = "zenoh"
+#: how long an introspection command tries to reach the Zenoh router
+ROUTER_TIMEOUT_MS = 2000
 
 
 class CliError(AioroboError):
@@ -130,7 +132,21 @@ async def introspection_node(*, transport: str | None = None) -> AsyncIterator[A
     from aiorobo._node import Node
 
     name = transport or choice.for_introspection()
-    context = Context(transport=name, **choice.options(name))
+    options = choice.options(name)
+    if name == "zenoh":  # fail fast (one line) when no router answers
+        options["config"] = {
+            "connect/timeout_ms": {"router": -1, "peer": ROUTER_TIMEOUT_MS, "client": 0},
+            "connect/exit_on_failure": {"router": False, "peer": True, "client": True},
+        }
+    context = Context(transport=name, **options)
+    try:
+        await context.start()
+    except TransportError as error:
+        where = ", ".join(choice.connect) or "tcp/127.0.0.1:7447"
+        raise CliError(
+            f"cannot reach a Zenoh router at {where}: start one with `aiorobo router` "
+            f"or pass --connect ({_one_line(error).split(' at /')[0]})"
+        ) from None
     async with context:
         node = Node(f"_aiorobo_cli_{os.getpid()}", context=context, parameter_services=False)
         async with node:

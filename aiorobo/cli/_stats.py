@@ -33,10 +33,10 @@ async def run_stats(
         await wait_for(
             f"a publisher on {name}", lambda: node.graph.count_publishers(name) > 0, node, timeout
         )
-        msg_type = None
-        if kind == "delay":
-            types = sorted({p.type_name for p in node.graph.publishers(name)})
-            msg_type = interface(types[0])
+        types = sorted({p.type_name for p in node.graph.publishers(name)})
+        msg_type = _local_type(types[0]) if len(types) == 1 else None
+        if kind == "delay" and msg_type is None:
+            msg_type = interface(types[0])  # delay must decode: a clear error if unknown
         started = time.monotonic()
         say(f"subscribed to {name}")
         live = _Display(sys.stdout.isatty())
@@ -59,6 +59,17 @@ async def run_stats(
         else:
             print(summary)
         sys.stdout.flush()
+
+
+def _local_type(type_name: str) -> Any:
+    """The class of ``type_name`` when it is known here (else None: raw bytes are read)."""
+    from aiorobo._errors import InterfaceError
+    from aiorobo._registry import get_interface
+
+    try:
+        return get_interface(type_name)
+    except InterfaceError:
+        return None
 
 
 async def _refresh(live: _Display, meter: Any) -> None:

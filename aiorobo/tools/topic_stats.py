@@ -219,6 +219,12 @@ def stats_qos(depth: int = 100) -> QoS:
     return QoS(depth=depth, reliability=Reliability.BEST_EFFORT)
 
 
+def _cdr_size(msg: Any) -> int:
+    from aiorobo.codec import serialize
+
+    return len(serialize(msg))
+
+
 def make_meter(
     kind: Literal["hz", "bw", "delay"], window: int = DEFAULT_WINDOW
 ) -> RateMeter | BandwidthMeter | DelayMeter:
@@ -246,24 +252,26 @@ async def measure(
     """Subscribe to ``topic`` and feed ``meter`` until ``count`` messages, ``duration``
     seconds or cancellation (the meter keeps what it saw either way); returns the meter.
 
-    A DelayMeter decodes messages, so it needs ``msg_type``; the others read raw bytes.
-    ``on_message(meter)`` is called after every message (to update a live display).
+    With ``msg_type`` messages are decoded (a DelayMeter needs that; sizes are then the CDR
+    sizes); without it a generic subscription reads raw bytes. ``on_message(meter)`` is
+    called after every message (to update a live display).
     """
     sub: Any
-    if meter.needs_message:
-        if msg_type is None:
-            raise ValueError("topic delay needs the message type to read header.stamp")
+    if msg_type is not None:
         sub = node.create_subscription(msg_type, topic, qos=stats_qos())
+    elif meter.needs_message:
+        raise ValueError("topic delay needs the message type to read header.stamp")
     else:
         sub = node.create_generic_subscription(topic, qos=stats_qos())
+    size = _cdr_size if msg_type is not None and isinstance(meter, BandwidthMeter) else None
     try:
         with anyio.move_on_after(duration):
             async for item in sub:
                 received = now_ns()
-                if meter.needs_message:
-                    meter.add(received, 0, item)
+                if msg_type is None:  # RawMessage (or bare bytes from the iterator)
+                    meter.add(received, len(getattr(item, "data", item)))
                 else:
-                    meter.add(received, len(item.data))
+                    meter.add(received, size(item) if size else 0, item)
                 if on_message is not None:
                     on_message(meter)
                 if count is not None and meter.count >= count:
