@@ -34,9 +34,9 @@ async def graph_node() -> AsyncIterator[Node]:
         nodes = [sample_nodes.talker(), sample_nodes.listener(), sample_nodes.servers()]
         for node in nodes:
             node._explicit_context = ctx
-        async with nodes[0], nodes[1], nodes[2]:
-            async with Node("_cli", context=ctx, parameter_services=False) as cli:
-                yield cli
+        cli_node = Node("_cli", context=ctx, parameter_services=False)
+        async with nodes[0], nodes[1], nodes[2], cli_node as cli:
+            yield cli
 
 
 async def test_names_types_and_hidden_entities(graph_node: Node) -> None:

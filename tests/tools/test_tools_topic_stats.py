@@ -74,25 +74,25 @@ def test_delay_from_header_stamps() -> None:
 @pytest.mark.anyio
 @pytest.mark.parametrize("decoded", [False, True])
 async def test_measure_counts_live_messages_on_memory(decoded: bool) -> None:
-    async with Context(transport="memory") as ctx:
-        async with Node("pub", context=ctx) as talker, Node("cli", context=ctx) as cli:
-            meters = {kind: make_meter(kind) for kind in ("hz", "bw")}
-            msg_type = String if decoded else None
-            async with anyio.create_task_group() as group:
-                for meter in meters.values():
-                    group.start_soon(
-                        partial(measure, cli, "/chatter", meter, count=20, msg_type=msg_type)
-                    )
-                assert await cli.graph.wait_for_subscribers("/chatter", 2, timeout=5)
-                pub = talker.create_publisher(String, "/chatter")
-                assert await pub.wait_for_subscribers(2, timeout=5)
-                for n in range(50):
-                    await pub.publish(String(data=f"m{n}"))
-                    await anyio.sleep(0.002)
-            assert meters["hz"].count == 20
-            rate = meters["hz"].summary()
-            assert rate is not None and 50 < rate.rate_hz < 600
-            bw = meters["bw"].summary()
-            # CDR: 4-byte header, uint32 length, "mN" and its NUL
-            assert bw is not None and bw.min_size == 4 + 4 + 3
-            assert cli.graph.count_subscribers("/chatter") == 0  # closed when done
+    ctx = Context(transport="memory")
+    async with ctx, Node("pub", context=ctx) as talker, Node("cli", context=ctx) as cli:
+        meters = {kind: make_meter(kind) for kind in ("hz", "bw")}
+        msg_type = String if decoded else None
+        async with anyio.create_task_group() as group:
+            for meter in meters.values():
+                group.start_soon(
+                    partial(measure, cli, "/chatter", meter, count=20, msg_type=msg_type)
+                )
+            assert await cli.graph.wait_for_subscribers("/chatter", 2, timeout=5)
+            pub = talker.create_publisher(String, "/chatter")
+            assert await pub.wait_for_subscribers(2, timeout=5)
+            for n in range(50):
+                await pub.publish(String(data=f"m{n}"))
+                await anyio.sleep(0.002)
+        assert meters["hz"].count == 20
+        rate = meters["hz"].summary()
+        assert rate is not None and 50 < rate.rate_hz < 600
+        bw = meters["bw"].summary()
+        # CDR: 4-byte header, uint32 length, "mN" and its NUL
+        assert bw is not None and bw.min_size == 4 + 4 + 3
+        assert cli.graph.count_subscribers("/chatter") == 0  # closed when done

@@ -86,7 +86,7 @@ def test_field_paths_and_errors() -> None:
     msg = message_from_text(PoseStamped, "{header: {frame_id: map}}")
     assert field_value(msg, "header.frame_id") == "map"
     assert field_value(Image(data=[5, 6, 7]), "data[1]") == 6
-    with pytest.raises(MessageInputError, match="'header.frame': no such field"):
+    with pytest.raises(MessageInputError, match=r"'header\.frame': no such field"):
         field_value(msg, "header.frame")
     with pytest.raises(MessageInputError, match=r"data\[9\]'?: no such index"):
         field_value(Image(data=[5]), "data[9]")
