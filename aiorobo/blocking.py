@@ -50,6 +50,7 @@ __all__ = [
     "BlockingPublisher",
     "BlockingSubscription",
     "open_node",
+    "run",
     "shutdown",
 ]
 
@@ -95,6 +96,12 @@ def _runtime(backend: str = "asyncio") -> _Runtime:
             _RUNTIME = _Runtime(backend)
             atexit.register(shutdown)
         return _RUNTIME
+
+
+def run(fn: Callable[..., Awaitable[T]], *args: Any) -> T:
+    """Run ``await fn(*args)`` on the loop thread of the blocking nodes and return its value
+    (the escape hatch to any async API, e.g. ``run(context.aclose)``)."""
+    return _runtime().run(fn, *args)
 
 
 def shutdown() -> None:

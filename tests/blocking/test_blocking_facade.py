@@ -150,3 +150,11 @@ def test_scripts_end_cleanly(mode: str) -> None:
     else:
         assert process.returncode == 0, err
         assert "exiting without closing" in out and err == ""
+
+
+def test_run_reaches_any_async_api(runtime: None) -> None:
+    ctx = aiorobo.Context()
+    with blocking.open_node("n", context=ctx) as node:
+        assert node.node.context is ctx
+    blocking.run(ctx.aclose)
+    assert ctx.closed
