@@ -51,13 +51,20 @@ def crasher() -> Node:
 
 
 def servers() -> Node:
-    """Serves add_two_ints and the fibonacci action; declares a few parameters."""
+    """Serves add_two_ints and the fibonacci action, publishes a stamped point on ``point``;
+    declares a few parameters."""
     from interfaces.action_tutorials_interfaces.action import Fibonacci
     from interfaces.example_interfaces.srv import AddTwoInts
+    from interfaces.geometry_msgs.msg import PointStamped
 
     node = Node("servers")
     node.declare_parameter("gain", 1.5, description="a gain", range=(0.0, 10.0))
     node.declare_parameter("label", "robot")
+
+    @node.publisher(PointStamped, "point")
+    async def point():  # type: ignore[no-untyped-def]
+        async for _ in node.rate(20.0):
+            yield PointStamped(header={"stamp": node.clock.now(), "frame_id": "map"})
 
     @node.service(AddTwoInts, "add_two_ints")
     async def add(request):  # type: ignore[no-untyped-def]

@@ -1,0 +1,123 @@
+"""Running the `aiorobo` command as a subprocess, and a Zenoh graph of sample nodes in other
+processes (a loopback router on a free port; multicast scouting off, as every session here)."""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator, Sequence
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+import pytest
+
+SAMPLES = Path(__file__).resolve().parent / "sample_nodes.py"
+COMMAND = [sys.executable, "-m", "aiorobo.cli"]
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def run_cli(
+    args: Sequence[str], env: dict[str, str] | None = None, timeout: float = 30
+) -> subprocess.CompletedProcess[str]:
+    """``aiorobo ARGS`` to its end (bounded by ``timeout``)."""
+    return subprocess.run(
+        [*COMMAND, *args], capture_output=True, text=True, timeout=timeout, env=env
+    )
+
+
+def run_many(
+    commands: dict[str, Sequence[str]], env: dict[str, str] | None = None
+) -> dict[str, subprocess.CompletedProcess[str]]:
+    """Several commands at once (they only read the graph), by name."""
+    with ThreadPoolExecutor(max_workers=len(commands)) as pool:
+        futures = {name: pool.submit(run_cli, args, env) for name, args in commands.items()}
+        return {name: future.result() for name, future in futures.items()}
+
+
+def start(args: Sequence[str], env: dict[str, str] | None = None) -> subprocess.Popen[str]:
+    return subprocess.Popen(
+        [*COMMAND, *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+    )
+
+
+def stop(process: subprocess.Popen[str], timeout: float = 10) -> tuple[str, str]:
+    """SIGINT, then kill if it does not end; returns (stdout, stderr)."""
+    if process.poll() is None:
+        process.send_signal(signal.SIGINT)
+    try:
+        return process.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        return process.communicate()
+
+
+def zenoh_available() -> bool:
+    try:
+        import aiorobo.transport.zenoh  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+@dataclass
+class ZenohGraph:
+    """A router and sample nodes in other processes; ``env`` points commands at them."""
+
+    endpoint: str
+    env: dict[str, str]
+
+
+@pytest.fixture(scope="module")
+def zenoh_graph() -> Iterator[ZenohGraph]:
+    if not zenoh_available():
+        pytest.skip("the zenoh transport is not available")
+    endpoint = f"tcp/127.0.0.1:{free_port()}"
+    env = dict(os.environ, AIOROBO_TRANSPORT="zenoh", AIOROBO_CONNECT=endpoint)
+    env.pop("ZENOH_SESSION_CONFIG_URI", None)
+    env.pop("ZENOH_CONFIG_OVERRIDE", None)
+    router = start(["router", "--listen", endpoint], env)
+    processes = [router]
+    try:
+        _wait_for_port(int(endpoint.rsplit(":", 1)[1]))
+        processes.append(start(["run", f"{SAMPLES}:talker", "-p", "rate:=20.0"], env))
+        processes.append(start(["run", f"{SAMPLES}:servers"], env))
+        graph = ZenohGraph(endpoint, env)
+        _wait_for_nodes(graph, {"/talker", "/servers"})
+        yield graph
+    finally:
+        for process in reversed(processes):
+            stop(process)
+
+
+def _wait_for_port(port: int, timeout: float = 10) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        with socket.socket() as s:
+            if s.connect_ex(("127.0.0.1", port)) == 0:
+                return
+        time.sleep(0.05)
+    raise RuntimeError(f"the router did not listen on port {port}")
+
+
+def _wait_for_nodes(graph: ZenohGraph, names: set[str], timeout: float = 20) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        result = run_cli(["node", "list"], graph.env)
+        if names <= set(result.stdout.split()):
+            return
+        time.sleep(0.2)
+    raise RuntimeError(f"the sample nodes did not appear: {result.stdout!r} {result.stderr!r}")
