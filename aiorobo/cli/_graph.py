@@ -6,7 +6,7 @@ import sys
 
 import typer
 
-from aiorobo.cli._common import CliError, introspection_node, run_command
+from aiorobo.cli._common import fail, introspection_node, run_command
 from aiorobo.cli._shared import settle
 
 
@@ -26,7 +26,7 @@ def graph(
     from aiorobo.tools.graph_render import FORMATS, render, snapshot
 
     if fmt not in FORMATS:
-        raise CliError(f"unknown format {fmt!r}: choose one of {', '.join(FORMATS)}")
+        fail(f"unknown format {fmt!r}: choose one of {', '.join(FORMATS)}")
 
     async def main() -> bytes:
         async with introspection_node() as node:
@@ -38,7 +38,7 @@ def graph(
         with open(output, "wb") as file:
             file.write(data)
     elif fmt == "png" and sys.stdout.isatty():
-        raise CliError("PNG is binary: write it to a file with -o graph.png")
+        fail("PNG is binary: write it to a file with -o graph.png")
     else:
         sys.stdout.buffer.write(data)
         sys.stdout.flush()

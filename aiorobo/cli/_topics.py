@@ -119,9 +119,8 @@ def topic_find(
     """
     from aiorobo.tools.introspection import find_by_type, topic_names_and_types
 
-    interface(type_name)
-
     async def main() -> None:
+        interface(type_name)
         async with introspection_node() as node:
             await settle(node)
             for name in find_by_type(topic_names_and_types(node), type_name):
@@ -183,38 +182,28 @@ def topic_echo(
 
             async def show() -> None:
                 nonlocal shown
-                with anyio.fail_after(timeout) if shown == 0 and timeout else _nothing():
-                    first = await sub.receive()
-                _write(formatter.format(first))
-                shown = 1
-                if limit is not None and shown >= limit:
-                    return
-                async for msg in sub:
+                async for msg in _first_within(sub, timeout, f"a message on {name}"):
                     _write(formatter.format(msg))
                     shown += 1
                     if limit is not None and shown >= limit:
                         return
 
-            try:
-                await until_interrupted(show, duration=duration)
-            except TimeoutError:
-                raise _timeout(f"a message on {name}", timeout) from None
+            await until_interrupted(show, duration=duration)
 
     run_command(main)
 
 
-def _timeout(what: str, timeout: float | None) -> Exception:
+async def _first_within(sub: Any, timeout: float | None, what: str) -> Any:
+    """The subscription's messages; CliTimeout if the first does not come within ``timeout``."""
     from aiorobo.cli._common import CliTimeout
 
-    return CliTimeout(f"timed out after {timeout:g} s waiting for {what}")
-
-
-class _nothing:
-    def __enter__(self) -> None:
-        return None
-
-    def __exit__(self, *exc: object) -> None:
-        return None
+    with anyio.move_on_after(timeout) as scope:
+        first = await sub.receive()
+    if scope.cancelled_caught:
+        raise CliTimeout(f"timed out after {timeout:g} s waiting for {what}")
+    yield first
+    async for msg in sub:
+        yield msg
 
 
 def _write(text: str) -> None:

@@ -80,3 +80,8 @@ def servers() -> Node:
         yield Fibonacci.Result(sequence=seq)
 
     return node
+
+
+def pair(args: list[str] | None = None) -> list[Node]:
+    """A listener and a talker (one target giving two nodes)."""
+    return [listener(), talker(args)]
