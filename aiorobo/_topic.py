@@ -481,8 +481,8 @@ class GenericSubscription(Subscription[RawMessage]):
 
     def __init__(self, node: Node, name: str, qos: QoS, type_name: str | None = None) -> None:
         self._wanted_type = type_name or ""
+        self._types: dict[bytes, str] = {}  # before super(): matching already reports events
         super().__init__(node, None, name, qos)
-        self._types: dict[bytes, str] = {}
 
     def _spec(self) -> EndpointSpec:
         info = self.info
@@ -516,6 +516,12 @@ class GenericSubscription(Subscription[RawMessage]):
     def _take_nowait(self) -> Sample:
         payload, stamp, seq, origin = super()._take_nowait()
         return (RawMessage(payload, self.type_of(origin.gid)), stamp, seq, origin)
+
+    async def __anext__(self) -> RawMessage:
+        try:
+            return (await self._take())[0]  # type: ignore[no-any-return]
+        except ClosedError:
+            raise StopAsyncIteration from None
 
 
 async def _watch_period(

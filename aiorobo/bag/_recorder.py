@@ -24,7 +24,6 @@ from aiorobo._topic import GenericSubscription
 from aiorobo.bag._errors import BagError
 from aiorobo.bag._metadata import BagMetadata
 from aiorobo.bag._qos_yaml import adapt_qos
-from aiorobo.bag._subscription import create_raw_subscription
 from aiorobo.bag._writer import BagWriter, default_bag_name
 from aiorobo.graph import GraphEventKind
 from aiorobo.transport._graph import EndpointKind
@@ -213,7 +212,7 @@ class Recorder:
         if not publishers:
             return
         qos = adapt_qos([p.qos for p in publishers], self.queue_depth)
-        sub = create_raw_subscription(self.node, topic, qos)
+        sub = self.node.create_generic_subscription(topic, qos=qos)
         self._subscriptions[topic] = sub
         assert self._topic_tasks is not None
         self._topic_tasks.start_soon(self._record_topic, sub)

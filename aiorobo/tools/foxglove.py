@@ -189,12 +189,11 @@ class FoxgloveBridge:
 
     def _ensure_subscription(self, channel: _Channel) -> None:
         from aiorobo.bag._qos_yaml import adapt_qos
-        from aiorobo.bag._subscription import create_raw_subscription
 
         if channel.id in self._subscriptions:
             return
         qos = adapt_qos([p.qos for p in self.node.graph.publishers(channel.topic)], 100)
-        sub = create_raw_subscription(self.node, channel.topic, qos, channel.type_name)
+        sub = self.node.create_generic_subscription(channel.topic, channel.type_name, qos)
         self._subscriptions[channel.id] = sub
         assert self._task_group is not None
         self._task_group.start_soon(self._forward, channel, sub)

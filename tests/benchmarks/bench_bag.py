@@ -21,7 +21,6 @@ import numpy as np
 import aiorobo
 from aiorobo import Node, QoS
 from aiorobo.bag import read_raw, record
-from aiorobo.bag._subscription import create_raw_subscription
 from interfaces.sensor_msgs.msg import Image
 from interfaces.std_msgs.msg import String
 
@@ -59,7 +58,7 @@ async def run_case(name: str, make: Callable[[int], Any], rate: float, out: Path
 
             if mode == "baseline":
                 received = 0
-                sub = create_raw_subscription(sink, "data", QoS(depth=1000))
+                sub = sink.create_generic_subscription("data", qos=QoS(depth=1000))
 
                 async def count(sub: Any = sub) -> None:
                     nonlocal received

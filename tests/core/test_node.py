@@ -222,6 +222,18 @@ async def test_generic_subscription_gets_cdr_bytes() -> None:
     assert msg.data == bytes.fromhex("00010000 03000000 686900")
 
 
+async def test_generic_subscription_after_publisher_and_iteration() -> None:
+    from interfaces.std_msgs.msg import String
+
+    async with Node("n") as node:
+        pub = node.create_publisher(String, "chatter")
+        raw = node.create_generic_subscription("chatter")  # a publisher exists already
+        await pub.publish(String(data="hi"))
+        msg = await anext(aiter(raw))
+    assert msg.type_name == "std_msgs/msg/String"
+    assert msg.data == bytes.fromhex("00010000 03000000 686900")
+
+
 async def test_memory_cdr_round_trips_every_message() -> None:
     from interfaces.std_msgs.msg import String
 
