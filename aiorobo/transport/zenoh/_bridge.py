@@ -56,13 +56,14 @@ def loop_scheduler() -> tuple[Scheduler, Scheduler]:
 class _Waker:
     """One loop wake-up per batch: ``wake()`` schedules ``run`` unless it is already due.
 
-    After a batch the waker stays due for one more loop iteration and looks again (cheap, on
-    the loop's own thread): a steady stream then costs no cross-thread wake-up per sample.
+    After a batch of several items the waker stays due for :data:`LINGER` and looks again on
+    the loop's own thread: a steady stream then costs no cross-thread wake-up per sample, while
+    single items (request/reply traffic) wake the loop at once.
     ``run`` executes as a bare loop callback; on asyncio no task is current there, so the
     library name is set for sniffio (and anyio) while it runs.
     """
 
-    def __init__(self, run: Callable[[], None], has_work: Callable[[], bool]) -> None:
+    def __init__(self, run: Callable[[], int], has_work: Callable[[], bool]) -> None:
         self._schedule, self._schedule_local = loop_scheduler()
         self._library = sniffio.current_async_library()
         self._run = run
@@ -83,10 +84,15 @@ class _Waker:
         local = sniffio.thread_local
         previous, local.name = local.name, self._library
         try:
-            self._run()
+            handled = self._run()
         finally:
             local.name = previous
-        self._schedule_local(self._linger)
+        if handled > 1:  # a stream: let more arrive before looking again
+            self._schedule_local(self._linger)
+        else:  # a single item (request/reply traffic): wake at once for the next one
+            self._due = False
+            if self._has_work():
+                self.wake()
 
     def _linger(self) -> None:
         if self._has_work():
@@ -109,14 +115,17 @@ class LoopCaller:
         self._calls.append(fn)
         self._waker.wake()
 
-    def _run(self) -> None:
+    def _run(self) -> int:
         calls = self._calls
+        handled = 0
         while calls:
             fn = calls.popleft()
+            handled += 1
             try:
                 fn()
             except Exception:
                 _log.exception("a Zenoh event handler failed")
+        return handled
 
 
 class SampleInbox:
@@ -188,21 +197,23 @@ class SampleInbox:
         else:
             self._waker.wake()
 
-    def _drain(self) -> None:
+    def _drain(self) -> int:
         channel, pending = self.channel, self._pending
+        handled = len(pending)
         if self._lost:
             lost, self._lost = self._lost, 0
             channel.count_drop(lost)
         if channel.closed:
             pending.clear()
-            return
+            return handled
         if self.keep_all:
             with self._lock:
                 while pending:
                     if not channel.offer(pending[0]):
                         break  # cannot happen while offers respect the bound
                     pending.popleft()
-            return
+            return handled
         push = channel.push
         while pending:
             push(pending.popleft())
+        return handled
