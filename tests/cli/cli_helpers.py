@@ -1,4 +1,4 @@
-"""Running the `aiorobo` command as a subprocess, and a Zenoh graph of sample nodes in other
+"""Helpers for the CLI tests: running `aiorobo` as a subprocess, and a Zenoh graph of sample
 processes (a loopback router on a free port; multicast scouting off, as every session here)."""
 
 from __future__ import annotations

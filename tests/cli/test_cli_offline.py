@@ -11,7 +11,7 @@ from typing import Any
 
 import pytest
 import typer.main
-from conftest import SAMPLES, run_cli, start, stop
+from cli_helpers import SAMPLES, run_cli, start, stop
 from typer.testing import CliRunner
 
 from aiorobo.cli import app

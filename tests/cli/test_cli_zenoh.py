@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import SAMPLES, ZenohGraph, free_port, run_cli, run_many, start, stop
+from cli_helpers import SAMPLES, ZenohGraph, free_port, run_cli, run_many, start, stop
 
 FIB = "action_tutorials_interfaces/action/Fibonacci"
 ADD = "example_interfaces/srv/AddTwoInts"

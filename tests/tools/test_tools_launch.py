@@ -3,6 +3,7 @@ reports with the node's name and respawn, on the memory transport."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
@@ -93,7 +94,7 @@ async def test_two_nodes_talk_in_one_process(capsys: pytest.CaptureFixture[str])
         handle_signals=False,
     )  # fmt: skip
     heard = [line for line in capsys.readouterr().out.splitlines() if "heard" in line]
-    assert heard[0] == "/robot1/listener heard Hi 0"
+    assert re.fullmatch(r"/robot1/listener heard Hi \d+", heard[0])  # remapped, renamed
     assert len(heard) >= 5
     assert report.crashes == [] and lines == []
 

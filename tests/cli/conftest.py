@@ -1,0 +1,7 @@
+"""Fixtures of the CLI tests (the helpers live in cli_helpers.py)."""
+
+from __future__ import annotations
+
+from cli_helpers import zenoh_graph
+
+__all__ = ["zenoh_graph"]
