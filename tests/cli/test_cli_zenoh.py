@@ -124,9 +124,12 @@ def test_services(results: dict[str, subprocess.CompletedProcess[str]]) -> None:
 
 def test_actions(results: dict[str, subprocess.CompletedProcess[str]]) -> None:
     assert ok(results, "action_list") == f"/fibonacci [{FIB}]\n"
-    assert ok(results, "action_info") == (
-        "Action: /fibonacci\nAction clients: 0\nAction servers: 1\n    /servers\n"
-    )
+    info = ok(results, "action_info")  # the concurrent send_goal may count as a client
+    assert re.fullmatch(
+        r"Action: /fibonacci\nAction clients: [01]\n(    /_aiorobo_cli_\d+\n)?"
+        r"Action servers: 1\n    /servers\n",
+        info,
+    ), info
     goal = ok(results, "send_goal")
     assert "Goal accepted with ID: " in goal
     assert goal.count("Feedback:") == 4
