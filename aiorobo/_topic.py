@@ -7,6 +7,7 @@ lifespan, deadline and liveliness QoS are applied here, on the node's clock.
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import AsyncIterator, Callable
 from dataclasses import dataclass
@@ -115,6 +116,14 @@ class _Endpoint:
     def _spec(self) -> EndpointSpec:
         return EndpointSpec(self.info, self.msg_type, self._on_event)
 
+    def _adopt_wire_gid(self, link: object) -> None:
+        """Use the GID the transport puts on the wire (rmw_zenoh derives it from the
+        endpoint's liveliness token), so that ``gid``, the graph and ``with_info()`` agree."""
+        wire = getattr(link, "gid", None)
+        if isinstance(wire, bytes) and wire != self.gid:
+            self.gid = wire
+            self.info = dataclasses.replace(self.info, gid=wire)
+
     def _on_event(self, event: EndpointEvent) -> None:
         if isinstance(event, (IncompatibleQoS, IncompatibleType)):
             self.incompatible.append(event)
@@ -195,6 +204,8 @@ class Publisher(_Endpoint, Generic[M]):
         self._seq = 0
         self.last_publish_ns = self._now_ns()
         self._link: PublisherLink = node.context.transport.create_publisher(self._spec())
+        self._adopt_wire_gid(self._link)
+        self._origin = Origin(self.gid, self._origin.lifespan_ns)
         if qos.deadline is not None:
             node._spawn_monitor(self._watch_deadline(), f"deadline of publisher {name}")
         if qos.liveliness is Liveliness.MANUAL_BY_TOPIC and qos.liveliness_lease_duration:
@@ -323,6 +334,7 @@ class Subscription(_Endpoint, Generic[M]):
         self._link: SubscriptionLink = node.context.transport.create_subscription(
             self._spec(), self._channel, raw=self._raw
         )
+        self._adopt_wire_gid(self._link)
         if qos.deadline is not None:
             node._spawn_monitor(self._watch_deadline(), f"deadline of subscription {name}")
 

@@ -34,6 +34,8 @@ async def test_messages_arrive_in_order_with_info(pair: Pair) -> None:
                     break
         assert got == [(f"hello {n}", n + 1) for n in range(5)]
         assert info.publisher_gid == listener.graph.publishers("chatter")[0].gid
+        assert info.publisher_gid == pub.gid == pub.info.gid
+        assert listener.graph.subscriptions("chatter")[0].gid == sub.gid
         assert sub.statistics().received == 5
 
 

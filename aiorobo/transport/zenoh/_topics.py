@@ -134,6 +134,7 @@ class ZenohSubscription(SubscriptionLink):
     ) -> None:
         self.transport = transport
         self.local = local
+        self.gid = local.info.gid  # the wire GID, adopted by the subscription
         self.key = key
         self.channel = channel
         self.msg_type = msg_type
