@@ -57,7 +57,7 @@ runs twice to show it.""",
     ),
     (
         "code",
-        """for attempt in range(2):
+        """for _attempt in range(2):
     talker = await Node("talker").start()
     pub = talker.create_publisher(String, "chatter")
 node_tasks = sorted(t.get_name() for t in asyncio.all_tasks() if t.get_name().startswith("node "))
@@ -70,6 +70,7 @@ print("publishers on /chatter:", sub.publisher_count)""",
         "code",
         """async def add(request):
     return AddTwoInts.Response(sum=request.a + request.b)
+
 
 server = await Node("adder").start()
 server.create_service(AddTwoInts, "add_two_ints", add)
@@ -92,6 +93,7 @@ feedback, with an awaitable result.""",
         yield Fibonacci.Feedback(partial_sequence=seq)
         await anyio.sleep(0.01)
     yield Fibonacci.Result(sequence=seq)
+
 
 server.create_action_server(Fibonacci, "fibonacci", fibonacci)
 action = talker.create_action_client(Fibonacci, "fibonacci")
