@@ -12,6 +12,10 @@ elsewhere), created only when a side must block, so a busy
 stream costs a deque operation per item. Receivers yield to the scheduler every
 :data:`CHECKPOINT_EVERY` items even when data is always ready, so that a hot stream never
 starves other tasks.
+
+``Subscription.__anext__`` (aiorobo._topic) inlines the ready path of :meth:`Channel.get`
+(``_items``, ``_ready_count``, ``_room_waiters``) to save a call per message: keep the two in
+step when changing either.
 """
 
 from __future__ import annotations
@@ -193,20 +197,6 @@ class Channel(Generic[T]):
         self.lost += n
 
     # -- consumer side ------------------------------------------------------------------------
-
-    def poll(self) -> T | None:
-        """Take the oldest item if one is ready and the fairness budget allows, else None.
-
-        The fast path of a receiver: ``item = ch.poll()`` then ``await ch.get()`` if None.
-        """
-        items = self._items
-        if items and self._ready_count < CHECKPOINT_EVERY:
-            self._ready_count += 1
-            item = items.popleft()
-            if self._room_waiters:
-                self._room_waiters.popleft().set()
-            return item
-        return None
 
     def get_nowait(self) -> T:
         """Take the oldest item; raise ``anyio.WouldBlock`` when empty (ClosedError if closed)."""

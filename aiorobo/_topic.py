@@ -379,10 +379,15 @@ class Subscription(_Endpoint, Generic[M]):
         return self
 
     async def __anext__(self) -> M:
-        # the hot path: a ready item costs one sync call
+        # the hot path: Channel.get's ready path, inlined (see aiorobo._channel)
         channel = self._channel
-        sample = channel.poll()
-        if sample is None:
+        items = channel._items
+        if items and channel._ready_count < CHECKPOINT_EVERY:
+            channel._ready_count += 1
+            sample = items.popleft()
+            if channel._room_waiters:
+                channel._room_waiters.popleft().set()
+        else:
             try:
                 sample = await channel.get()
             except ClosedError:
