@@ -88,6 +88,8 @@ class ClientGoalHandle:
             self._outcome = outcome
             if isinstance(outcome, tuple):
                 self._status = outcome[0]
+            elif not self._status.terminal:  # the server went away: the goal's fate is unknown
+                self._status = GoalState.UNKNOWN
         self.client._drain_feedback()
         self._feedback.close()
         self._ended.set()
