@@ -23,6 +23,9 @@ def _parser() -> argparse.ArgumentParser:
     soak.add_argument("--transport", choices=["memory", "zenoh", "both"], default="both")
     report = commands.add_parser("report", help="every check, short; prints the report")
     report.add_argument("--duration", type=float, default=4.0)
+    peer = commands.add_parser("peer", help=argparse.SUPPRESS)
+    peer.add_argument("role", choices=["talker", "listener", "server"])
+    peer.add_argument("endpoint")
     worker = commands.add_parser("worker", help=argparse.SUPPRESS)
     worker.add_argument("--endpoint", required=True)
     worker.add_argument("--part", type=int, required=True)
@@ -36,6 +39,11 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run one command; the exit code is 1 when a check failed, 2 on bad arguments."""
     args = _parser().parse_args(argv)
+    if args.command == "peer":
+        from aiorobo.tools.reliability.faults import run_peer
+
+        anyio.run(run_peer, args.role, args.endpoint)
+        return 0
     if args.command == "worker":
         from aiorobo.tools.reliability.soak import run_worker
 
