@@ -1,0 +1,180 @@
+"""Bad input: fuzzed CDR and .msg text (typed errors only, bounded memory, no hang), forged
+Zenoh samples and liveliness tokens (dropped and counted, the graph stays right), CLI input."""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import struct
+import time
+import tracemalloc
+from collections.abc import Iterator
+
+import anyio
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from typer.testing import CliRunner
+
+import aiorobo
+import zenoh
+from aiorobo import AioroboError, Context, Node
+from aiorobo.cli._app import app
+from aiorobo.tools.reliability.fuzz import CDR_TYPES, fuzz_cdr, fuzz_msg_parser
+from aiorobo.tools.reliability.soak import router_process, zenoh_options
+from aiorobo.transport.zenoh._keys import data_key, dds_type_name
+from interfaces.std_msgs.msg import String
+
+FUZZ_INPUTS = int(os.environ.get("AIOROBO_RELIABILITY_FUZZ_INPUTS", "3000"))
+PEAK_LIMIT = 16 << 20
+
+
+@pytest.mark.parametrize("loop", [fuzz_cdr, fuzz_msg_parser])
+def test_mutation_loop_over_real_samples_gives_typed_errors_only(loop: object) -> None:
+    result = loop(FUZZ_INPUTS, seed=7)  # type: ignore[operator]
+    assert result.inputs == FUZZ_INPUTS
+    assert result.untyped == []
+    assert result.accepted + result.typed_errors == FUZZ_INPUTS
+    assert result.typed_errors > FUZZ_INPUTS // 2 and result.accepted > 0
+    assert result.peak_bytes < PEAK_LIMIT  # forged huge lengths never allocate their size
+    assert result.slowest < 0.5  # no input makes the decoder or the parser hang
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    name=st.sampled_from(CDR_TYPES),
+    count=st.sampled_from([0x7FFFFFFF, 0xFFFFFFFF, 1 << 28, 1 << 20]),
+    tail=st.binary(max_size=32),
+)
+def test_forged_lengths_allocate_nothing_big(name: str, count: int, tail: bytes) -> None:
+    cls = aiorobo.get_interface(name)
+    data = b"\x00\x01\x00\x00" + struct.pack("<I", count) * 3 + tail
+    tracemalloc.start()
+    try:
+        try:
+            aiorobo.deserialize(data, cls)
+        except AioroboError:
+            pass
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 1 << 20
+
+
+# -- forged Zenoh samples and tokens --------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def router() -> Iterator[str]:
+    with router_process() as endpoint:
+        yield endpoint
+
+
+def _raw_session(endpoint: str) -> zenoh.Session:
+    config = zenoh.Config()
+    for key, value in {"mode": "peer", "connect/endpoints": [endpoint],
+                       "listen/endpoints": ["tcp/127.0.0.1:0"],
+                       "scouting/multicast/enabled": False}.items():  # fmt: skip
+        config.insert_json5(key, json.dumps(value))
+    return zenoh.open(config)
+
+
+def _attachment(seq: int) -> bytes:
+    return struct.pack("<qqB16s", seq, time.time_ns(), 16, b"\x01" * 16)
+
+
+@pytest.mark.anyio
+@pytest.mark.parametrize("anyio_backend", ["asyncio"])
+async def test_forged_samples_are_dropped_and_counted(router: str) -> None:
+    good_key = data_key(0, "/forged", dds_type_name("std_msgs/msg/String"), aiorobo.type_hash(String))
+    wrong_hash_key = data_key(0, "/forged", dds_type_name("std_msgs/msg/String"), "RIHS01_" + "0" * 64)
+    valid = aiorobo.serialize(String(data="real"))
+    async with Context(**zenoh_options(router)) as ctx, Node("victim", context=ctx) as node:
+        sub = node.create_subscription(String, "/forged", qos=100)
+        raw = await anyio.to_thread.run_sync(_raw_session, router)
+        try:
+            await anyio.sleep(0.5)  # the raw session learns the subscription
+            forged = [
+                (good_key, valid, None),  # no attachment
+                (good_key, valid, b"\x01\x02\x03"),  # a short attachment
+                (good_key, valid, _attachment(1)[:-1] + b""),  # 32 bytes
+                (good_key, valid, struct.pack("<qqB16s", 1, 0, 15, bytes(16))),  # bad length
+                (wrong_hash_key, valid, _attachment(1)),  # another type hash
+                (good_key, b"\x00\x01\x00\x00" + os.urandom(4 << 20), _attachment(2)),  # 4 MB junk
+                (good_key, b"\x00\x01\x00\x00\xff\xff\xff\x7f", _attachment(3)),  # forged length
+                (good_key, b"", _attachment(4)),  # empty payload
+            ]
+            for key, payload, attachment in forged:
+                raw.put(key, payload, attachment=attachment)
+            raw.put(good_key, valid, attachment=_attachment(5))
+            with anyio.fail_after(5):
+                msg = await sub.receive()
+                while sub.statistics().dropped < len(forged):
+                    await anyio.sleep(0.02)
+            assert msg.data == "real"
+            await anyio.sleep(0.2)
+            stats = sub.statistics()
+            assert stats.dropped == len(forged) and stats.received == 1
+        finally:
+            raw.close()
+
+
+@pytest.mark.anyio
+@pytest.mark.parametrize("anyio_backend", ["asyncio"])
+async def test_malformed_liveliness_tokens_leave_the_graph_right(
+    router: str, caplog: pytest.LogCaptureFixture
+) -> None:
+    zid = "abc123"
+    bad = [
+        f"@ros2_lv/0/{zid}/0/0/NN/%/%",  # a node token without its name
+        f"@ros2_lv/0/{zid}/x/0/NN/%/%/bad_nid",  # a nid that is not a number
+        f"@ros2_lv/0/{zid}/1/2/ZZ/%/%/bad_kind/%t/std_msgs::msg::dds_::String_/RIHS01_00/::,10:,:,:,,",
+        f"@ros2_lv/0/{zid}/1/3/MP/%/%/short/%t",  # an entity with too few chunks
+        f"@ros2_lv/0/{zid}/1/4/MP/%/%/bad_qos/%t/std_msgs::msg::dds_::String_/RIHS01_00/nonsense",
+        f"@ros2_lv/0/{zid}/1/5/MS/%/%/bad_qos2/%t/std_msgs::msg::dds_::String_/RIHS01_00/9:9:9,x:,:,:,,",
+    ]
+    good = f"@ros2_lv/0/{zid}/7/7/NN/%/%/ok_node"
+    with caplog.at_level(logging.WARNING, logger="aiorobo.transport.zenoh"):
+        async with Context(**zenoh_options(router)) as ctx, Node("observer", context=ctx) as node:
+            raw = await anyio.to_thread.run_sync(_raw_session, router)
+            try:
+                tokens = [raw.liveliness().declare_token(key) for key in bad]
+                ok = raw.liveliness().declare_token(good)
+                assert await node.graph.wait_for_node("/ok_node", timeout=5)
+                await anyio.sleep(0.3)
+                assert set(node.graph.node_names()) == {"/observer", "/ok_node"}
+                assert "/t" not in node.graph.topic_names_and_types()
+                assert node.graph.publishers("/t") == node.graph.subscriptions("/t") == []
+                ok.undeclare()
+                with anyio.fail_after(5):
+                    while "/ok_node" in node.graph.node_names():
+                        await anyio.sleep(0.05)
+                for token in tokens:
+                    token.undeclare()
+            finally:
+                raw.close()
+    ignored = [r for r in caplog.records if "invalid liveliness token" in r.getMessage()]
+    assert len(ignored) == len(bad)  # each one dropped and reported once
+
+
+# -- CLI input ------------------------------------------------------------------------------
+
+runner = CliRunner()
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["topic", "pub", "/x", "std_msgs/msg/String", "data: [unclosed"], "invalid YAML"),
+        (["topic", "pub", "/x", "std_msgs/msg/String", "[1, 2]"], "error: "),
+        (["--transport", "memory", "topic", "pub", "bad name!", "std_msgs/msg/String", "{}"], ""),
+        (["--transport", "memory", "topic", "pub", "/x", "nope_msgs/msg/Nope", "{}"], "unknown"),
+        (["reliability", "soak", "--transport", "carrier-pigeon", "--duration", "1"], "unknown"),
+        (["reliability", "soak", "--duration", "-1"], ""),
+    ],
+)
+def test_bad_cli_input_is_a_clear_error_with_exit_code_2(args: list[str], message: str) -> None:
+    result = runner.invoke(app, args)
+    assert result.exit_code == 2, result.output
+    assert message in result.output
