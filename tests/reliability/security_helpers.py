@@ -54,11 +54,21 @@ def access_control(trusted: list[str], others_may: list[str]) -> dict[str, Any]:
         "enabled": True,
         "default_permission": "deny",
         "rules": [
-            {"id": "everything", "messages": ALL_MESSAGES, "flows": ["ingress", "egress"],
-             "permission": "allow", "key_exprs": ["**", "@ros2_lv/**"]},
-            {"id": "public", "messages": ALL_MESSAGES, "flows": ["ingress", "egress"],
-             "permission": "allow", "key_exprs": others_may},
-        ],  # fmt: skip
+            {
+                "id": "everything",
+                "messages": ALL_MESSAGES,
+                "flows": ["ingress", "egress"],
+                "permission": "allow",
+                "key_exprs": ["**", "@ros2_lv/**"],
+            },
+            {
+                "id": "public",
+                "messages": ALL_MESSAGES,
+                "flows": ["ingress", "egress"],
+                "permission": "allow",
+                "key_exprs": others_may,
+            },
+        ],
         "subjects": [
             {"id": "trusted", "cert_common_names": trusted},
             {"id": "anyone", "link_protocols": ["tls"]},

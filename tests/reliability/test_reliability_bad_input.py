@@ -3,6 +3,7 @@ Zenoh samples and liveliness tokens (dropped and counted, the graph stays right)
 
 from __future__ import annotations
 
+import contextlib
 import json
 import logging
 import os
@@ -13,12 +14,12 @@ from collections.abc import Iterator
 
 import anyio
 import pytest
+import zenoh
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from typer.testing import CliRunner
 
 import aiorobo
-import zenoh
 from aiorobo import AioroboError, Context, Node
 from aiorobo.cli._app import app
 from aiorobo.tools.reliability.fuzz import CDR_TYPES, fuzz_cdr, fuzz_msg_parser
@@ -52,10 +53,8 @@ def test_forged_lengths_allocate_nothing_big(name: str, count: int, tail: bytes)
     data = b"\x00\x01\x00\x00" + struct.pack("<I", count) * 3 + tail
     tracemalloc.start()
     try:
-        try:
+        with contextlib.suppress(AioroboError):
             aiorobo.deserialize(data, cls)
-        except AioroboError:
-            pass
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
@@ -87,8 +86,12 @@ def _attachment(seq: int) -> bytes:
 @pytest.mark.anyio
 @pytest.mark.parametrize("anyio_backend", ["asyncio"])
 async def test_forged_samples_are_dropped_and_counted(router: str) -> None:
-    good_key = data_key(0, "/forged", dds_type_name("std_msgs/msg/String"), aiorobo.type_hash(String))
-    wrong_hash_key = data_key(0, "/forged", dds_type_name("std_msgs/msg/String"), "RIHS01_" + "0" * 64)
+    good_key = data_key(
+        0, "/forged", dds_type_name("std_msgs/msg/String"), aiorobo.type_hash(String)
+    )
+    wrong_hash_key = data_key(
+        0, "/forged", dds_type_name("std_msgs/msg/String"), "RIHS01_" + "0" * 64
+    )
     valid = aiorobo.serialize(String(data="real"))
     async with Context(**zenoh_options(router)) as ctx, Node("victim", context=ctx) as node:
         sub = node.create_subscription(String, "/forged", qos=100)

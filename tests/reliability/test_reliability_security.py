@@ -14,10 +14,10 @@ from typing import Any
 
 import anyio
 import pytest
+import zenoh
 from security_helpers import access_control, make_certs, tls_settings
 
 import aiorobo
-import zenoh
 from aiorobo import Context, Node
 from aiorobo.tools.reliability.soak import free_port, stop_process
 from aiorobo.transport.zenoh._keys import data_key, dds_type_name
@@ -161,14 +161,16 @@ async def test_a_certificate_of_another_ca_cannot_connect(tmp_path: Path) -> Non
     make_certs(theirs, ["intruder"])
     endpoint = f"tls/127.0.0.1:{free_port()}"
     config = {**NO_MULTICAST, **tls_settings(ours, "node")}
-    async with Context("zenoh", connect=[], listen=[endpoint], config=config) as ctx:
-        async with Node("guarded", context=ctx) as node:
-            node.create_publisher(String, "/secret", qos=10)
-            settings = {"mode": "client", "connect/endpoints": [endpoint], **NO_MULTICAST,
-                        **tls_settings(theirs, "intruder")}  # fmt: skip
-            zconfig = zenoh.Config()
-            for key, value in settings.items():
-                zconfig.insert_json5(key, json.dumps(value))
-            with pytest.raises(zenoh.ZError):  # the TLS handshake fails: no session at all
-                session = await anyio.to_thread.run_sync(zenoh.open, zconfig)
-                session.close()
+    async with (
+        Context("zenoh", connect=[], listen=[endpoint], config=config) as ctx,
+        Node("guarded", context=ctx) as node,
+    ):
+        node.create_publisher(String, "/secret", qos=10)
+        settings = {"mode": "client", "connect/endpoints": [endpoint], **NO_MULTICAST,
+                    **tls_settings(theirs, "intruder")}  # fmt: skip
+        zconfig = zenoh.Config()
+        for key, value in settings.items():
+            zconfig.insert_json5(key, json.dumps(value))
+        with pytest.raises(zenoh.ZError):  # the TLS handshake fails: no session at all
+            session = await anyio.to_thread.run_sync(zenoh.open, zconfig)
+            session.close()

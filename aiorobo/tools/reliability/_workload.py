@@ -19,7 +19,7 @@ import anyio
 from aiorobo._context import Context
 from aiorobo._errors import AioroboError
 from aiorobo._node import Node
-from aiorobo.qos import QoS, History, Reliability
+from aiorobo.qos import History, QoS, Reliability
 from aiorobo.tools.reliability._metrics import settled_rss, task_count
 
 __all__ = ["QOS_CLASSES", "SoakPlan", "TopicPlan", "run_part"]
@@ -70,9 +70,7 @@ class SoakPlan:
             subscriber = (i + 1 + i // self.nodes) % self.nodes
             if subscriber == publisher:
                 subscriber = (subscriber + 1) % self.nodes
-            plans.append(
-                TopicPlan(f"/soak/t{i}", rate, _CLASS_NAMES[i % 3], publisher, subscriber)
-            )
+            plans.append(TopicPlan(f"/soak/t{i}", rate, _CLASS_NAMES[i % 3], publisher, subscriber))
         return plans
 
     def offered_rate(self) -> float:
@@ -209,12 +207,22 @@ async def run_part(
                 nodes[n] = await stack.enter_async_context(Node(f"soak{n}", context=ctx))
                 _servers(nodes[n], n, plan, AddTwoInts, Fibonacci)
         pubs = [
-            (nodes[t.publisher_node].create_publisher(String, t.name, qos=QOS_CLASSES[t.qos_class]), t)
+            (
+                nodes[t.publisher_node].create_publisher(
+                    String, t.name, qos=QOS_CLASSES[t.qos_class]
+                ),
+                t,
+            )
             for t in topics
             if t.publisher_node in nodes
         ]
         sub_objs = [
-            (nodes[t.subscriber_node].create_subscription(String, t.name, qos=QOS_CLASSES[t.qos_class]), t)
+            (
+                nodes[t.subscriber_node].create_subscription(
+                    String, t.name, qos=QOS_CLASSES[t.qos_class]
+                ),
+                t,
+            )
             for t in topics
             if t.subscriber_node in nodes
         ]

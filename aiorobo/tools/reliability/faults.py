@@ -127,7 +127,9 @@ async def fault_publisher(endpoint: str) -> FaultOutcome:
                 resumed = await _grows(lambda: sub.statistics().received)
                 tg.cancel_scope.cancel()
         ok = flowing and gone and resumed
-        return FaultOutcome("kill publisher", ok, f"left the graph {gone}, new one reached {resumed}")
+        return FaultOutcome(
+            "kill publisher", ok, f"left the graph {gone}, new one reached {resumed}"
+        )
     finally:
         stop_process(talker)
 
@@ -198,7 +200,9 @@ async def fault_server(endpoint: str) -> FaultOutcome:
                 ended[name + "_at"] = f"{time.monotonic():.3f}"
 
             async with anyio.create_task_group() as tg:
-                tg.start_soon(outcome, "call", lambda: client.call(AddTwoInts.Request(), timeout=30))
+                tg.start_soon(
+                    outcome, "call", lambda: client.call(AddTwoInts.Request(), timeout=30)
+                )
                 tg.start_soon(outcome, "goal", goal.result)
                 await anyio.sleep(0.3)
                 killed = time.monotonic()
@@ -236,11 +240,15 @@ async def fault_router(endpoint: str) -> FaultOutcome:
                 router.wait()
                 direct = await _grows(lambda: sub.statistics().received, by=50)
                 router = start_router(port)
-                async with Context(**zenoh_options(endpoint)) as late_ctx:
-                    async with Node("f_late", context=late_ctx) as late:
-                        late_sub = late.create_subscription(String, "/f/chatter", qos=KEEP_ALL)
-                        tg.start_soon(_drain, late_sub)
-                        rejoined = await _grows(lambda: late_sub.statistics().received, by=5, timeout=10)
+                async with (
+                    Context(**zenoh_options(endpoint)) as late_ctx,
+                    Node("f_late", context=late_ctx) as late,
+                ):
+                    late_sub = late.create_subscription(String, "/f/chatter", qos=KEEP_ALL)
+                    tg.start_soon(_drain, late_sub)
+                    rejoined = await _grows(
+                        lambda: late_sub.statistics().received, by=5, timeout=10
+                    )
                 tg.cancel_scope.cancel()
         ok = flowing and direct and rejoined
         return FaultOutcome("kill router", ok, f"peers kept talking {direct}, rejoined {rejoined}")

@@ -42,7 +42,9 @@ class ReliabilityReport:
         if self.faults:
             survived = sum(f.survived for f in self.faults)
             out.append(f"faults injected {len(self.faults)}, survived {survived}:")
-            out += [f"  {'ok  ' if f.survived else 'FAIL'} {f.name}: {f.detail}" for f in self.faults]
+            out += [
+                f"  {'ok  ' if f.survived else 'FAIL'} {f.name}: {f.detail}" for f in self.faults
+            ]
         out += [f.line() for f in self.fuzz]
         peaks = [s.peak_rss for s in self.soaks]
         if peaks:

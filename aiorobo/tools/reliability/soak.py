@@ -67,8 +67,14 @@ def _clean_env() -> dict[str, str]:
 def start_router(port: int, *extra: str) -> subprocess.Popen[str]:
     """A loopback router subprocess on ``port``, started and listening."""
     proc = subprocess.Popen(
-        [sys.executable, "-m", "aiorobo.transport.zenoh.router"]
-        + ["--listen", f"tcp/127.0.0.1:{port}", *extra],
+        [
+            sys.executable,
+            "-m",
+            "aiorobo.transport.zenoh.router",
+            "--listen",
+            f"tcp/127.0.0.1:{port}",
+            *extra,
+        ],
         stdout=subprocess.PIPE,
         text=True,
         env=_clean_env(),
@@ -173,7 +179,9 @@ class SoakResult:
             found.append(f"RELIABLE KEEP_ALL lost {keep_all.sent - keep_all.received} messages")
         for name, c in self.classes.items():
             if c.sent != c.received + c.dropped or c.reordered:
-                found.append(f"{name}: sent {c.sent} != received {c.received} + dropped {c.dropped}")
+                found.append(
+                    f"{name}: sent {c.sent} != received {c.received} + dropped {c.dropped}"
+                )
         for growth in self.rss_growth:
             if growth >= RSS_GROWTH_LIMIT:
                 found.append(f"RSS grew {growth / 1e6:.2f} MB over the second half")
@@ -203,7 +211,9 @@ class SoakResult:
             f"succeeded {self.goals['succeeded']:,} failed {self.goals['failed']:,}"
         )
         growth = ", ".join(f"{g / 1e3:+.0f} kB" for g in self.rss_growth)
-        out.append(f"  RSS growth over the second half: {growth}; peak {self.peak_rss / 1e6:.1f} MB")
+        out.append(
+            f"  RSS growth over the second half: {growth}; peak {self.peak_rss / 1e6:.1f} MB"
+        )
         out.append(f"  tasks before/after: {self.tasks}")
         return out
 
@@ -278,7 +288,7 @@ def _read_result(proc: subprocess.Popen[str], timeout: float) -> dict[str, Any]:
             break
         if line.startswith("result "):
             return dict(json.loads(line[len("result ") :]))
-    raise RuntimeError(f"soak worker {proc.args} gave no result")
+    raise RuntimeError(f"soak worker {proc.args!r} gave no result")
 
 
 def _soak_zenoh(plan: SoakPlan, duration: float, drain: float, processes: int) -> SoakResult:
@@ -288,10 +298,24 @@ def _soak_zenoh(plan: SoakPlan, duration: float, drain: float, processes: int) -
         plan = _capped(plan, capacity, keep_all, processes)
         workers = [
             subprocess.Popen(
-                [sys.executable, "-m", "aiorobo.tools.reliability", "worker"]
-                + ["--endpoint", endpoint, "--part", str(k), "--parts", str(processes)]
-                + ["--duration", str(duration), "--drain", str(drain)]
-                + ["--scale", repr(plan.rate_scale)],
+                [
+                    sys.executable,
+                    "-m",
+                    "aiorobo.tools.reliability",
+                    "worker",
+                    "--endpoint",
+                    endpoint,
+                    "--part",
+                    str(k),
+                    "--parts",
+                    str(processes),
+                    "--duration",
+                    str(duration),
+                    "--drain",
+                    str(drain),
+                    "--scale",
+                    repr(plan.rate_scale),
+                ],
                 stdin=subprocess.PIPE,
                 stdout=subprocess.PIPE,
                 text=True,
