@@ -323,12 +323,13 @@ async def run_launch(
     child_env = dict(env) if env is not None else _child_env(launch.base)
     async with context, anyio.create_task_group() as group:
         async with anyio.create_task_group() as nodes:
+            # signals are caught before any node starts, so an early Ctrl-C is not lost
+            await group.start(_stop_after, nodes.cancel_scope, duration, handle_signals, echo)
             for entry in launch.nodes:
                 if entry.process:
                     nodes.start_soon(_run_process, entry, launch.base, child_env, report, echo)
                 else:
                     nodes.start_soon(_run_in_process, entry, launch.base, context, report, echo)
-            group.start_soon(_stop_after, nodes.cancel_scope, duration, handle_signals, echo)
         group.cancel_scope.cancel()
     return report
 
@@ -338,13 +339,17 @@ async def _stop_after(
     duration: float | None,
     handle_signals: bool,
     echo: Callable[[str], None],
+    *,
+    task_status: anyio.abc.TaskStatus[None] = anyio.TASK_STATUS_IGNORED,
 ) -> None:
     with anyio.move_on_after(duration):
         if handle_signals:
             with anyio.open_signal_receiver(signal.SIGINT, signal.SIGTERM) as signals:
+                task_status.started()
                 async for signum in signals:
                     echo(f"[launch] {signal.Signals(signum).name}: stopping every node")
                     break
         else:
+            task_status.started()
             await anyio.sleep_forever()
     scope.cancel()

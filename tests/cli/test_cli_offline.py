@@ -139,7 +139,10 @@ def test_launch_on_memory_stops_on_sigint(tmp_path: os.PathLike[str]) -> None:
     while "heard" not in first and time.monotonic() < deadline:
         first = process.stdout.readline()
     process.send_signal(signal.SIGINT)
-    out, err = stop(process)
+    try:  # one SIGINT only: stop() would send a second one if shutdown took a moment
+        out, err = process.communicate(timeout=20)
+    finally:
+        stop(process)
     assert re.fullmatch(r"/r/listener heard Hello \d+\n", first)
     assert "[launch] SIGINT: stopping every node" in out
     assert process.returncode == 0, err
