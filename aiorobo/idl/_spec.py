@@ -140,8 +140,25 @@ class Constant:
     value_text: str = ""
 
 
+class _Named:
+    """``package`` and ``short_name`` of a spec with a canonical ``name``."""
+
+    __slots__ = ()
+    name: str
+
+    @property
+    def package(self) -> str:
+        """The package part of the name (``std_msgs``)."""
+        return self.name.split("/", 1)[0]
+
+    @property
+    def short_name(self) -> str:
+        """The last part of the name (``String``, ``AddTwoInts_Request``, ``Fibonacci``)."""
+        return self.name.rsplit("/", 1)[-1]
+
+
 @dataclass(frozen=True, slots=True)
-class MessageSpec:
+class MessageSpec(_Named):
     """A message type: its canonical name, fields in declaration order, and constants.
 
     An empty message has ``fields == ()``; ``wire_fields`` adds ROS 2's synthetic
@@ -155,16 +172,6 @@ class MessageSpec:
     constants: tuple[Constant, ...] = ()
     source: str = ""
     path: str | None = field(default=None, compare=False)
-
-    @property
-    def package(self) -> str:
-        """The package part of the name (``std_msgs``)."""
-        return self.name.split("/", 1)[0]
-
-    @property
-    def short_name(self) -> str:
-        """The last part of the name (``String``, ``AddTwoInts_Request``)."""
-        return self.name.rsplit("/", 1)[-1]
 
     @property
     def wire_fields(self) -> tuple[Field, ...]:
@@ -183,7 +190,7 @@ class MessageSpec:
 
 
 @dataclass(frozen=True, slots=True)
-class ServiceSpec:
+class ServiceSpec(_Named):
     """A service ``pkg/srv/Name`` with its Request, Response and implicit Event message."""
 
     name: str
@@ -193,23 +200,13 @@ class ServiceSpec:
     source: str = ""
     path: str | None = field(default=None, compare=False)
 
-    @property
-    def package(self) -> str:
-        """The package part of the name."""
-        return self.name.split("/", 1)[0]
-
-    @property
-    def short_name(self) -> str:
-        """The last part of the name (``AddTwoInts``)."""
-        return self.name.rsplit("/", 1)[-1]
-
     def messages(self) -> tuple[MessageSpec, ...]:
         """The derived message types: Request, Response, Event."""
         return (self.request, self.response, self.event)
 
 
 @dataclass(frozen=True, slots=True)
-class ActionSpec:
+class ActionSpec(_Named):
     """An action ``pkg/action/Name`` and all of its derived types (rcl_action's layout)."""
 
     name: str
@@ -221,16 +218,6 @@ class ActionSpec:
     feedback_message: MessageSpec
     source: str = ""
     path: str | None = field(default=None, compare=False)
-
-    @property
-    def package(self) -> str:
-        """The package part of the name."""
-        return self.name.split("/", 1)[0]
-
-    @property
-    def short_name(self) -> str:
-        """The last part of the name (``Fibonacci``)."""
-        return self.name.rsplit("/", 1)[-1]
 
     def messages(self) -> tuple[MessageSpec, ...]:
         """Every derived message type, services' Request/Response/Event included."""

@@ -5,6 +5,8 @@ control, so nothing is dropped) to a receiver process that is one of
   raw       a zenoh-python callback that only counts,
   rosbags   a hand-written zenoh-python callback decoding the CDR with rosbags,
   aiorobo   an aiorobo Subscription over the Zenoh transport (async for ... count).
+Each receiver counts from its first sample to its last; aiorobo's counts only what ``async for``
+yields on its loop (a KEEP_LAST(1000) subscription: samples it loses are reported, not counted).
 Latency: ping-pong medians (>= 1000 round trips), raw zenoh echo vs aiorobo echo, interleaved.
 Every session: peer mode, tcp/127.0.0.1 only, multicast scouting off, shared memory OFF.
 
@@ -21,7 +23,7 @@ import sys
 import threading
 import time
 
-SMALL_N, LARGE_N, RTT_N = 100_000, 1_000, 1_000
+SMALL_N, LARGE_N, RTT_N, RUNS = 100_000, 1_000, 1_000, 3
 
 
 def _port() -> int:
@@ -63,6 +65,7 @@ def receiver(kind: str, size: str, port: int, count: int) -> None:
     listen = [f"tcp/127.0.0.1:{port}"]
     done = threading.Event()
     stamps: list[float] = []
+    received, dropped = [count], [0]
     if kind == "aiorobo":
         import anyio
 
@@ -77,14 +80,27 @@ def receiver(kind: str, size: str, port: int, count: int) -> None:
             async with Context("zenoh", **opts) as ctx, Node("sink", context=ctx) as node:
                 sub = node.create_subscription(get_interface(type_name), "bench", qos=qos)
                 print("ready", flush=True)
-                n = 0
-                async for _ in sub:
-                    n += 1
-                    if n == 1:
-                        stamps.append(time.perf_counter())
-                    if n == count:
-                        stamps.append(time.perf_counter())
-                        return
+                n, last = 0, [time.perf_counter()]
+
+                async def watchdog(scope: anyio.CancelScope) -> None:
+                    # samples lost under KEEP_LAST never arrive: stop after 2 s without any
+                    while time.perf_counter() - last[0] < (60 if n == 0 else 2):
+                        await anyio.sleep(0.25)
+                    scope.cancel()
+
+                async with anyio.create_task_group() as tg:
+                    tg.start_soon(watchdog, tg.cancel_scope)
+                    async for _ in sub:
+                        n += 1
+                        last[0] = time.perf_counter()
+                        if n == 1:
+                            stamps.append(last[0])
+                        if n == count:
+                            break
+                    tg.cancel_scope.cancel()
+                stamps.append(last[0])
+                received[0] = n
+                dropped[0] = sub.statistics().dropped
 
         anyio.run(run)
     else:
@@ -109,8 +125,10 @@ def receiver(kind: str, size: str, port: int, count: int) -> None:
 
         _sub = session.declare_subscriber(key, zenoh.handlers.Callback(on_sample, indirect=False))
         print("ready", flush=True)
-        done.wait(120)
-    print(json.dumps({"seconds": stamps[-1] - stamps[0], "count": count}), flush=True)
+        if not done.wait(120):
+            received[0] = n[0]
+    seconds = stamps[-1] - stamps[0] if len(stamps) == 2 else float("inf")
+    print(json.dumps({"seconds": seconds, "count": received[0], "dropped": dropped[0]}), flush=True)
 
 
 def sender(size: str, port: int, count: int) -> None:
@@ -172,18 +190,24 @@ def _child(*args: str) -> subprocess.Popen[str]:
     return proc
 
 
-def throughput(kind: str, size: str, count: int) -> float:
+def throughput(kind: str, size: str, count: int) -> tuple[float, int]:
+    """(messages received per second, messages lost) for one receiver process of ``kind``."""
     port = _port()
     rx = _child("receiver", kind, size, str(port), str(count))
     tx = subprocess.Popen([sys.executable, __file__, "sender", size, str(port), str(count)])
     try:
         assert rx.stdout is not None
         result = json.loads(rx.stdout.readline())
-        return count / result["seconds"]
+        return result["count"] / result["seconds"], count - result["count"]
     finally:
         for proc in (tx, rx):
             proc.kill()
             proc.wait()
+
+
+def _spread(values: list[float]) -> str:
+    """``median (min-max)`` of a few runs."""
+    return f"{statistics.median(values):.0f} ({min(values):.0f}-{max(values):.0f})"
 
 
 def ping(kind: str, rounds: int) -> float:
@@ -241,21 +265,40 @@ def ping(kind: str, rounds: int) -> float:
 def main() -> None:
     quick = "--quick" in sys.argv
     small_n, large_n = (SMALL_N // 5, LARGE_N // 5) if quick else (SMALL_N, LARGE_N)
-    print("Zenoh benchmark: two processes, tcp/127.0.0.1, multicast off, shared memory OFF")
+    runs = 1 if quick else RUNS
+    print(
+        "Zenoh benchmark: two processes, tcp/127.0.0.1, multicast off, shared memory OFF, "
+        f"median (min-max) of {runs} interleaved runs"
+    )
+    kinds = ("raw", "rosbags", "aiorobo")
     for size, count in (("small", small_n), ("large", large_n)):
-        rates = {k: throughput(k, size, count) for k in ("raw", "rosbags", "aiorobo")}
+        rates: dict[str, list[float]] = {k: [] for k in kinds}
+        lost = 0
+        for _ in range(runs):
+            for kind in kinds:
+                rate, missing = throughput(kind, size, count)
+                rates[kind].append(rate)
+                lost += missing if kind == "aiorobo" else 0
+        med = {k: statistics.median(v) for k, v in rates.items()}
         label = "64 B" if size == "small" else "1 MB"
         print(
-            f"{label:>5}: raw {rates['raw']:>9.0f}/s  rosbags {rates['rosbags']:>9.0f}/s  "
-            f"aiorobo {rates['aiorobo']:>9.0f}/s  -> {rates['aiorobo'] / rates['rosbags']:.2f}x "
-            f"hand-written, {rates['aiorobo'] / rates['raw']:.2f}x raw counting"
+            f"{label:>5} msgs/s: raw {_spread(rates['raw'])}  rosbags {_spread(rates['rosbags'])}"
+            f"  aiorobo {_spread(rates['aiorobo'])} ({lost} of {runs * count} lost)"
         )
-    raw_rtt, ours_rtt = [], []
-    for _ in range(2):  # interleaved runs
+        print(
+            f"       -> aiorobo {med['aiorobo'] / med['rosbags']:.2f}x hand-written, "
+            f"{med['aiorobo'] / med['raw']:.2f}x raw counting"
+        )
+    raw_rtt: list[float] = []
+    ours_rtt: list[float] = []
+    for _ in range(max(runs, 2)):  # interleaved runs
         raw_rtt.append(ping("raw", RTT_N))
         ours_rtt.append(ping("aiorobo", RTT_N))
     r, o = statistics.median(raw_rtt), statistics.median(ours_rtt)
-    print(f"64 B RTT median: raw {r:.0f} µs, aiorobo {o:.0f} µs -> {o / r:.2f}x raw")
+    print(
+        f"64 B RTT median (µs): raw {_spread(raw_rtt)}, aiorobo {_spread(ours_rtt)} "
+        f"-> {o / r:.2f}x raw"
+    )
 
 
 if __name__ == "__main__":
