@@ -131,19 +131,32 @@ class LoopCaller:
 class SampleInbox:
     """Samples from Zenoh threads on their way into one subscription's channel.
 
+    Other threads only queue what they receive (:meth:`offer`); the loop turns a whole batch
+    into channel items at once with ``accept`` (``None`` for an item to drop, which ``accept``
+    counts itself), so the per-sample work and the GIL stay on one thread.
     KEEP_LAST: at most ``depth`` samples wait; beyond that the oldest is dropped and counted.
-    KEEP_ALL: a Zenoh thread waits up to ``wait`` seconds for room (queue plus channel below
-    ``depth``), then drops the sample and counts it; it never waits on the loop's own thread.
+    KEEP_ALL: a thread waits up to ``wait`` seconds for room (queue plus channel below
+    ``depth``), then drops the sample and counts it; while it finds no room after such a
+    timeout it drops at once (so a stalled loop costs one ``wait``, not one per sample). It
+    never waits on the loop's own thread.
     """
 
-    def __init__(self, channel: Channel[Any], *, wait: float = 1.0) -> None:
+    def __init__(
+        self,
+        channel: Channel[Any],
+        *,
+        wait: float = 1.0,
+        accept: Callable[[Any], Any] | None = None,
+    ) -> None:
         self.channel = channel
         self.depth = channel.depth
         self.keep_all = channel.keep_all
         self.wait = wait
+        self._accept = accept
         self._pending: deque[Any] = deque()
         self._lock = threading.Lock()
         self._lost = 0
+        self._stalled = False
         self._waker = _Waker(self._drain, lambda: bool(self._pending or self._lost))
 
     def count_lost(self, n: int = 1) -> None:
@@ -154,6 +167,7 @@ class SampleInbox:
 
     def offer(self, sample: Any) -> None:
         """Queue ``sample`` from any thread."""
+        ident = threading.get_ident()
         pending = self._pending
         if self.keep_all:
             self._offer_waiting(sample)
@@ -165,7 +179,7 @@ class SampleInbox:
             except IndexError:
                 pass
         pending.append(sample)
-        if threading.get_ident() == self._waker.loop_thread:
+        if ident == self._waker.loop_thread:
             self._drain()
         else:
             self._waker.wake()
@@ -178,8 +192,9 @@ class SampleInbox:
             with self._lock:
                 if len(pending) + len(channel) < self.depth or channel.closed:
                     pending.append(sample)
+                    self._stalled = False
                     break
-            if on_loop:
+            if on_loop or self._stalled:
                 self._lost += 1
                 self._waker.wake()
                 return
@@ -189,6 +204,7 @@ class SampleInbox:
                 self._waker.wake()
             elif now >= deadline:
                 self._lost += 1
+                self._stalled = True
                 self._waker.wake()
                 return
             time.sleep(0.0005)
@@ -198,7 +214,7 @@ class SampleInbox:
             self._waker.wake()
 
     def _drain(self) -> int:
-        channel, pending = self.channel, self._pending
+        channel, pending, accept = self.channel, self._pending, self._accept
         handled = len(pending)
         if self._lost:
             lost, self._lost = self._lost, 0
@@ -209,11 +225,18 @@ class SampleInbox:
         if self.keep_all:
             with self._lock:
                 while pending:
-                    if not channel.offer(pending[0]):
+                    item = pending[0] if accept is None else accept(pending[0])
+                    if item is not None and not channel.offer(item):
                         break  # cannot happen while offers respect the bound
                     pending.popleft()
             return handled
-        push = channel.push
+        push, pop = channel.push, pending.popleft
+        if accept is None:
+            while pending:
+                push(pop())
+            return handled
         while pending:
-            push(pending.popleft())
+            item = accept(pop())
+            if item is not None:
+                push(item)
         return handled

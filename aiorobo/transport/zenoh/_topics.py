@@ -1,14 +1,16 @@
 """Publishers and subscriptions over Zenoh, in rmw_zenoh's format.
 
 A publisher serializes each message once and puts the CDR bytes with the 33-byte attachment.
-A subscription checks each sample (attachment, type hash in the key, CDR) on the Zenoh thread
-that delivers it, then hands it to the loop through a :class:`SampleInbox`. Malformed samples
-are dropped, counted in the channel's ``dropped`` and logged once per source.
+A subscription's Zenoh callback only copies each sample's bytes into a :class:`SampleInbox`;
+the loop then checks a whole batch (attachment, type hash in the key, CDR) and decodes it, so a
+Zenoh thread holds the GIL only briefly per sample. Malformed samples are dropped, counted in
+the channel's ``dropped`` and logged once per source.
 """
 
 from __future__ import annotations
 
 import logging
+import struct
 from typing import TYPE_CHECKING, Any
 
 import anyio
@@ -33,6 +35,7 @@ __all__ = ["ZenohPublisher", "ZenohSubscription"]
 
 _log = logging.getLogger("aiorobo.transport.zenoh")
 _NS = 1_000_000_000
+_ATTACHMENT = struct.Struct("<qqB16s")  # the layout of _attachment, unpacked inline here
 
 
 def _serialize(msg: Any) -> bytes:
@@ -139,10 +142,13 @@ class ZenohSubscription(SubscriptionLink):
         self.channel = channel
         self.msg_type = msg_type
         self.raw = raw
-        self.inbox = SampleInbox(channel, wait=transport.keep_all_wait)
+        self.inbox = SampleInbox(channel, wait=transport.keep_all_wait, accept=self._accept)
         self._check_key = subscribe_key != key and not raw
-        self._origins: dict[bytes, Origin] = {}
+        self._key_expr = zenoh.KeyExpr(key)
+        self._origins: dict[bytes, Origin] = {}  # publishers the graph knows -> their Origin
         self._bad_sources: set[str] = set()
+        self._graph = transport.graph
+        self._refused = local.refused
         if not raw:
             from aiorobo.codec import deserialize
 
@@ -167,8 +173,22 @@ class ZenohSubscription(SubscriptionLink):
 
     # -- on a Zenoh thread -------------------------------------------------------------------
 
+    def _on_sample(self, sample: zenoh.Sample) -> None:
+        """Copy the sample's bytes out (a held Sample pins Zenoh's receive buffer) and queue
+        them; everything else happens on the loop, a batch at a time."""
+        attachment = sample.attachment
+        self.inbox.offer(
+            (
+                None if attachment is None else attachment.to_bytes(),
+                sample.payload.to_bytes(),
+                sample.key_expr,
+            )
+        )
+
+    # -- on the loop: checking and decoding ----------------------------------------------------
+
     def _bad(self, source: str, why: str) -> None:
-        self.inbox.count_lost()
+        self.channel.count_drop(1)
         if source not in self._bad_sources:
             self._bad_sources.add(source)
             _log.warning(
@@ -179,40 +199,48 @@ class ZenohSubscription(SubscriptionLink):
                 why,
             )
 
-    def _origin(self, gid: bytes) -> Origin:
-        origin = self._origins.get(gid)
-        if origin is None:
-            info = self.transport.graph.endpoint(gid)
-            if info is None:
-                return Origin(gid)
-            lifespan = info.qos.lifespan
-            origin = self._origins[gid] = Origin(gid, round(lifespan * _NS) if lifespan else 0)
-        return origin
-
-    def _on_sample(self, sample: zenoh.Sample) -> None:
+    def _accept(self, received: tuple[bytes | None, bytes, zenoh.KeyExpr]) -> Sample | None:
+        """The channel item for ``(attachment, payload, key)``, or None (dropped; counted if
+        malformed)."""
+        attachment, payload, key = received
         try:
-            attachment = sample.attachment
-            seq, stamp, gid = unpack_attachment(
-                None if attachment is None else attachment.to_bytes()
-            )
-        except AttachmentError as exc:
-            self._bad(str(sample.key_expr), str(exc))
-            return
-        if gid in self.local.refused:
-            return
-        if self._check_key and str(sample.key_expr) != self.key:
-            self._bad(gid.hex(), f"another type or type hash ({sample.key_expr})")
-            return
-        payload = sample.payload.to_bytes()
+            seq, stamp, length, gid = _ATTACHMENT.unpack(attachment)  # type: ignore[arg-type]
+        except (TypeError, struct.error):
+            self._reject_attachment(attachment, key)
+            return None
+        if length != 16 or seq < 0 or stamp < 0:
+            self._reject_attachment(attachment, key)
+            return None
+        if gid in self._refused:
+            return None
+        if self._check_key and key != self._key_expr:
+            self._bad(gid.hex(), f"another type or type hash ({key})")
+            return None
+        origin = self._origins.get(gid) or self._origin(gid)
         if self.raw:
-            value: Any = payload
-        else:
-            try:
-                value = self._decode(payload, self.msg_type)
-            except Exception as exc:  # DecodeError, or anything a bad buffer provokes
-                self._bad(gid.hex(), f"bad CDR: {exc}")
-                return
-        self.inbox.offer((value, stamp, seq, self._origin(gid)))
+            return (payload, stamp, seq, origin)
+        try:
+            return (self._decode(payload, self.msg_type), stamp, seq, origin)
+        except Exception as exc:  # DecodeError, or anything a bad buffer provokes
+            self._bad(gid.hex(), f"bad CDR: {exc}")
+            return None
+
+    def _reject_attachment(self, attachment: bytes | None, key: zenoh.KeyExpr) -> None:
+        try:
+            unpack_attachment(attachment)
+        except AttachmentError as exc:
+            self._bad(str(key), str(exc))
+        else:  # pragma: no cover - unpack_attachment refuses whatever the fast path refused
+            self._bad(str(key), "malformed attachment")
+
+    def _origin(self, gid: bytes) -> Origin:
+        """The Origin of a publisher first seen (remembered once the graph knows it)."""
+        info = self._graph.endpoint(gid)
+        if info is None:
+            return Origin(gid)  # not remembered: the graph may learn its lifespan later
+        lifespan = info.qos.lifespan
+        origin = self._origins[gid] = Origin(gid, round(lifespan * _NS) if lifespan else 0)
+        return origin
 
     # -- on the loop -------------------------------------------------------------------------
 
