@@ -297,6 +297,10 @@ class Message(BaseModel):
         for name, value in self.__dict__.items():
             yield name, (_ArrayRepr(value) if isinstance(value, np.ndarray) else value)
 
+    def __str__(self) -> str:
+        """The same compact form as ``repr`` (``String(data='hi')``), so print() names the type."""
+        return self.__repr__()
+
     def _repr_pretty_(self, printer: Any, cycle: bool) -> None:
         """IPython/Jupyter display: the compact repr."""
         printer.text(f"{type(self).__name__}(...)" if cycle else repr(self))
