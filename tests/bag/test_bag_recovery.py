@@ -82,10 +82,15 @@ def _damaged_copy(tmp_path: Path, name: str, data: bytes) -> Path:
 
 async def test_truncated_file_reads_what_was_written_and_reindexes(tmp_path: Path) -> None:
     _, data, total = await _recorded(tmp_path)
-    bag = _damaged_copy(tmp_path, "cut", data[: len(data) * 2 // 3])
+    cut = len(data) * 2 // 3
+    bag = _damaged_copy(tmp_path, "cut", data[:cut])
+    summary = info(bag)
+    if not any("truncated at byte" in p for p in summary.problems):
+        # the cut fell on a record boundary (records are >= 9 bytes): one byte less is inside one
+        (bag / "cut_0.mcap").write_bytes(data[: cut - 1])
+        summary = info(bag)
     recovered = list(read_raw(bag))
     assert 0 < len(recovered) < total
-    summary = info(bag)
     assert any("truncated at byte" in p for p in summary.problems)
     assert "Warning: cut_0.mcap: truncated" in str(summary)
     report = reindex(bag)
