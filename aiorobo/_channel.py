@@ -13,23 +13,33 @@ stream costs a deque operation per item. Receivers yield to the scheduler every
 :data:`CHECKPOINT_EVERY` items even when data is always ready, so that a hot stream never
 starves other tasks.
 
-``Subscription.__anext__`` (aiorobo._topic) inlines the ready path of :meth:`Channel.get`
-(``_items``, ``_ready_count``, ``_room_waiters``) to save a call per message: keep the two in
-step when changing either.
+Counters cost the producer nothing on the hot path: the consumer counts ``taken`` and keeps
+the newest taken item; ``received`` and ``last`` are derived from those, the queue and
+``evicted``.
+
+Hot paths inline parts of this class to save a Python call per message (a call costs more than
+the whole body here); keep them in step when changing the fields they touch:
+
+- the ready path of :meth:`Channel.get` in ``Subscription.__anext__`` (aiorobo._topic):
+  ``_items``, ``taken``, ``_checkpoint_at``, ``_last_taken``, ``_room_waiters``;
+- the not-full path of :meth:`Channel.push` in ``Publisher.publish`` (aiorobo._topic) and in
+  the memory transport's fan-out (aiorobo.transport.memory): ``_items``, ``_limit``,
+  ``_evicting``, ``evicted``, ``_reader`` and :meth:`Channel._wake_reader`.
 """
 
 from __future__ import annotations
 
 import asyncio
 from collections import deque
-from typing import Generic, TypeVar
+from collections.abc import Callable
+from typing import Any, Generic, TypeVar
 
 import anyio
 import anyio.lowlevel
 
 from aiorobo._errors import ClosedError, WouldBlock
 
-__all__ = ["CHECKPOINT_EVERY", "Channel"]
+__all__ = ["CHECKPOINT_EVERY", "Channel", "DirectLink"]
 
 T = TypeVar("T")
 
@@ -74,17 +84,19 @@ class Channel(Generic[T]):
     """A bounded FIFO of ``depth`` items with KEEP_LAST or KEEP_ALL semantics."""
 
     __slots__ = (
+        "_checkpoint_at",
         "_closed",
         "_depth",
+        "_evicting",
         "_items",
         "_keep_all",
+        "_last_taken",
+        "_limit",
         "_reader",
-        "_ready_count",
         "_room_waiters",
         "evicted",
-        "last",
         "lost",
-        "received",
+        "taken",
     )
 
     def __init__(self, depth: int, *, keep_all: bool = False) -> None:
@@ -92,18 +104,34 @@ class Channel(Generic[T]):
         self._keep_all = keep_all
         # KEEP_LAST: a bounded deque drops its oldest item by itself on append
         self._items: deque[T] = deque(maxlen=None if keep_all else depth)
+        #: how many items fit without a drop or a wait: ``depth``, 0 once closed (so that the
+        #: producers' hot paths need one comparison for "full or closed")
+        self._limit = depth
+        #: a full queue takes the item and drops its oldest (open KEEP_LAST)
+        self._evicting = not keep_all
         self._reader: _Signal | None = None
         self._room_waiters: deque[_Signal] = deque()
-        self._ready_count = 0
         self._closed = False
-        #: items accepted into the queue (after a KEEP_LAST drop, the new item still counts)
-        self.received = 0
+        #: a reader that never waits checkpoints once ``taken`` reaches this
+        self._checkpoint_at = CHECKPOINT_EVERY
+        self._last_taken: T | None = None
+        #: items taken out by the consumer
+        self.taken = 0
         #: items pushed out of a full KEEP_LAST queue by newer ones
         self.evicted = 0
         #: items lost before reaching the queue (counted by transports and bridges)
         self.lost = 0
-        #: the newest item accepted (even if already taken or dropped), None before the first
-        self.last: T | None = None
+
+    @property
+    def received(self) -> int:
+        """Items accepted into the queue (after a KEEP_LAST drop, the new item still counts)."""
+        return self.taken + len(self._items) + self.evicted
+
+    @property
+    def last(self) -> T | None:
+        """The newest item accepted (even if already taken or dropped), None before the first."""
+        items = self._items
+        return items[-1] if items else self._last_taken
 
     @property
     def dropped(self) -> int:
@@ -136,10 +164,10 @@ class Channel(Generic[T]):
 
     def push(self, item: T) -> None:
         """Add ``item`` without waiting (KEEP_LAST drops the oldest when full)."""
-        if self._closed:
-            return
         items = self._items
-        if len(items) >= self._depth:
+        if len(items) >= self._limit:
+            if self._closed:
+                return
             if self._keep_all:
                 raise WouldBlock(
                     f"the KEEP_ALL queue (depth {self._depth}) of a subscription is full; "
@@ -147,32 +175,28 @@ class Channel(Generic[T]):
                 )
             self.evicted += 1  # the append below pushes the oldest out
         items.append(item)
-        self.received += 1
-        self.last = item
-        reader = self._reader
-        if reader is not None:
-            self._reader = None
-            reader.set()
+        if self._reader is not None:
+            self._wake_reader()
 
     def offer(self, item: T) -> bool:
         """Add ``item`` if there is room (or under KEEP_LAST); return False if KEEP_ALL is full."""
         items = self._items
-        if len(items) >= self._depth:
+        if len(items) >= self._limit:
             if self._closed:
                 return True
             if self._keep_all:
                 return False
             self.evicted += 1  # the append below pushes the oldest out
-        elif self._closed:
-            return True
         items.append(item)
-        self.received += 1
-        self.last = item
+        if self._reader is not None:
+            self._wake_reader()
+        return True
+
+    def _wake_reader(self) -> None:
         reader = self._reader
         if reader is not None:
             self._reader = None
             reader.set()
-        return True
 
     async def put(self, item: T) -> None:
         """Add ``item``, waiting for room under KEEP_ALL (a closed channel discards it)."""
@@ -205,7 +229,8 @@ class Channel(Generic[T]):
             if self._closed:
                 raise ClosedError("the subscription is closed")
             raise anyio.WouldBlock
-        item = items.popleft()
+        self.taken += 1
+        item = self._last_taken = items.popleft()
         if self._room_waiters:
             self._room_waiters.popleft().set()
         return item
@@ -221,14 +246,15 @@ class Channel(Generic[T]):
                 if event is None:
                     event = self._reader = _Signal()
                 await event.wait()
-            self._ready_count = 0  # we suspended: the fairness budget starts again
-        elif self._ready_count >= CHECKPOINT_EVERY:
-            self._ready_count = 0
+            # we suspended: the fairness budget starts again
+            self._checkpoint_at = self.taken + CHECKPOINT_EVERY
+        elif self.taken >= self._checkpoint_at:
+            self._checkpoint_at = self.taken + CHECKPOINT_EVERY
             await anyio.lowlevel.checkpoint()
             if not items:
                 return await self.get()
-        self._ready_count += 1
-        item = items.popleft()
+        self.taken += 1
+        item = self._last_taken = items.popleft()
         if self._room_waiters:
             self._room_waiters.popleft().set()
         return item
@@ -236,6 +262,9 @@ class Channel(Generic[T]):
     def drain(self) -> list[T]:
         """Take every queued item at once."""
         taken = list(self._items)
+        if taken:
+            self.taken += len(taken)
+            self._last_taken = taken[-1]
         self._items.clear()
         while self._room_waiters:
             self._room_waiters.popleft().set()
@@ -244,8 +273,25 @@ class Channel(Generic[T]):
     def close(self) -> None:
         """Stop accepting items; wake every waiter (readers get ClosedError once drained)."""
         self._closed = True
-        if self._reader is not None:
-            self._reader.set()
-            self._reader = None
+        self._limit = 0
+        self._evicting = False
+        self._wake_reader()
         while self._room_waiters:
             self._room_waiters.popleft().set()
+
+
+class DirectLink:
+    """A publisher link that can hand samples unchanged to its only peer's channel.
+
+    An in-process transport sets :attr:`direct_channel` to that channel (None when samples need
+    the link: no peer, several, serialization, history) and calls :attr:`on_direct_change`
+    whenever it changes, so that ``Publisher.publish`` can fill the channel without a call.
+    """
+
+    direct_channel: Channel[Any] | None = None
+    on_direct_change: Callable[[], None] | None = None
+
+    def _set_direct_channel(self, channel: Channel[Any] | None) -> None:
+        self.direct_channel = channel
+        if self.on_direct_change is not None:
+            self.on_direct_change()

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any, Generic, TypeVar
 import anyio
 import anyio.lowlevel
 
-from aiorobo._channel import CHECKPOINT_EVERY, Channel
+from aiorobo._channel import CHECKPOINT_EVERY, Channel, DirectLink
 from aiorobo._errors import ClosedError, WouldBlock
 from aiorobo._message import _SealedPrivate
 from aiorobo.clock import Clock, SystemClock
@@ -203,13 +203,22 @@ class Publisher(_Endpoint, Generic[M]):
         self._waited = False  # publish() waited for room since its last checkpoint
         self._seq = 0
         self.last_publish_ns = self._now_ns()
+        #: the one channel samples go to unchanged (an in-process link's only peer), else None
+        self._direct: Channel[Sample] | None = None
         self._link: PublisherLink = node.context.transport.create_publisher(self._spec())
+        if isinstance(self._link, DirectLink):
+            self._link.on_direct_change = self._direct_changed
+            self._direct_changed()
         self._adopt_wire_gid(self._link)
         self._origin = Origin(self.gid, self._origin.lifespan_ns)
         if qos.deadline is not None:
             node._spawn_monitor(self._watch_deadline(), f"deadline of publisher {name}")
         if qos.liveliness is Liveliness.MANUAL_BY_TOPIC and qos.liveliness_lease_duration:
             node._spawn_monitor(self._watch_lease(), f"liveliness of publisher {name}")
+
+    def _direct_changed(self) -> None:
+        link = self._link
+        self._direct = link.direct_channel if isinstance(link, DirectLink) else None
 
     def _sample(self, msg: Any) -> Sample:
         if msg.__class__ is not self._accepts:
@@ -239,12 +248,24 @@ class Publisher(_Endpoint, Generic[M]):
         seq = self._seq = self._seq + 1
         now = self.last_publish_ns = self._now_ns()
         sample = (msg, now, seq, self._origin)
-        link = self._link
-        if not link.blocking:
-            link.send_nowait(sample)
-        elif not link.try_send(sample):
-            await link.send(sample)  # waits for room: the scheduler ran meanwhile
-            self._waited = True
+        channel = self._direct
+        if channel is not None:
+            # one in-process peer: Channel.offer's not-full path, inlined (see aiorobo._channel)
+            items = channel._items
+            if len(items) < channel._limit:
+                items.append(sample)
+                if channel._reader is not None:
+                    channel._wake_reader()
+            elif not channel.offer(sample):
+                await self._link.send(sample)  # waits for room: the scheduler ran meanwhile
+                self._waited = True
+        else:
+            link = self._link
+            if not link.blocking:
+                link.send_nowait(sample)
+            elif not link.try_send(sample):
+                await link.send(sample)  # waits for room: the scheduler ran meanwhile
+                self._waited = True
         if not seq % CHECKPOINT_EVERY:
             if self._waited:
                 self._waited = False
@@ -382,9 +403,10 @@ class Subscription(_Endpoint, Generic[M]):
         # the hot path: Channel.get's ready path, inlined (see aiorobo._channel)
         channel = self._channel
         items = channel._items
-        if items and channel._ready_count < CHECKPOINT_EVERY:
-            channel._ready_count += 1
-            sample = items.popleft()
+        taken = channel.taken
+        if items and taken < channel._checkpoint_at:
+            channel.taken = taken + 1
+            sample = channel._last_taken = items.popleft()
             if channel._room_waiters:
                 channel._room_waiters.popleft().set()
         else:
@@ -417,7 +439,7 @@ class Subscription(_Endpoint, Generic[M]):
             received=channel.received,
             dropped=channel.dropped,
             expired=self.expired,
-            taken=channel.received - channel.evicted - self.expired - len(channel),
+            taken=channel.taken - self.expired,
             queued=len(channel),
             deadline_missed=self.deadline_missed,
             publishers=self._link.matched_count(),

@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections import defaultdict, deque
 from typing import Any
 
-from aiorobo._channel import Channel
+from aiorobo._channel import Channel, DirectLink
 from aiorobo._errors import WouldBlock
 from aiorobo.qos import Durability, check_compatibility
 from aiorobo.transport._base import (
@@ -62,7 +62,7 @@ class _MemorySubscription(SubscriptionLink):
         self.transport._remove_subscription(self)
 
 
-class _MemoryPublisher(PublisherLink):
+class _MemoryPublisher(PublisherLink, DirectLink):
     def __init__(self, transport: MemoryTransport, spec: EndpointSpec) -> None:
         self.transport = transport
         self.spec = spec
@@ -76,21 +76,16 @@ class _MemoryPublisher(PublisherLink):
 
     def _refresh(self) -> None:
         """Recompute the delivery lists after a match or unmatch."""
-        self.channels = [s.channel for s in self.subscriptions if not s.raw]
-        self.pushes = [channel.push for channel in self.channels]  # bound once, not per sample
-        self.raw_channels = [s.channel for s in self.subscriptions if s.raw]
-        self.keep_all_channels = [s.channel for s in self.subscriptions if s.channel.keep_all]
+        self.channels = tuple(s.channel for s in self.subscriptions if not s.raw)
+        self.raw_channels = tuple(s.channel for s in self.subscriptions if s.raw)
+        self.keep_all_channels = tuple(s.channel for s in self.subscriptions if s.channel.keep_all)
         self.blocking = bool(self.keep_all_channels)
         #: True when a sample goes out as it is (no CDR round trip, history or raw peers)
         self.direct = not self.transport.cdr and self.history is None and not self.raw_channels
-        # one direct peer (the common case): publish straight into its channel, no extra call
-        if self.direct and len(self.channels) == 1:
-            self.try_send = self.channels[0].offer  # type: ignore[method-assign,assignment]
-            if not self.blocking:
-                self.send_nowait = self.channels[0].push  # type: ignore[method-assign,assignment]
-        else:
-            self.__dict__.pop("try_send", None)
-            self.__dict__.pop("send_nowait", None)
+        # one direct peer (the common case): the publisher fills its channel itself
+        self._set_direct_channel(
+            self.channels[0] if self.direct and len(self.channels) == 1 else None
+        )
 
     def _prepare(self, sample: Sample) -> Sample:
         if self.transport.cdr:
@@ -104,10 +99,24 @@ class _MemoryPublisher(PublisherLink):
         msg, stamp, seq, origin = sample
         return (_serialize(msg), stamp, seq, origin)
 
+    def _fan_out(self, sample: Sample) -> None:
+        """Put ``sample`` into every direct channel (KEEP_ALL ones must have room)."""
+        # Channel.push, inlined per channel (see aiorobo._channel): a call costs more than this
+        for channel in self.channels:
+            items = channel._items
+            if len(items) < channel._limit:
+                items.append(sample)
+                if channel._reader is not None:
+                    channel._wake_reader()
+            elif channel._evicting:  # full KEEP_LAST: the append pushes the oldest out
+                channel.evicted += 1
+                items.append(sample)
+            else:
+                channel.push(sample)  # closed (discards) or KEEP_ALL (raises)
+
     def send_nowait(self, sample: Sample) -> None:
         if self.direct and not self.blocking:
-            for push in self.pushes:
-                push(sample)
+            self._fan_out(sample)
             return
         for channel in self.keep_all_channels:
             if not channel.has_room():
@@ -125,11 +134,10 @@ class _MemoryPublisher(PublisherLink):
 
     def try_send(self, sample: Sample) -> bool:
         for channel in self.keep_all_channels:
-            if not channel.has_room():
+            if len(channel._items) >= channel._depth:  # not Channel.has_room(): saves a call
                 return False
         if self.direct:
-            for push in self.pushes:
-                push(sample)
+            self._fan_out(sample)
         else:
             self.send_nowait(sample)
         return True
