@@ -6,11 +6,14 @@ control, so nothing is dropped) to a receiver process that is one of
   rosbags   a hand-written zenoh-python callback decoding the CDR with rosbags,
   aiorobo   an aiorobo Subscription over the Zenoh transport (async for ... count).
 Each receiver counts from its first sample to its last; aiorobo's counts only what ``async for``
-yields on its loop (a KEEP_LAST(1000) subscription: samples it loses are reported, not counted).
+yields on its loop. Its subscription is RELIABLE KEEP_ALL(1000): like the baselines, which work on
+Zenoh's own thread, it pushes back on the sender rather than losing samples. ``--keep-last``
+uses KEEP_LAST(1000) instead: the sender then goes at its own pace and what the reader loses is
+reported, not counted.
 Latency: ping-pong medians (>= 1000 round trips), raw zenoh echo vs aiorobo echo, interleaved.
 Every session: peer mode, tcp/127.0.0.1 only, multicast scouting off, shared memory OFF.
 
-Run: /work/venv/bin/python tests/benchmarks/bench_zenoh.py [--quick]
+Run: /work/venv/bin/python tests/benchmarks/bench_zenoh.py [--quick] [--keep-last]
 """
 
 from __future__ import annotations
@@ -74,7 +77,7 @@ def receiver(kind: str, size: str, port: int, count: int) -> None:
         async def run() -> None:
             qos = QoS(
                 depth=1000,
-                history=History.KEEP_ALL if "--keep-all" in sys.argv else History.KEEP_LAST,
+                history=History.KEEP_LAST if "--keep-last" in sys.argv else History.KEEP_ALL,
             )
             opts = {"connect": [], "listen": listen, "config": {"scouting/delay": 0}}
             async with Context("zenoh", **opts) as ctx, Node("sink", context=ctx) as node:
@@ -193,7 +196,9 @@ def _child(*args: str) -> subprocess.Popen[str]:
 def throughput(kind: str, size: str, count: int) -> tuple[float, int]:
     """(messages received per second, messages lost) for one receiver process of ``kind``."""
     port = _port()
-    rx = _child("receiver", kind, size, str(port), str(count))
+    rx = _child(
+        "receiver", kind, size, str(port), str(count), *(a for a in sys.argv if a == "--keep-last")
+    )
     tx = subprocess.Popen([sys.executable, __file__, "sender", size, str(port), str(count)])
     try:
         assert rx.stdout is not None

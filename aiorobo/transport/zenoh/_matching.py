@@ -41,6 +41,8 @@ class LocalEndpoint:
         #: GIDs of publishers this subscription refuses (incompatible QoS or type)
         self.refused: set[bytes] = set()
         self.incompatible_count = 0
+        #: a publisher's last sequence number sent (subscriptions count losses from it)
+        self.sent_seq = 0
 
     def matched_count(self) -> int:
         """How many counterpart endpoints are matched."""

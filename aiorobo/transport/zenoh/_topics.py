@@ -1,10 +1,13 @@
 """Publishers and subscriptions over Zenoh, in rmw_zenoh's format.
 
 A publisher serializes each message once and puts the CDR bytes with the 33-byte attachment.
-A subscription's Zenoh callback only copies each sample's bytes into a :class:`SampleInbox`;
-the loop then checks a whole batch (attachment, type hash in the key, CDR) and decodes it, so a
-Zenoh thread holds the GIL only briefly per sample. Malformed samples are dropped, counted in
-the channel's ``dropped`` and logged once per source.
+A subscription receives into a Zenoh ring channel (KEEP_LAST: it drops its oldest sample when
+full) or FIFO channel (KEEP_ALL), with no Python callback and no GIL per sample; a
+:class:`HandlerPump` empties it on the loop, a batch at a time, checking each sample
+(attachment, type hash in the key, CDR) and decoding it. TRANSIENT_LOCAL subscriptions (Zenoh's
+advanced subscriber) keep a callback that only copies each sample's bytes into a
+:class:`SampleInbox`, which the loop drains the same way. Malformed samples are dropped,
+counted in the channel's ``dropped`` and logged once per source.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ import zenoh.ext
 from aiorobo._channel import Channel
 from aiorobo.qos import Durability, History, Reliability
 from aiorobo.transport._base import Origin, PublisherLink, Sample, SubscriptionLink
+from aiorobo.transport._graph import GraphEvent
 from aiorobo.transport.zenoh._attachment import (
     AttachmentError,
     pack_attachment,
@@ -27,6 +31,7 @@ from aiorobo.transport.zenoh._attachment import (
 )
 from aiorobo.transport.zenoh._bridge import SampleInbox
 from aiorobo.transport.zenoh._matching import LocalEndpoint
+from aiorobo.transport.zenoh._pump import HandlerPump
 
 if TYPE_CHECKING:
     from aiorobo.transport.zenoh._transport import ZenohTransport
@@ -98,6 +103,7 @@ class ZenohPublisher(PublisherLink):
 
     def send_nowait(self, sample: Sample) -> None:
         msg, stamp, seq, _origin = sample
+        self.local.sent_seq = seq
         self._put(_serialize(msg), attachment=pack_attachment(seq, stamp, self.gid))
 
     def try_send(self, sample: Sample) -> bool:
@@ -108,6 +114,7 @@ class ZenohPublisher(PublisherLink):
 
     async def send(self, sample: Sample) -> None:
         payload, attachment = self._payload(sample)
+        self.local.sent_seq = sample[2]
         if not self.blocking:
             self._put(payload, attachment=attachment)
             return
@@ -142,21 +149,24 @@ class ZenohSubscription(SubscriptionLink):
         self.channel = channel
         self.msg_type = msg_type
         self.raw = raw
-        self.inbox = SampleInbox(channel, wait=transport.keep_all_wait, accept=self._accept)
         self._check_key = subscribe_key != key and not raw
         self._key_expr = zenoh.KeyExpr(key)
         self._origins: dict[bytes, Origin] = {}  # publishers the graph knows -> their Origin
         self._bad_sources: set[str] = set()
         self._graph = transport.graph
+        self._provisional: set[bytes] = set()  # publishers the graph does not know yet
+        self._stop_listening = self._graph.add_listener(self._on_graph)
         self._refused = local.refused
         if not raw:
             from aiorobo.codec import deserialize
 
             self._decode = deserialize
         qos = local.info.qos
-        callback = zenoh.handlers.Callback(self._on_sample, indirect=False)
         session = transport.session
+        self.pump: HandlerPump | None = None
         if qos.durability is Durability.TRANSIENT_LOCAL:
+            self.inbox = SampleInbox(channel, wait=transport.keep_all_wait, accept=self._accept)
+            callback = zenoh.handlers.Callback(self._on_sample, indirect=False)
             reliable = qos.reliability is Reliability.RELIABLE
             self._sub: Any = zenoh.ext.declare_advanced_subscriber(
                 session,
@@ -169,7 +179,29 @@ class ZenohSubscription(SubscriptionLink):
                 subscriber_detection=True,
             )
         else:
-            self._sub = session.declare_subscriber(subscribe_key, callback)
+            # KEEP_LAST: a ring drops its oldest sample when full, in Rust, without the GIL;
+            # what it drops shows as a gap in the publisher's sequence numbers. KEEP_ALL: a
+            # FIFO that the pump fills the channel from only while it has room; when the FIFO
+            # is full too, Zenoh pushes back on the publisher.
+            keep_last = qos.history is History.KEEP_LAST
+            self._count_gaps = keep_last
+            # where counting starts: this session's publishers from what they sent before
+            # this subscription, others from the first sample seen
+            self._last_seq: dict[bytes, int] = transport.sent_sequences()
+            handler: Any = (
+                zenoh.handlers.RingChannel(qos.depth)
+                if keep_last
+                else zenoh.handlers.FifoChannel(qos.depth)
+            )
+            self._sub = session.declare_subscriber(subscribe_key, handler)
+            self.pump = HandlerPump(
+                self._sub.handler,
+                self._deliver,
+                name=f"aiorobo-sub {key}",
+                room=None if keep_last else self._room,
+                drop=channel.count_drop,
+                wait=transport.keep_all_wait,
+            )
 
     # -- on a Zenoh thread -------------------------------------------------------------------
 
@@ -186,6 +218,56 @@ class ZenohSubscription(SubscriptionLink):
         )
 
     # -- on the loop: checking and decoding ----------------------------------------------------
+
+    def _room(self) -> int:
+        return self.channel.depth - len(self.channel)
+
+    def _deliver(self, sample: zenoh.Sample) -> None:
+        """Check, decode and queue one sample taken from the handler (on the loop).
+
+        The common case (a well-formed attachment from a publisher seen before, CDR that
+        decodes) is handled inline; anything else goes through :meth:`_accept`, which says
+        what is wrong.
+        """
+        channel = self.channel
+        if channel.closed:
+            return
+        attachment = sample.attachment
+        payload = sample.payload.to_bytes()
+        try:
+            seq, stamp, length, gid = _ATTACHMENT.unpack(attachment.to_bytes())  # type: ignore[union-attr]
+            origin = self._origins[gid]
+            if length != 16 or seq < 0 or stamp < 0 or gid in self._refused:
+                raise ValueError
+            if self._check_key and sample.key_expr != self._key_expr:
+                raise ValueError
+            item = (
+                payload if self.raw else self._decode(payload, self.msg_type),
+                stamp,
+                seq,
+                origin,
+            )
+        except Exception:  # let the careful path say what is wrong (or learn the publisher)
+            item = self._accept(  # type: ignore[assignment]
+                (
+                    None if attachment is None else attachment.to_bytes(),
+                    payload,
+                    sample.key_expr if self._check_key else self._key_expr,
+                )
+            )
+            if item is None:
+                return
+        if not self._count_gaps:
+            channel.push(item)
+            return
+        last = self._last_seq.get(gid)
+        if last is None:  # a publisher's first sample: one of ours started after us at 0
+            last = 0 if self.transport.local_endpoint(gid) is not None else seq - 1
+        if seq > last:
+            self._last_seq[gid] = seq
+            if seq > last + 1:  # the ring (or the network) lost the ones in between
+                channel.count_drop(seq - last - 1)
+        channel.push(item)
 
     def _bad(self, source: str, why: str) -> None:
         self.channel.count_drop(1)
@@ -233,11 +315,19 @@ class ZenohSubscription(SubscriptionLink):
         else:  # pragma: no cover - unpack_attachment refuses whatever the fast path refused
             self._bad(str(key), "malformed attachment")
 
+    def _on_graph(self, event: GraphEvent) -> None:
+        endpoint = event.endpoint
+        if endpoint is not None and endpoint.gid in self._provisional:
+            self._provisional.discard(endpoint.gid)
+            self._origins.pop(endpoint.gid, None)  # looked up again at its next sample
+
     def _origin(self, gid: bytes) -> Origin:
         """The Origin of a publisher first seen (remembered once the graph knows it)."""
         info = self._graph.endpoint(gid)
-        if info is None:
-            return Origin(gid)  # not remembered: the graph may learn its lifespan later
+        if info is None:  # remembered until the graph learns of it (and its lifespan)
+            origin = self._origins[gid] = Origin(gid)
+            self._provisional.add(gid)
+            return origin
         lifespan = info.qos.lifespan
         origin = self._origins[gid] = Origin(gid, round(lifespan * _NS) if lifespan else 0)
         return origin
@@ -248,6 +338,9 @@ class ZenohSubscription(SubscriptionLink):
         return self.local.matched_count()
 
     def close(self) -> None:
+        self._stop_listening()
+        if self.pump is not None:
+            self.pump.close()
         if self.transport.withdraw(self.local):
             self.transport.undeclare(self._sub)
         self.channel.close()

@@ -69,8 +69,9 @@ class ZenohTransport(Transport):
     Options: ``connect`` / ``listen`` (endpoint lists, default ``tcp/127.0.0.1:7447`` and
     ``tcp/127.0.0.1:0``), ``lease_ms`` (how soon a hung peer is declared gone; rmw_zenoh's
     60000 by default), ``config_file`` (else ``ZENOH_SESSION_CONFIG_URI``), ``config`` (more
-    ``{key/path: value}`` settings), ``keep_all_wait`` (seconds a Zenoh thread waits for room
-    in a full KEEP_ALL subscription before dropping, 1.0). ``ZENOH_CONFIG_OVERRIDE`` applies.
+    ``{key/path: value}`` settings), ``keep_all_wait`` (seconds a full KEEP_ALL subscription
+    holds Zenoh, and so its publishers, back before it drops what comes, 1.0).
+    ``ZENOH_CONFIG_OVERRIDE`` applies.
     """
 
     name = "zenoh"
@@ -244,6 +245,14 @@ class ZenohTransport(Transport):
         self.graph.remove_endpoint(gid)
         self.matcher.remove_local(local)
         return True
+
+    def local_endpoint(self, gid: bytes) -> LocalEndpoint | None:
+        """This session's endpoint with wire GID ``gid``, if it is one."""
+        return self._locals.get(gid)
+
+    def sent_sequences(self) -> dict[bytes, int]:
+        """The last sequence number each of this session's publishers has sent, by GID."""
+        return {gid: local.sent_seq for gid, local in self._locals.items() if local.sent_seq}
 
     def undeclare(self, entity: Any) -> None:
         """Undeclare a Zenoh entity, ignoring a session closed meanwhile."""

@@ -1,0 +1,192 @@
+"""Pulling samples from a Zenoh ring channel onto the event loop, without a Zenoh callback.
+
+A Python callback costs Zenoh a Python thread state and a GIL hand-over for every sample; a
+ring channel (``zenoh.handlers.RingChannel``) receives in Rust, without the GIL, and drops its
+oldest sample when full, which is exactly KEEP_LAST. A :class:`HandlerPump` gives the handler one
+waiter thread that blocks in ``recv()`` (GIL released) while the handler is empty. When a
+sample arrives the waiter hands it to the loop and waits; the loop takes that sample and all
+that queued up behind it with ``try_recv()``, keeps looking for :data:`LINGER` seconds while a
+stream goes on, and lets the waiter block again once the handler stays empty. Only one side
+takes from the handler at a time, so samples keep their order, and a steady stream costs one
+cross-thread wake-up per batch instead of one per sample.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+import sniffio
+
+from aiorobo.transport.zenoh._bridge import loop_scheduler
+
+__all__ = ["BUDGET", "RETRY", "RETRY_MAX", "HandlerPump"]
+
+_log = logging.getLogger("aiorobo.transport.zenoh")
+
+#: the most samples one loop turn takes before letting other tasks run
+BUDGET = 512
+#: how often (s) a pump whose channel is full looks for room again
+RETRY = 0.001
+#: the longest it waits between two looks while the channel stays full
+RETRY_MAX = 0.05
+
+
+class HandlerPump:
+    """Moves samples from ``handler`` (a Zenoh ring or FIFO handler) to ``deliver`` on the loop.
+
+    ``deliver(sample)`` runs on the loop's thread for every sample, in arrival order; it must
+    not raise (an exception is logged and the sample lost). ``room()``, if given, says how many
+    samples may be delivered now (KEEP_ALL: the room left in the channel); while it is 0 the
+    pump leaves the rest in the handler and looks again after :data:`RETRY` seconds (backing
+    off to :data:`RETRY_MAX`), so a FIFO handler fills and Zenoh pushes back on the publisher.
+    If there is still no room after ``wait`` seconds the pump takes what queued and counts it
+    with ``drop(n)`` (a stalled reader must not stall the whole session), and goes on doing so
+    until room appears.
+    Create the pump on the loop that should receive; :meth:`close` it there. Undeclaring the
+    Zenoh subscriber also ends the waiter thread (its ``recv()`` then fails).
+    """
+
+    def __init__(
+        self,
+        handler: Any,
+        deliver: Callable[[Any], None],
+        *,
+        name: str,
+        room: Callable[[], int] | None = None,
+        drop: Callable[[int], None] | None = None,
+        wait: float = 1.0,
+    ) -> None:
+        self._recv = handler.recv
+        self._try_recv = handler.try_recv
+        self._deliver = deliver
+        self._room = room
+        self._drop = drop
+        self._wait_limit = wait
+        self._full_since: float | None = None
+        self._schedule, self._schedule_later = loop_scheduler()
+        self._library = sniffio.current_async_library()
+        self._first: Any = None
+        self._retry = False  # the waiter sleeps, then wakes the loop, instead of receiving
+        self._retry_delay = RETRY
+        self._resume = threading.Event()
+        self._closed = False
+        self._thread = threading.Thread(target=self._wait, name=name, daemon=True)
+        self._thread.start()
+
+    @property
+    def alive(self) -> bool:
+        """True while the waiter thread runs (for tests)."""
+        return self._thread.is_alive()
+
+    def close(self) -> None:
+        """Stop delivering; the waiter thread ends at its next wake-up."""
+        self._closed = True
+        self._resume.set()
+
+    # -- on the waiter thread ----------------------------------------------------------------
+
+    def _wait(self) -> None:
+        recv, resume = self._recv, self._resume
+        while not self._closed:
+            if self._retry:
+                time.sleep(self._retry_delay)
+                self._retry_delay = min(2 * self._retry_delay, RETRY_MAX)
+            else:
+                try:
+                    self._first = recv()
+                except Exception:  # the subscriber was undeclared: the handler is closed
+                    return
+            resume.clear()
+            try:
+                self._schedule(self._fire)
+            except RuntimeError:  # the loop is closed
+                return
+            resume.wait()
+
+    # -- on the loop -------------------------------------------------------------------------
+
+    def _fire(self) -> None:
+        local = sniffio.thread_local
+        previous, local.name = local.name, self._library
+        try:
+            limit = BUDGET if self._room is None else min(BUDGET, self._room())
+            taken = self._take(limit) if limit > 0 else self._full()
+        finally:
+            local.name = previous
+        if limit <= 0:  # no room: the waiter looks again after RETRY
+            self._retry = True
+            self._resume.set()
+        elif taken >= limit:  # more may be queued: come back after the other ready tasks
+            self._schedule(self._fire)
+        elif taken > 1:  # a stream: let more arrive before looking again
+            self._schedule_later(self._linger)
+        else:  # a single sample (request/reply traffic): block for the next one at once
+            self._retry = False
+            self._resume.set()
+
+    def _linger(self) -> None:
+        if self._closed:
+            return
+        if self._peek():
+            self._fire()
+        else:
+            self._retry = False
+            self._resume.set()
+
+    def _peek(self) -> bool:
+        """Take one sample into ``_first`` if the handler has one."""
+        try:
+            sample = self._try_recv()
+        except Exception:  # closed meanwhile
+            return False
+        if sample is None:
+            return False
+        self._first = sample
+        return True
+
+    def _full(self) -> int:
+        """No room: after ``wait`` seconds of that, take and drop what queued."""
+        now = time.monotonic()
+        if self._full_since is None:
+            self._full_since = now
+            return 0
+        if now - self._full_since < self._wait_limit or self._closed:
+            return 0
+        dropped = 0 if self._first is None else 1
+        self._first = None
+        try:
+            while dropped < BUDGET and self._try_recv() is not None:
+                dropped += 1
+        except Exception:  # closed meanwhile
+            pass
+        if dropped and self._drop is not None:
+            self._drop(dropped)
+        return dropped
+
+    def _take(self, limit: int) -> int:
+        """Deliver the waiting sample and whatever else is queued (up to ``limit``)."""
+        self._full_since = None
+        self._retry_delay = RETRY
+        first, self._first = self._first, None
+        if self._closed:
+            return 0
+        deliver, try_recv = self._deliver, self._try_recv
+        taken = 0
+        try:
+            if first is not None:
+                taken = 1
+                deliver(first)
+            while taken < limit:
+                sample = try_recv()
+                if sample is None:
+                    break
+                taken += 1
+                deliver(sample)
+        except Exception:
+            if not self._closed:
+                _log.exception("delivering a Zenoh sample failed")
+        return taken

@@ -1,0 +1,142 @@
+"""Zenoh subscriptions fed by a handler pump: exact drop counts, KEEP_ALL stalls, clean close."""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager
+from typing import Any
+
+import anyio
+import pytest
+from zenoh_helpers import zenoh_options
+
+from aiorobo import Context, History, Node, QoS
+from aiorobo.transport.zenoh._pump import HandlerPump
+from interfaces.std_msgs.msg import String
+
+pytestmark = pytest.mark.anyio
+WAIT = 5.0
+
+
+@asynccontextmanager
+async def sessions(router: str, **extra: Any) -> AsyncIterator[tuple[Context, Context]]:
+    options = {**zenoh_options(router), **extra}
+    async with Context("zenoh", **options) as a, Context("zenoh", **options) as b:
+        yield a, b
+
+
+async def settle(sub: Any, total: int) -> None:
+    """Wait until each of ``total`` messages is taken, queued or counted as dropped."""
+    with anyio.fail_after(WAIT):
+        while True:
+            stats = sub.statistics()
+            if stats.taken + stats.queued + stats.dropped >= total:
+                return
+            await anyio.sleep(0.02)
+
+
+async def test_a_burst_in_one_session_is_counted_exactly(router: str) -> None:
+    """The ring overflows before the loop first looks at it: every loss is still counted."""
+    async with (
+        Context("zenoh", **zenoh_options(router)) as ctx,
+        Node("burst", context=ctx) as node,
+    ):
+        pub = node.create_publisher(String, "burst", qos=10)
+        sub = node.create_subscription(String, "burst", qos=5)
+        assert await pub.wait_for_subscribers(1, timeout=WAIT)
+        for n in range(500):  # no await: the pump cannot run in between
+            pub.publish_nowait(String(data=str(n)))
+        await settle(sub, 500)
+        stats = sub.statistics()
+        got = [sub.receive_nowait().data for _ in range(stats.queued)]
+        assert got == [str(n) for n in range(495, 500)]
+        assert sub.statistics().dropped == 495
+
+
+async def test_keep_last_losses_between_sessions_add_up(router: str) -> None:
+    async with (
+        sessions(router) as (a, b),
+        Node("talker", context=a) as talker,
+        Node("listener", context=b) as listener,
+    ):
+        pub = talker.create_publisher(String, "many", qos=100)
+        sub = listener.create_subscription(String, "many", qos=3)
+        assert await pub.wait_for_subscribers(1, timeout=WAIT)
+        for n in range(2000):
+            await pub.publish(String(data=str(n)))
+        await settle(sub, 2000)
+        await anyio.sleep(0.2)
+        stats = sub.statistics()
+        got = [sub.receive_nowait().data for _ in range(stats.queued)]
+        assert got[-1] == "1999"
+        assert stats.queued + stats.dropped == 2000
+        assert [int(x) for x in got] == sorted(int(x) for x in got)
+
+
+async def test_keep_all_stream_keeps_order_and_loses_nothing(router: str) -> None:
+    qos = QoS(depth=20, history=History.KEEP_ALL)
+    async with (
+        sessions(router) as (a, b),
+        Node("talker", context=a) as talker,
+        Node("listener", context=b) as listener,
+    ):
+        pub = talker.create_publisher(String, "stream", qos=qos)
+        sub = listener.create_subscription(String, "stream", qos=qos)
+        assert await pub.wait_for_subscribers(1, timeout=WAIT)
+        got: list[int] = []
+
+        async def read() -> None:
+            async for msg in sub:
+                got.append(int(msg.data))
+                if len(got) == 3000:
+                    return
+
+        with anyio.fail_after(WAIT * 3):
+            async with anyio.create_task_group() as tg:
+                tg.start_soon(read)
+                for n in range(3000):
+                    await pub.publish(String(data=str(n)))
+        assert got == list(range(3000))
+        assert sub.statistics().dropped == 0
+
+
+async def test_a_stalled_keep_all_reader_does_not_stall_the_session(router: str) -> None:
+    """A KEEP_ALL subscription nobody reads holds Zenoh back for ``keep_all_wait`` only; then
+    it drops (and counts) what comes, and the session's other subscriptions still receive."""
+    stalled_qos = QoS(depth=3, history=History.KEEP_ALL)
+    async with (
+        sessions(router, keep_all_wait=0.3) as (a, b),
+        Node("talker", context=a) as talker,
+        Node("listener", context=b) as listener,
+    ):
+        pub = talker.create_publisher(String, "stalled", qos=QoS(depth=3))
+        other_pub = talker.create_publisher(String, "alive", qos=10)
+        stalled = listener.create_subscription(String, "stalled", qos=stalled_qos)
+        alive = listener.create_subscription(String, "alive", qos=10)
+        assert await pub.wait_for_subscribers(1, timeout=WAIT)
+        assert await other_pub.wait_for_subscribers(1, timeout=WAIT)
+        for n in range(40):
+            await pub.publish(String(data=str(n)))
+        await anyio.sleep(0.1)
+        await other_pub.publish(String(data="still here"))
+        with anyio.fail_after(WAIT):
+            assert (await alive.receive()).data == "still here"
+        await settle(stalled, 40)
+        stats = stalled.statistics()
+        assert stats.queued == 3 and stats.dropped > 0
+        assert stats.queued + stats.dropped == 40
+
+
+async def test_closing_a_subscription_ends_its_waiter_thread(router: str) -> None:
+    async with Context("zenoh", **zenoh_options(router)) as ctx, Node("n", context=ctx) as node:
+        before = threading.active_count()
+        subs = [node.create_subscription(String, f"t{i}", qos=5) for i in range(3)]
+        pumps = [s._link.pump for s in subs]  # type: ignore[attr-defined]
+        assert all(isinstance(p, HandlerPump) and p.alive for p in pumps)
+        for s in subs:
+            s.close()
+        with anyio.fail_after(WAIT):
+            while any(p.alive for p in pumps):
+                await anyio.sleep(0.02)
+        assert threading.active_count() <= before
