@@ -180,7 +180,9 @@ class Message(BaseModel):
         """Build a sealed instance from valid ``values`` (every field) without validation.
 
         For decoders: nested messages in ``values`` must already be sealed (built this way);
-        arrays are made read-only and lists immutable here, in place.
+        arrays are made read-only and lists immutable here, in place. Only ``__dict__`` is
+        set: the other pydantic slots stay empty and :meth:`__getattr__` supplies them on
+        first use (an empty ``__pydantic_private__`` slot means "sealed").
         """
         msg = _new(cls)
         plan = _PLANS.get(cls) or _plan(cls)
@@ -192,39 +194,49 @@ class Message(BaseModel):
             elif kind != _NESTED and type(value) is not SealedList:
                 values[name] = SealedList(value)
         _set_dict(msg, values)
-        _set_fields_set(msg, plan.all_fields)
-        _set_extra(msg, None)
-        _set_private(msg, _SHARED_SEAL)  # sealed messages can hold no private values
         return msg
 
     @classmethod
     def _sealed_factory(cls) -> Callable[[dict[str, Any]], Self]:
         """``_construct_sealed`` specialized for this class (cached): for decoders.
 
-        A class with no array or list field gets a function that only fills pydantic's slots.
+        A class with no array or list field gets a function that only allocates the instance
+        and sets its ``__dict__``.
         """
         factory = _FACTORIES.get(cls)
         if factory is None:
-            plan = _plan(cls)
-            if plan.seal:
+            if _plan(cls).seal:
                 factory = cls._construct_sealed
             else:
-                fields_set = plan.all_fields
 
-                def factory(
-                    values: dict[str, Any],
-                    _cls: type[Message] = cls,
-                    _fields: Any = fields_set,
-                ) -> Message:
+                def factory(values: dict[str, Any], _cls: type[Message] = cls) -> Message:
                     msg = _new(_cls)
                     _set_dict(msg, values)
-                    _set_fields_set(msg, _fields)
-                    _set_extra(msg, None)
-                    _set_private(msg, _SHARED_SEAL)
                     return msg
 
             _FACTORIES[cls] = factory
         return factory  # type: ignore[return-value]
+
+    if not TYPE_CHECKING:  # (so that mypy still reports unknown attributes)
+
+        def __getattr__(self, name: str) -> Any:
+            """Fill the pydantic slots a decoded message leaves empty, on first use.
+
+            ``_construct_sealed`` sets only ``__dict__`` (the decoder's hot path): every field
+            counts as set, there are no extras, and the message is sealed. Any other name goes
+            to pydantic's own ``__getattr__``.
+            """
+            if name == "__pydantic_private__":
+                _set_private(self, _SHARED_SEAL)
+                return _SHARED_SEAL
+            if name == "__pydantic_fields_set__":
+                fields = _plan(type(self)).all_fields
+                _set_fields_set(self, fields)
+                return fields
+            if name == "__pydantic_extra__":
+                _set_extra(self, None)
+                return None
+            return super().__getattr__(name)
 
     def _seal(self) -> None:
         """Make this message, its nested messages, arrays and lists read-only (idempotent, O(1)

@@ -128,7 +128,10 @@ def main() -> None:
         t = best_us(lambda d=data, c=type(msg): deserialize(d, c))
         print(f"  {w}x{h} rgb8 ({len(data):>8d} B): {t:7.2f} us, shares memory: {shared}")
 
-    print("\nwhere deserialize time goes: the same generated decoder with a trivial constructor")
+    print(
+        "\nwhere deserialize time goes: the same generated decoder whose message constructors"
+        " return their values dict as is"
+    )
     for label, msg in cases().items():
         data = serialize(msg)
         full = best_us(lambda d=data, c=type(msg): deserialize(d, c))
@@ -142,16 +145,20 @@ def main() -> None:
             f" (ratio vs rosbags {de_rb / bare:5.2f}), Message build + seal {full - bare:7.2f} us"
         )
     ps = cases()["geometry_msgs/PoseStamped"]
-    construct = best_us(lambda: _construct_tree(ps))
-    seal = best_us(lambda: _construct_tree(ps)._seal())
-    print(f"  PoseStamped: 6x _construct_trusted {construct:.2f} us; with _seal() {seal:.2f} us")
+    trusted = _tree_builder(ps, lambda c: c._construct_trusted)
+    sealed_tree = _tree_builder(ps, lambda c: c._sealed_factory())
+    construct = best_us(trusted)
+    seal = best_us(lambda: trusted()._seal())
+    sealed = best_us(sealed_tree)
+    print(
+        f"  PoseStamped: 6x _construct_trusted {construct:.2f} us; with _seal() {seal:.2f} us;"
+        f" 6x _sealed_factory() (what the decoder does) {sealed:.2f} us"
+    )
 
 
-class _Plain(dict):  # type: ignore[type-arg]
-    """Stands in for a Message: what building one costs at the least (a dict copy)."""
-
-    def _seal(self) -> None:
-        pass
+def _values(values: dict[str, Any]) -> dict[str, Any]:
+    """Stands in for a message constructor: the codec's own work ends with the values dict."""
+    return values
 
 
 def _without_messages(cls: type) -> Callable[[Any], Any]:
@@ -161,31 +168,34 @@ def _without_messages(cls: type) -> Callable[[Any], Any]:
 
     deserialize(serialize(cls()), cls)  # compile
     func = _api._DECODERS[cls]
-    ns = {k: (_Plain if k.startswith("K") else v) for k, v in func.__globals__.items()}
+    ns = {k: (_values if k.startswith("K") else v) for k, v in func.__globals__.items()}
     return types.FunctionType(func.__code__, ns)
 
 
-def _construct_tree(ps: Any) -> Any:
+def _tree_builder(ps: Any, make: Callable[[Any], Any]) -> Callable[[], Any]:
+    """A function building PoseStamped's 6 messages with the constructors ``make(cls)``."""
     cls = type(ps)
-    nested = cls._nested_classes()
-    hdr, pose = nested["header"], nested["pose"]
+    hdr, pose = cls._nested_classes()["header"], cls._nested_classes()["pose"]
     time_cls = hdr._nested_classes()["stamp"]
     point, quat = pose._nested_classes()["position"], pose._nested_classes()["orientation"]
-    return cls._construct_trusted(
-        {
-            "header": hdr._construct_trusted(
-                {"stamp": time_cls._construct_trusted({"sec": 1, "nanosec": 2}), "frame_id": "m"}
-            ),
-            "pose": pose._construct_trusted(
-                {
-                    "position": point._construct_trusted({"x": 1.0, "y": 2.0, "z": 3.0}),
-                    "orientation": quat._construct_trusted(
-                        {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}
-                    ),
-                }
-            ),
-        }
+    k_ps, k_hdr, k_time, k_pose, k_point, k_quat = map(
+        make, (cls, hdr, time_cls, pose, point, quat)
     )
+
+    def build() -> Any:
+        return k_ps(
+            {
+                "header": k_hdr({"stamp": k_time({"sec": 1, "nanosec": 2}), "frame_id": "m"}),
+                "pose": k_pose(
+                    {
+                        "position": k_point({"x": 1.0, "y": 2.0, "z": 3.0}),
+                        "orientation": k_quat({"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}),
+                    }
+                ),
+            }
+        )
+
+    return build
 
 
 if __name__ == "__main__":
