@@ -22,9 +22,9 @@ the whole body here); keep them in step when changing the fields they touch:
 
 - the ready path of :meth:`Channel.get` in ``Subscription.__anext__`` (aiorobo._topic):
   ``_items``, ``taken``, ``_checkpoint_at``, ``_last_taken``, ``_room_waiters``;
-- the not-full path of :meth:`Channel.push` in ``Publisher.publish`` (aiorobo._topic) and in
-  the memory transport's fan-out (aiorobo.transport.memory): ``_items``, ``_limit``,
-  ``_evicting``, ``evicted``, ``_reader`` and :meth:`Channel._wake_reader`.
+- :meth:`Channel.push` up to its slow path (``len(_items) >= _limit`` and not ``_evicting``)
+  in ``Publisher.publish`` (aiorobo._topic) and in the memory transport's fan-out
+  (aiorobo.transport.memory): ``_items``, ``_limit``, ``_evicting``, ``evicted``.
 """
 
 from __future__ import annotations
@@ -104,10 +104,11 @@ class Channel(Generic[T]):
         self._keep_all = keep_all
         # KEEP_LAST: a bounded deque drops its oldest item by itself on append
         self._items: deque[T] = deque(maxlen=None if keep_all else depth)
-        #: how many items fit without a drop or a wait: ``depth``, 0 once closed (so that the
-        #: producers' hot paths need one comparison for "full or closed")
+        #: how many items a producer may add without looking further: ``depth``; 0 once closed
+        #: or while a reader waits, so that the producers' hot paths need a single comparison
+        #: for "full, closed, or a reader to wake" (the slow path sorts them out)
         self._limit = depth
-        #: a full queue takes the item and drops its oldest (open KEEP_LAST)
+        #: a full queue takes the item and drops its oldest (open KEEP_LAST, no reader waiting)
         self._evicting = not keep_all
         self._reader: _Signal | None = None
         self._room_waiters: deque[_Signal] = deque()
@@ -166,6 +167,9 @@ class Channel(Generic[T]):
         """Add ``item`` without waiting (KEEP_LAST drops the oldest when full)."""
         items = self._items
         if len(items) >= self._limit:
+            if self._reader is not None:  # the queue is empty: wake the reader, then add
+                self._wake_reader()
+                return self.push(item)
             if self._closed:
                 return
             if self._keep_all:
@@ -175,27 +179,38 @@ class Channel(Generic[T]):
                 )
             self.evicted += 1  # the append below pushes the oldest out
         items.append(item)
-        if self._reader is not None:
-            self._wake_reader()
 
     def offer(self, item: T) -> bool:
         """Add ``item`` if there is room (or under KEEP_LAST); return False if KEEP_ALL is full."""
         items = self._items
         if len(items) >= self._limit:
+            if self._reader is not None:  # the queue is empty: wake the reader, then add
+                self._wake_reader()
+                return self.offer(item)
             if self._closed:
                 return True
             if self._keep_all:
                 return False
             self.evicted += 1  # the append below pushes the oldest out
         items.append(item)
-        if self._reader is not None:
-            self._wake_reader()
         return True
+
+    def _wait_for_items(self) -> _Signal:
+        """The reader's signal; producers take their slow path (which sets it) meanwhile."""
+        event = self._reader
+        if event is None:
+            event = self._reader = _Signal()
+            self._limit = 0
+            self._evicting = False
+        return event
 
     def _wake_reader(self) -> None:
         reader = self._reader
         if reader is not None:
             self._reader = None
+            if not self._closed:
+                self._limit = self._depth
+                self._evicting = not self._keep_all
             reader.set()
 
     async def put(self, item: T) -> None:
@@ -242,10 +257,7 @@ class Channel(Generic[T]):
             while not items:
                 if self._closed:
                     raise ClosedError("the subscription is closed")
-                event = self._reader
-                if event is None:
-                    event = self._reader = _Signal()
-                await event.wait()
+                await self._wait_for_items().wait()
             # we suspended: the fairness budget starts again
             self._checkpoint_at = self.taken + CHECKPOINT_EVERY
         elif self.taken >= self._checkpoint_at:
@@ -281,17 +293,23 @@ class Channel(Generic[T]):
 
 
 class DirectLink:
-    """A publisher link that can hand samples unchanged to its only peer's channel.
+    """A publisher link that can hand samples unchanged to its peers' channels.
 
-    An in-process transport sets :attr:`direct_channel` to that channel (None when samples need
-    the link: no peer, several, serialization, history) and calls :attr:`on_direct_change`
-    whenever it changes, so that ``Publisher.publish`` can fill the channel without a call.
+    An in-process transport sets :attr:`direct_channel` to its only peer's channel and
+    :attr:`direct_channels` to all of its peers' channels when none of them applies
+    backpressure (each None when samples need the link: no peer, serialization, history, raw
+    peers; KEEP_ALL fan-out), and calls :attr:`on_direct_change` whenever they change, so that
+    ``Publisher.publish`` can fill the channels without a call.
     """
 
     direct_channel: Channel[Any] | None = None
+    direct_channels: tuple[Channel[Any], ...] | None = None
     on_direct_change: Callable[[], None] | None = None
 
-    def _set_direct_channel(self, channel: Channel[Any] | None) -> None:
+    def _set_direct(
+        self, channel: Channel[Any] | None, channels: tuple[Channel[Any], ...] | None
+    ) -> None:
         self.direct_channel = channel
+        self.direct_channels = channels
         if self.on_direct_change is not None:
             self.on_direct_change()

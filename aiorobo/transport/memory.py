@@ -82,9 +82,11 @@ class _MemoryPublisher(PublisherLink, DirectLink):
         self.blocking = bool(self.keep_all_channels)
         #: True when a sample goes out as it is (no CDR round trip, history or raw peers)
         self.direct = not self.transport.cdr and self.history is None and not self.raw_channels
-        # one direct peer (the common case): the publisher fills its channel itself
-        self._set_direct_channel(
-            self.channels[0] if self.direct and len(self.channels) == 1 else None
+        # direct peers: the publisher fills their channels itself (no call per sample)
+        channels = self.channels if self.direct and self.channels else ()
+        self._set_direct(
+            channels[0] if len(channels) == 1 else None,
+            channels if channels and not self.blocking else None,
         )
 
     def _prepare(self, sample: Sample) -> Sample:
@@ -106,13 +108,11 @@ class _MemoryPublisher(PublisherLink, DirectLink):
             items = channel._items
             if len(items) < channel._limit:
                 items.append(sample)
-                if channel._reader is not None:
-                    channel._wake_reader()
             elif channel._evicting:  # full KEEP_LAST: the append pushes the oldest out
                 channel.evicted += 1
                 items.append(sample)
             else:
-                channel.push(sample)  # closed (discards) or KEEP_ALL (raises)
+                channel.push(sample)  # a reader to wake, closed (discards), KEEP_ALL full (raises)
 
     def send_nowait(self, sample: Sample) -> None:
         if self.direct and not self.blocking:
