@@ -1,6 +1,7 @@
 """Generate a specialized little-endian CDR encoder for one message class.
 
-The generated function appends byte parts to a list and returns ``b"".join(parts)``: runs of
+The generated function collects byte parts (in locals, or in a list once a loop comes) and
+returns their ``b"".join``: runs of
 fixed-size primitives become one precompiled ``struct.Struct.pack``, strings are appended as
 their UTF-8 bytes, and numeric arrays are appended as the arrays themselves (their buffer), so a
 large array costs exactly one memcpy (the join). Anything unexpected (a list where an array
@@ -10,6 +11,7 @@ encoder, which either accepts the value or raises a precise EncodeError.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from typing import Any
 
@@ -45,10 +47,32 @@ class _Enc(Emitter):
         self.pos_defined = pos
         self.header = False
         self.zeros = 0  # leading zero bytes of the pending run
-        self.dyn: str | None = None  # name of a run-time pad at the start of the pending run
+        self.dyn: str | None = None  # name of the one run-time pad inside the pending run
         self.dyn_align = 1
+        self.dyn_at = 0  # where that pad goes: before ``fmt[dyn_at]``
         self.fmt: list[str] = []
         self.args: list[str] = []
+        #: Names of the parts so far while the code is straight (no loop yet); None after that:
+        #: parts then go to the ``parts`` list through ``ap``.
+        self.named: list[str] | None = None
+
+    def put(self, expr: str) -> None:
+        """Emit one part of the output (``bytes`` or a buffer)."""
+        if self.named is None:
+            self.line(f"ap({expr})")
+        elif expr.isidentifier():
+            self.named.append(expr)
+        else:
+            q = self.fresh("q")
+            self.line(f"{q} = {expr}")
+            self.named.append(q)
+
+    def to_list(self) -> None:
+        """From here on, parts go to the ``parts`` list (before the first loop)."""
+        if self.named is not None:
+            self.line(f"parts = [{', '.join(self.named)}]")
+            self.line("ap = parts.append")
+            self.named = None
 
     # -- runs ------------------------------------------------------------------------------
     def _advance(self, size: int) -> None:
@@ -68,13 +92,15 @@ class _Enc(Emitter):
         if pad is not None:
             self.pad_static(pad)
             return
-        if self.fmt or self.header or self.dyn is not None:
+        if self.dyn is not None:
             self.flush()
+        # The pad depends only on the position, known here: it joins the pending run (whose
+        # struct is then picked from a table by the pad) instead of ending it.
         d = self.fresh("d")
         self.line(f"{d} = -(pos + {self.k}) & {size - 1}")
         self.line(f"pos += {self.k} + {d}")
         self.k = 0
-        self.dyn, self.dyn_align = d, size
+        self.dyn, self.dyn_align, self.dyn_at = d, size, len(self.fmt)
         self.know = Know(size, 0)
 
     def value(self, code: str, size: int, expr: str) -> None:
@@ -88,20 +114,21 @@ class _Enc(Emitter):
         args = ", ".join(self.args)
         head = "xBxx" if self.header else ""
         zeros = "x" * self.zeros
+        lead = "1, " if head else ""
         if self.dyn is not None:
             if fmt or head:
+                before, after = "".join(self.fmt[: self.dyn_at]), "".join(self.fmt[self.dyn_at :])
                 table = tuple(
-                    self.ns[self.struct("<" + head + zeros + "x" * d + fmt)]
+                    self.ns[self.struct("<" + head + zeros + before + "x" * d + after)]
                     for d in range(self.dyn_align)
                 )
-                self.line(f"ap({self.const('T', table)}[{self.dyn}].pack({args}))")
+                self.put(f"{self.const('T', table)}[{self.dyn}].pack({lead}{args})")
             else:
-                self.line(f"ap(_Z[{self.zeros} + {self.dyn}])")
+                self.put(f"_Z[{self.zeros} + {self.dyn}]")
         elif fmt or head:
-            lead = "1, " if head else ""
-            self.line(f"ap({self.struct('<' + head + zeros + fmt)}.pack({lead}{args}))")
+            self.put(f"{self.struct('<' + head + zeros + fmt)}.pack({lead}{args})")
         elif self.zeros:
-            self.line(f"ap(_Z[{self.zeros}])")
+            self.put(f"_Z[{self.zeros}]")
         self.header = False
         self.zeros = 0
         self.dyn = None
@@ -121,7 +148,7 @@ class _Enc(Emitter):
     def part(self, expr: str, size_expr: str | None, static_size: int = 0) -> None:
         """Append a buffer whose size is static (``static_size``) or given at run time."""
         self.flush()
-        self.line(f"ap({expr})")
+        self.put(expr)
         if size_expr is None:
             self._advance(static_size)
         else:
@@ -132,8 +159,16 @@ class _Enc(Emitter):
         if plan.empty:
             self.pad_static(1)
             return
-        for fld in plan.fields:
+        if len(plan.fields) == 1:
+            fld = plan.fields[0]
             self.field(fld, f"{expr}.{fld.attr}")
+            return
+        # Field values are read from the instance dict: a subscript is cheaper than pydantic's
+        # attribute lookup (a message class has __getattr__, so attribute reads are generic).
+        values = self.fresh("o")
+        self.line(f"{values} = {expr}.__dict__")
+        for fld in plan.fields:
+            self.field(fld, f"{values}[{fld.attr!r}]")
 
     def field(self, fld: FieldPlan, expr: str) -> None:
         if fld.array is ArrayKind.SCALAR:
@@ -162,9 +197,7 @@ class _Enc(Emitter):
             if fld.nested.empty:
                 self.pad_static(1)
                 return
-            v = self.fresh("m")
-            self.line(f"{v} = {expr}")
-            self.message(fld.nested, v)
+            self.message(fld.nested, expr)
 
     def string(self, bound: int | None, expr: str) -> None:
         b, n = self.fresh("b"), self.fresh("n")
@@ -213,8 +246,8 @@ class _Enc(Emitter):
             self.line(f"{d} = (-(pos + {self.k}) & {prim.size - 1}) if {n} else 0")
         else:
             self.line(f"{d} = {pad} if {n} else 0")
-        self.line(f"ap(_Z[{d}])")
-        self.line(f"ap({a})")
+        self.put(f"_Z[{d}]")
+        self.put(a)
         self.sync(f"{d} + {n} * {prim.size}")
         self.know = meet(after_count, Know(prim.size, 0))
 
@@ -239,9 +272,26 @@ class _Enc(Emitter):
             if nxt == entry:
                 break
             entry = nxt
+        self.to_list()
         self.line(f"for {item} in {lst}:")
         self.lines.extend(body.lines)
         self.know = entry
+
+
+_POS_UPDATE = re.compile(r"    pos \+?= ")
+_POS_READ = re.compile(r"\bpos\b")
+
+
+def _drop_final_position_updates(lines: list[str]) -> None:
+    """Remove the trailing ``pos = ...`` / ``pos += ...`` lines that nothing reads afterwards."""
+    i = len(lines) - 1
+    while i >= 0 and not _POS_READ.search(lines[i]):
+        i -= 1
+    while i >= 0 and _POS_UPDATE.match(lines[i]):  # at the top level only (loops repeat)
+        del lines[i]
+        i -= 1
+        while i >= 0 and not _POS_READ.search(lines[i]):
+            i -= 1
 
 
 def build_encoder(plan: MessagePlan) -> tuple[Callable[[Any], bytes], str]:
@@ -249,11 +299,16 @@ def build_encoder(plan: MessagePlan) -> tuple[Callable[[Any], bytes], str]:
     ns: dict[str, Any] = {"Slow": Slow, "_Z": _ZEROS, "_wstr": _wstring_bytes}
     enc = _Enc(ns, [0], START, False)
     enc.header = True
-    enc.line("parts = []")
-    enc.line("ap = parts.append")
+    enc.named = []
     enc.message(plan, "msg")
     enc.flush()
-    enc.line("return b''.join(parts)")
+    _drop_final_position_updates(enc.lines)
+    if enc.named is None:
+        enc.line("return b''.join(parts)")
+    elif len(enc.named) == 1:
+        enc.line(f"return {enc.named[0]}")
+    else:
+        enc.line(f"return b''.join(({', '.join(enc.named)}))")
     name = "encode_" + plan.name.replace("/", "_")
     source = f"def {name}(msg):\n" + "\n".join(enc.lines) + "\n"
     code = compile(source, f"<aiorobo.codec encoder {plan.name}>", "exec")
