@@ -21,7 +21,9 @@ Hot paths inline parts of this class to save a Python call per message (a call c
 the whole body here); keep them in step when changing the fields they touch:
 
 - the ready path of :meth:`Channel.get` in ``Subscription.__anext__`` (aiorobo._topic):
-  ``_items``, ``taken``, ``_checkpoint_at``, ``_last_taken``, ``_room_waiters``;
+  ``_items``, ``taken``, ``_checkpoint_at``, ``_last_taken`` (a producer waiting for room sets
+  ``_checkpoint_at`` to 0, so that the reader's next item goes through :meth:`Channel.get`,
+  which wakes it);
 - :meth:`Channel.push` up to its slow path (``len(_items) >= _limit`` and not ``_evicting``)
   in ``Publisher.publish`` (aiorobo._topic) and in the memory transport's fan-out
   (aiorobo.transport.memory): ``_items``, ``_limit``, ``_evicting``, ``evicted``.
@@ -84,6 +86,7 @@ class Channel(Generic[T]):
     """A bounded FIFO of ``depth`` items with KEEP_LAST or KEEP_ALL semantics."""
 
     __slots__ = (
+        "_budget_end",
         "_checkpoint_at",
         "_closed",
         "_depth",
@@ -114,6 +117,9 @@ class Channel(Generic[T]):
         self._room_waiters: deque[_Signal] = deque()
         self._closed = False
         #: a reader that never waits checkpoints once ``taken`` reaches this
+        self._budget_end = CHECKPOINT_EVERY
+        #: the reader takes items without calling :meth:`get` while ``taken`` is below this:
+        #: ``_budget_end``, or 0 while a producer waits for room
         self._checkpoint_at = CHECKPOINT_EVERY
         self._last_taken: T | None = None
         #: items taken out by the consumer
@@ -218,6 +224,7 @@ class Channel(Generic[T]):
         while self._keep_all and len(self._items) >= self._depth and not self._closed:
             event = _Signal()
             self._room_waiters.append(event)
+            self._checkpoint_at = 0  # the reader's next take goes through get(), which wakes us
             try:
                 await event.wait()
             except BaseException:
@@ -226,6 +233,7 @@ class Channel(Generic[T]):
                 elif self._room_waiters:
                     # we were woken but leave: hand the wake-up on to the next waiter
                     self._room_waiters.popleft().set()
+                self._waiters_changed()
                 raise
         if self._closed:
             return
@@ -248,7 +256,12 @@ class Channel(Generic[T]):
         item = self._last_taken = items.popleft()
         if self._room_waiters:
             self._room_waiters.popleft().set()
+            self._waiters_changed()
         return item
+
+    def _waiters_changed(self) -> None:
+        """Let the reader's ready path run again once no producer waits for room."""
+        self._checkpoint_at = 0 if self._room_waiters else self._budget_end
 
     async def get(self) -> T:
         """Take the oldest item, waiting for one; ClosedError once closed and drained."""
@@ -259,9 +272,9 @@ class Channel(Generic[T]):
                     raise ClosedError("the subscription is closed")
                 await self._wait_for_items().wait()
             # we suspended: the fairness budget starts again
-            self._checkpoint_at = self.taken + CHECKPOINT_EVERY
-        elif self.taken >= self._checkpoint_at:
-            self._checkpoint_at = self.taken + CHECKPOINT_EVERY
+            self._budget_end = self.taken + CHECKPOINT_EVERY
+        elif self.taken >= self._budget_end:
+            self._budget_end = self.taken + CHECKPOINT_EVERY
             await anyio.lowlevel.checkpoint()
             if not items:
                 return await self.get()
@@ -269,6 +282,7 @@ class Channel(Generic[T]):
         item = self._last_taken = items.popleft()
         if self._room_waiters:
             self._room_waiters.popleft().set()
+        self._waiters_changed()
         return item
 
     def drain(self) -> list[T]:
@@ -280,6 +294,7 @@ class Channel(Generic[T]):
         self._items.clear()
         while self._room_waiters:
             self._room_waiters.popleft().set()
+        self._waiters_changed()
         return taken
 
     def close(self) -> None:
@@ -290,6 +305,7 @@ class Channel(Generic[T]):
         self._wake_reader()
         while self._room_waiters:
             self._room_waiters.popleft().set()
+        self._waiters_changed()
 
 
 class DirectLink:

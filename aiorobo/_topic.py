@@ -424,9 +424,7 @@ class Subscription(_Endpoint, Generic[M]):
         if items and taken < channel._checkpoint_at:
             channel.taken = taken + 1
             sample = channel._last_taken = items.popleft()
-            if channel._room_waiters:
-                channel._room_waiters.popleft().set()
-        else:
+        else:  # empty, a checkpoint due, or a producer waiting for room
             try:
                 sample = await channel.get()
             except ClosedError:
