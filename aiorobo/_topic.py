@@ -226,7 +226,7 @@ class Publisher(_Endpoint, Generic[M]):
             self._direct = self._direct_all = None
 
     def _sample(self, msg: Any) -> Sample:
-        if msg.__class__ is not self._accepts:
+        if type(msg) is not self._accepts:
             self._check_message(msg)
         msg._seal()
         self._seq += 1
@@ -245,10 +245,11 @@ class Publisher(_Endpoint, Generic[M]):
 
     async def publish(self, msg: M) -> None:
         """Publish ``msg`` (sealing it). Waits only under KEEP_ALL backpressure."""
-        # the hot path: kept flat on purpose (one frame, no helper calls when all is well)
-        if msg.__class__ is not self._accepts:
+        # the hot path: kept flat on purpose (one frame, no helper calls when all is well);
+        # type(x) is cheaper than x.__class__ here
+        if type(msg) is not self._accepts:
             self._check_message(msg)
-        if msg.__pydantic_private__.__class__ is not _SealedPrivate:  # type: ignore[attr-defined]
+        if type(msg.__pydantic_private__) is not _SealedPrivate:  # type: ignore[attr-defined]
             msg._seal()  # type: ignore[attr-defined]
         seq = self._seq = self._seq + 1
         now = self.last_publish_ns = self._now_ns()
