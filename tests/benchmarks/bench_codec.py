@@ -108,17 +108,14 @@ def main() -> None:
         )
     print(f"worst ratio: {worst:.2f} (target >= 1.0)")
 
-    print("\nserialize vs one memcpy of the payload (target <= 1.3x):")
+    print(
+        "\nserialize vs one memcpy of the payload (target <= 1.3x); best of interleaved rounds."
+        "\n  copy A: bytes(bytearray) of the payload (source and destination equally aligned);"
+        "\n  copy B: the same memcpy of the message's array to its offset in the CDR bytes"
+        "\n  (b''.join of a zero prefix and the array), i.e. with serialize's alignment:"
+    )
     for label in ("sensor_msgs/Image 640x480", "sensor_msgs/PointCloud2 100k"):
-        msg = cases()[label]
-        payload = bytearray(msg.data.tobytes())
-        copy = best_us(lambda p=payload: bytes(p))
-        ser = best_us(lambda m=msg: serialize(m))
-        print(
-            f"  {label:30s} serialize {ser:8.2f} us, bytes(bytearray) {copy:8.2f} us,"
-            f" {ser / copy:5.2f}x"
-        )
-
+        print("  " + _memcpy_line(label, cases()[label]))
     print("\ndeserialize Image at two sizes (zero-copy: should be equal):")
     for h, w in ((48, 64), (1080, 1920)):
         msg = image(h, w)
@@ -153,6 +150,23 @@ def main() -> None:
     print(
         f"  PoseStamped: 6x _construct_trusted {construct:.2f} us; with _seal() {seal:.2f} us;"
         f" 6x _sealed_factory() (what the decoder does) {sealed:.2f} us"
+    )
+
+
+def _memcpy_line(label: str, msg: Any) -> str:
+    array = msg.data
+    payload = bytearray(array.tobytes())
+    offset = serialize(msg).find(payload)
+    prefix = bytes(offset)
+    timings: dict[str, list[float]] = {"ser": [], "a": [], "b": []}
+    for _ in range(4):  # interleaved, so that a busy moment does not favour one of them
+        timings["ser"].append(best_us(lambda: serialize(msg), repeat=3))
+        timings["a"].append(best_us(lambda: bytes(payload), repeat=3))
+        timings["b"].append(best_us(lambda: b"".join((prefix, array)), repeat=3))
+    ser, a, b = (min(timings[k]) for k in ("ser", "a", "b"))
+    return (
+        f"{label:30s} serialize {ser:7.2f} us | A {a:7.2f} us {ser / a:5.2f}x"
+        f" | B {b:7.2f} us {ser / b:5.2f}x (payload at offset {offset}, {offset % 16} mod 16)"
     )
 
 
