@@ -139,6 +139,23 @@ def _plan(cls: type[Message]) -> _FieldPlan:
     return plan
 
 
+def _compile_factory(cls: type[Message], plan: _FieldPlan) -> Callable[[dict[str, Any]], Any]:
+    """The source of ``cls._sealed_factory()``, compiled: straight-line code for its fields."""
+    lines = ["def factory(values):"]
+    for name, kind in plan.seal:
+        if kind == _ARRAY:
+            lines.append(f"    a = values[{name!r}]")
+            lines.append("    if a.flags.writeable: a.flags.writeable = False")
+        elif kind != _NESTED:
+            lines.append(f"    v = values[{name!r}]")
+            lines.append(f"    if type(v) is not _SL: values[{name!r}] = _SL(v)")
+    lines += ["    msg = _new(_cls)", "    _set_dict(msg, values)", "    return msg"]
+    ns: dict[str, Any] = {"_new": _new, "_set_dict": _set_dict, "_SL": SealedList, "_cls": cls}
+    exec(compile("\n".join(lines) + "\n", f"<sealed factory of {cls.__qualname__}>", "exec"), ns)
+    factory: Callable[[dict[str, Any]], Any] = ns["factory"]
+    return factory
+
+
 class Message(BaseModel):
     """Base of every ROS message type.
 
@@ -200,21 +217,12 @@ class Message(BaseModel):
     def _sealed_factory(cls) -> Callable[[dict[str, Any]], Self]:
         """``_construct_sealed`` specialized for this class (cached): for decoders.
 
-        A class with no array or list field gets a function that only allocates the instance
-        and sets its ``__dict__``.
+        The function seals exactly this class's array and list fields (no loop over the plan),
+        then allocates the instance and sets its ``__dict__``.
         """
         factory = _FACTORIES.get(cls)
         if factory is None:
-            if _plan(cls).seal:
-                factory = cls._construct_sealed
-            else:
-
-                def factory(values: dict[str, Any], _cls: type[Message] = cls) -> Message:
-                    msg = _new(_cls)
-                    _set_dict(msg, values)
-                    return msg
-
-            _FACTORIES[cls] = factory
+            factory = _FACTORIES[cls] = _compile_factory(cls, _plan(cls))
         return factory  # type: ignore[return-value]
 
     if not TYPE_CHECKING:  # (so that mypy still reports unknown attributes)

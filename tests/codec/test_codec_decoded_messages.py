@@ -17,6 +17,7 @@ import pytest
 from codec_helpers import message_class
 
 from aiorobo._errors import SealedMessageError
+from aiorobo._message import SealedList
 from aiorobo.codec import deserialize, serialize
 
 
@@ -133,3 +134,18 @@ def test_unknown_attribute_still_raises_attribute_error(pair: tuple[Any, Any]) -
     _, decoded = pair
     with pytest.raises(AttributeError, match="no_such_field"):
         decoded.no_such_field  # noqa: B018
+
+
+@pytest.mark.parametrize("wrap", [bytes, bytearray, memoryview])
+def test_decoded_lists_and_arrays_are_sealed(wrap: Any) -> None:
+    built = _cloud()
+    decoded = deserialize(wrap(serialize(built)), type(built))
+    assert decoded == built
+    assert type(decoded.fields) is SealedList
+    with pytest.raises(SealedMessageError):
+        decoded.fields.append(decoded.fields[0])
+    assert not decoded.data.flags.writeable
+    with pytest.raises(ValueError, match="read-only"):
+        decoded.data[0] = 1
+    with pytest.raises(SealedMessageError):
+        decoded.fields[0].name = "z"
