@@ -112,7 +112,9 @@ def main() -> None:
         "\nserialize vs one memcpy of the payload (target <= 1.3x); best of interleaved rounds."
         "\n  copy A: bytes(bytearray) of the payload (source and destination equally aligned);"
         "\n  copy B: the same memcpy of the message's array to its offset in the CDR bytes"
-        "\n  (b''.join of a zero prefix and the array), i.e. with serialize's alignment:"
+        "\n  (b''.join of a zero prefix and the array), i.e. with serialize's alignment;"
+        "\n  decoded: serializing the decoded message, whose array is a view of CDR bytes and so"
+        "\n  aligned like the output (versus copy A):"
     )
     for label in ("sensor_msgs/Image 640x480", "sensor_msgs/PointCloud2 100k"):
         print("  " + _memcpy_line(label, cases()[label]))
@@ -149,7 +151,7 @@ def main() -> None:
     sealed = best_us(sealed_tree)
     print(
         f"  PoseStamped: 6x _construct_trusted {construct:.2f} us; with _seal() {seal:.2f} us;"
-        f" 6x _sealed_factory() (what the decoder does) {sealed:.2f} us"
+        f" 6x _sealed_factory() (what the decoder calls), dicts included, {sealed:.2f} us"
     )
 
 
@@ -158,15 +160,18 @@ def _memcpy_line(label: str, msg: Any) -> str:
     payload = bytearray(array.tobytes())
     offset = serialize(msg).find(payload)
     prefix = bytes(offset)
-    timings: dict[str, list[float]] = {"ser": [], "a": [], "b": []}
+    decoded = deserialize(serialize(msg), type(msg))
+    timings: dict[str, list[float]] = {"ser": [], "a": [], "b": [], "dec": []}
     for _ in range(4):  # interleaved, so that a busy moment does not favour one of them
         timings["ser"].append(best_us(lambda: serialize(msg), repeat=3))
         timings["a"].append(best_us(lambda: bytes(payload), repeat=3))
         timings["b"].append(best_us(lambda: b"".join((prefix, array)), repeat=3))
-    ser, a, b = (min(timings[k]) for k in ("ser", "a", "b"))
+        timings["dec"].append(best_us(lambda: serialize(decoded), repeat=3))
+    ser, a, b, dec = (min(timings[k]) for k in ("ser", "a", "b", "dec"))
     return (
-        f"{label:30s} serialize {ser:7.2f} us | A {a:7.2f} us {ser / a:5.2f}x"
-        f" | B {b:7.2f} us {ser / b:5.2f}x (payload at offset {offset}, {offset % 16} mod 16)"
+        f"{label:28s} serialize {ser:6.2f} us | A {a:6.2f} us {ser / a:4.2f}x"
+        f" | B {b:6.2f} us {ser / b:4.2f}x | decoded {dec:6.2f} us {dec / a:4.2f}x"
+        f" (payload at offset {offset}: {offset % 16} mod 16)"
     )
 
 
