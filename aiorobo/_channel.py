@@ -7,7 +7,7 @@ back on other threads hand items in through a bridge). Items are opaque to the c
 - KEEP_ALL: :meth:`Channel.put` waits for room (backpressure); :meth:`Channel.push` on a full
   queue raises :class:`~aiorobo.WouldBlock`.
 
-Waiting uses one one-shot :class:`_Signal` per wait (a bare future on asyncio, an anyio event
+Waiting uses one one-shot signal per wait (a bare future on asyncio, an anyio event
 elsewhere), created only when a side must block, so a busy
 stream costs a deque operation per item. Receivers yield to the scheduler every
 :data:`CHECKPOINT_EVERY` items even when data is always ready, so that a hot stream never
@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import asyncio
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Generator
 from typing import Any, Generic, TypeVar
 
 import anyio
@@ -49,37 +49,41 @@ T = TypeVar("T")
 CHECKPOINT_EVERY = 256
 
 
-class _Signal:
-    """A one-shot wake-up: a bare asyncio future on asyncio (much cheaper than an
-    ``anyio.Event``), an ``anyio.Event`` on other backends. Cancelling the waiter is safe."""
+class _EventSignal:
+    """A one-shot wake-up on backends other than asyncio: an ``anyio.Event`` behind the part
+    of the ``asyncio.Future`` API the channel uses (``done``, ``set_result``, ``await``)."""
 
-    __slots__ = ("_event", "_future")
+    __slots__ = ("_event",)
 
     def __init__(self) -> None:
-        try:
-            loop = asyncio.get_running_loop()
-        except RuntimeError:  # not asyncio (trio)
-            self._future: asyncio.Future[None] | None = None
-            self._event: anyio.Event | None = anyio.Event()
-        else:
-            self._future = loop.create_future()
-            self._event = None
+        self._event = anyio.Event()
 
-    def set(self) -> None:
-        future = self._future
-        if future is not None:
-            if not future.done():
-                future.set_result(None)
-        else:
-            assert self._event is not None
-            self._event.set()
+    def done(self) -> bool:
+        return self._event.is_set()
 
-    async def wait(self) -> None:
-        if self._future is not None:
-            await self._future
-        else:
-            assert self._event is not None
-            await self._event.wait()
+    def set_result(self, result: None) -> None:
+        self._event.set()
+
+    def __await__(self) -> Generator[Any, None, None]:
+        return self._event.wait().__await__()
+
+
+#: a one-shot wake-up: a bare future on asyncio (much cheaper than an ``anyio.Event``, and no
+#: wrapper to create or call), an :class:`_EventSignal` elsewhere. Cancelling a waiter is safe.
+_Signal = asyncio.Future[None] | _EventSignal
+
+
+def _new_signal() -> _Signal:
+    try:
+        loop = asyncio.get_running_loop()
+    except RuntimeError:  # not asyncio (trio)
+        return _EventSignal()
+    return loop.create_future()
+
+
+def _fire(signal: _Signal) -> None:
+    if not signal.done():  # a cancelled waiter's future is done
+        signal.set_result(None)
 
 
 class Channel(Generic[T]):
@@ -174,8 +178,10 @@ class Channel(Generic[T]):
         items = self._items
         if len(items) >= self._limit:
             if self._reader is not None:  # the queue is empty: wake the reader, then add
-                self._wake_reader()
-                return self.push(item)
+                self._wake_reader()  # (which gives _limit back unless closed)
+                if len(items) < self._limit:
+                    items.append(item)
+                    return
             if self._closed:
                 return
             if self._keep_all:
@@ -191,8 +197,10 @@ class Channel(Generic[T]):
         items = self._items
         if len(items) >= self._limit:
             if self._reader is not None:  # the queue is empty: wake the reader, then add
-                self._wake_reader()
-                return self.offer(item)
+                self._wake_reader()  # (which gives _limit back unless closed)
+                if len(items) < self._limit:
+                    items.append(item)
+                    return True
             if self._closed:
                 return True
             if self._keep_all:
@@ -205,7 +213,7 @@ class Channel(Generic[T]):
         """The reader's signal; producers take their slow path (which sets it) meanwhile."""
         event = self._reader
         if event is None:
-            event = self._reader = _Signal()
+            event = self._reader = _new_signal()
             self._limit = 0
             self._evicting = False
         return event
@@ -217,22 +225,22 @@ class Channel(Generic[T]):
             if not self._closed:
                 self._limit = self._depth
                 self._evicting = not self._keep_all
-            reader.set()
+            _fire(reader)
 
     async def put(self, item: T) -> None:
         """Add ``item``, waiting for room under KEEP_ALL (a closed channel discards it)."""
         while self._keep_all and len(self._items) >= self._depth and not self._closed:
-            event = _Signal()
+            event = _new_signal()
             self._room_waiters.append(event)
             self._checkpoint_at = 0  # the reader's next take goes through get(), which wakes us
             try:
-                await event.wait()
+                await event
             except BaseException:
                 if event in self._room_waiters:
                     self._room_waiters.remove(event)
                 elif self._room_waiters:
                     # we were woken but leave: hand the wake-up on to the next waiter
-                    self._room_waiters.popleft().set()
+                    _fire(self._room_waiters.popleft())
                 self._waiters_changed()
                 raise
         if self._closed:
@@ -255,7 +263,7 @@ class Channel(Generic[T]):
         self.taken += 1
         item = self._last_taken = items.popleft()
         if self._room_waiters:
-            self._room_waiters.popleft().set()
+            _fire(self._room_waiters.popleft())
             self._waiters_changed()
         return item
 
@@ -270,7 +278,7 @@ class Channel(Generic[T]):
             while not items:
                 if self._closed:
                     raise ClosedError("the subscription is closed")
-                await self._wait_for_items().wait()
+                await self._wait_for_items()
             # we suspended: the fairness budget starts again
             self._budget_end = self.taken + CHECKPOINT_EVERY
         elif self.taken >= self._budget_end:
@@ -281,7 +289,7 @@ class Channel(Generic[T]):
         self.taken += 1
         item = self._last_taken = items.popleft()
         if self._room_waiters:
-            self._room_waiters.popleft().set()
+            _fire(self._room_waiters.popleft())
         self._waiters_changed()
         return item
 
@@ -293,7 +301,7 @@ class Channel(Generic[T]):
             self._last_taken = taken[-1]
         self._items.clear()
         while self._room_waiters:
-            self._room_waiters.popleft().set()
+            _fire(self._room_waiters.popleft())
         self._waiters_changed()
         return taken
 
@@ -304,7 +312,7 @@ class Channel(Generic[T]):
         self._evicting = False
         self._wake_reader()
         while self._room_waiters:
-            self._room_waiters.popleft().set()
+            _fire(self._room_waiters.popleft())
         self._waiters_changed()
 
 

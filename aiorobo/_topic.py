@@ -264,7 +264,8 @@ class Publisher(_Endpoint, Generic[M]):
                 channel.evicted += 1
                 items.append(sample)
             elif not channel.offer(sample):  # a reader to wake, KEEP_ALL full, or closed
-                await self._link.send(sample)  # waits for room: the scheduler ran meanwhile
+                # what the link's send() does for its only direct peer, one frame less
+                await channel.put(sample)  # waits for room: the scheduler ran meanwhile
                 self._waited = True
         elif self._direct_all is not None:
             # in-process peers, none KEEP_ALL: Channel.push inlined (see aiorobo._channel)
