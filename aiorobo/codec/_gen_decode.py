@@ -3,7 +3,7 @@
 The generated function reads runs of fixed-size primitives with one precompiled
 ``struct.Struct.unpack_from``, decodes strings straight from slices, returns numeric arrays as
 zero-copy ``np.frombuffer`` views (copied only when a view would be misaligned in memory) and
-builds messages bottom-up with ``cls._construct_trusted``. It does not explain failures: any
+builds sealed messages bottom-up with ``cls._sealed_factory()``. It does not explain failures: any
 exception it raises (``Bad``, ``struct.error``, ``IndexError``, ``UnicodeDecodeError``...)
 makes the caller rerun the checking reader, which raises the precise DecodeError. Counts are
 checked against the bytes left before any loop or allocation.
