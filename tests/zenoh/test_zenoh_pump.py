@@ -63,14 +63,22 @@ async def test_keep_last_losses_between_sessions_add_up(router: str) -> None:
         pub = talker.create_publisher(String, "many", qos=100)
         sub = listener.create_subscription(String, "many", qos=3)
         assert await pub.wait_for_subscribers(1, timeout=WAIT)
+        # Zenoh routes to the subscription once its declaration reached the publisher's
+        # session, which may be later than the graph shows it: start once one got through
+        await pub.publish(String(data="first"))
+        with anyio.fail_after(WAIT):
+            assert (await sub.receive()).data == "first"
         for n in range(2000):
             await pub.publish(String(data=str(n)))
-        await settle(sub, 2000)
-        await anyio.sleep(0.2)
+        # the network may lose the last ones too (Zenoh's DROP congestion control, as for
+        # rmw_zenoh's KEEP_LAST): a gap shows once a later message arrives
+        await anyio.sleep(0.3)
+        await pub.publish(String(data="2000"))
+        await settle(sub, 2002)
         stats = sub.statistics()
         got = [sub.receive_nowait().data for _ in range(stats.queued)]
-        assert got[-1] == "1999"
-        assert stats.queued + stats.dropped == 2000
+        assert got[-1] == "2000"
+        assert stats.taken + stats.queued + stats.dropped == 2002
         assert [int(x) for x in got] == sorted(int(x) for x in got)
 
 

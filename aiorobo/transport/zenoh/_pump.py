@@ -35,6 +35,17 @@ RETRY = 0.001
 RETRY_MAX = 0.05
 
 
+def _loop_soon() -> Callable[[Callable[[], None]], None]:
+    """The running loop's same-thread "call this after the ready tasks"."""
+    if sniffio.current_async_library() == "trio":
+        import trio
+
+        return trio.lowlevel.current_trio_token().run_sync_soon
+    import asyncio
+
+    return asyncio.get_running_loop().call_soon
+
+
 class HandlerPump:
     """Moves samples from ``handler`` (a Zenoh ring or FIFO handler) to ``deliver`` on the loop.
 
@@ -68,6 +79,7 @@ class HandlerPump:
         self._wait_limit = wait
         self._full_since: float | None = None
         self._schedule, self._schedule_later = loop_scheduler()
+        self._soon = _loop_soon()
         self._library = sniffio.current_async_library()
         self._first: Any = None
         self._retry = False  # the waiter sleeps, then wakes the loop, instead of receiving
@@ -124,9 +136,11 @@ class HandlerPump:
             self._schedule(self._fire)
         elif taken > 1:  # a stream: let more arrive before looking again
             self._schedule_later(self._linger)
-        else:  # a single sample (request/reply traffic): block for the next one at once
+        else:  # a single sample (request/reply traffic): block for the next one, but only
+            # once the tasks it woke have run (waking the waiter now makes it fight them for
+            # the GIL on the way to their reply)
             self._retry = False
-            self._resume.set()
+            self._soon(self._resume.set)
 
     def _linger(self) -> None:
         if self._closed:

@@ -41,6 +41,9 @@ __all__ = ["ZenohPublisher", "ZenohSubscription"]
 _log = logging.getLogger("aiorobo.transport.zenoh")
 _NS = 1_000_000_000
 _ATTACHMENT = struct.Struct("<qqB16s")  # the layout of _attachment, unpacked inline here
+#: the most samples a KEEP_ALL subscription leaves in Zenoh's FIFO (beyond its own queue);
+#: each pins part of a Zenoh receive buffer (kilobytes, however small the sample) until taken
+FIFO_LIMIT = 64
 
 
 def _serialize(msg: Any) -> bytes:
@@ -182,7 +185,7 @@ class ZenohSubscription(SubscriptionLink):
             # KEEP_LAST: a ring drops its oldest sample when full, in Rust, without the GIL;
             # what it drops shows as a gap in the publisher's sequence numbers. KEEP_ALL: a
             # FIFO that the pump fills the channel from only while it has room; when the FIFO
-            # is full too, Zenoh pushes back on the publisher.
+            # (at most FIFO_LIMIT samples) is full too, Zenoh pushes back on the publisher.
             keep_last = qos.history is History.KEEP_LAST
             self._count_gaps = keep_last
             # where counting starts: this session's publishers from what they sent before
@@ -191,7 +194,7 @@ class ZenohSubscription(SubscriptionLink):
             handler: Any = (
                 zenoh.handlers.RingChannel(qos.depth)
                 if keep_last
-                else zenoh.handlers.FifoChannel(qos.depth)
+                else zenoh.handlers.FifoChannel(min(qos.depth, FIFO_LIMIT))
             )
             self._sub = session.declare_subscriber(subscribe_key, handler)
             self.pump = HandlerPump(
