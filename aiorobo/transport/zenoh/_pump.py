@@ -43,7 +43,12 @@ def _loop_soon() -> Callable[[Callable[[], None]], None]:
         return trio.lowlevel.current_trio_token().run_sync_soon
     import asyncio
 
-    return asyncio.get_running_loop().call_soon
+    loop = asyncio.get_running_loop()
+
+    def soon(fn: Callable[[], None]) -> None:
+        loop.call_soon(fn)
+
+    return soon
 
 
 class HandlerPump:
