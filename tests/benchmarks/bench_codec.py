@@ -113,8 +113,8 @@ def main() -> None:
         "\n  copy A: bytes(bytearray) of the payload (source and destination equally aligned);"
         "\n  copy B: the same memcpy of the message's array to its offset in the CDR bytes"
         "\n  (b''.join of a zero prefix and the array), i.e. with serialize's alignment;"
-        "\n  decoded: serializing the decoded message, whose array is a view of CDR bytes and so"
-        "\n  aligned like the output (versus copy A):"
+        "\n  decoded: serializing the decoded message, whose array is a view of CDR bytes, so at"
+        "\n  the same address mod 16 as its place in the output (mod 32 depends on the heap):"
     )
     for label in ("sensor_msgs/Image 640x480", "sensor_msgs/PointCloud2 100k"):
         print("  " + _memcpy_line(label, cases()[label]))
