@@ -21,12 +21,12 @@ import anyio
 import zenoh
 import zenoh.ext
 from aiorobo._channel import Channel
+from aiorobo.codec import deserialize, serialize
 from aiorobo.qos import Durability, History, Reliability
 from aiorobo.transport._base import Origin, PublisherLink, Sample, SubscriptionLink
 from aiorobo.transport._graph import GraphEvent
 from aiorobo.transport.zenoh._attachment import (
     AttachmentError,
-    pack_attachment,
     unpack_attachment,
 )
 from aiorobo.transport.zenoh._bridge import SampleInbox
@@ -40,16 +40,14 @@ __all__ = ["ZenohPublisher", "ZenohSubscription"]
 
 _log = logging.getLogger("aiorobo.transport.zenoh")
 _NS = 1_000_000_000
-_ATTACHMENT = struct.Struct("<qqB16s")  # the layout of _attachment, unpacked inline here
+_ATTACHMENT = struct.Struct("<qqB16s")  # the layout of _attachment, used inline here
+#: the least a KEEP_LAST subscription's ring holds: a burst is taken whole into the channel,
+#: which counts each sample it pushes out; what the ring itself drops is only seen as a gap
+#: in the sequence numbers once a later sample arrives
+RING_MIN = 32
 #: the most samples a KEEP_ALL subscription leaves in Zenoh's FIFO (beyond its own queue);
 #: each pins part of a Zenoh receive buffer (kilobytes, however small the sample) until taken
 FIFO_LIMIT = 64
-
-
-def _serialize(msg: Any) -> bytes:
-    from aiorobo.codec import serialize
-
-    return serialize(msg)
 
 
 def _miss_detection() -> zenoh.ext.MissDetectionConfig:
@@ -102,12 +100,12 @@ class ZenohPublisher(PublisherLink):
 
     def _payload(self, sample: Sample) -> tuple[bytes, bytes]:
         msg, stamp, seq, _origin = sample
-        return _serialize(msg), pack_attachment(seq, stamp, self.gid)
+        return serialize(msg), _ATTACHMENT.pack(seq, stamp, 16, self.gid)
 
     def send_nowait(self, sample: Sample) -> None:
         msg, stamp, seq, _origin = sample
         self.local.sent_seq = seq
-        self._put(_serialize(msg), attachment=pack_attachment(seq, stamp, self.gid))
+        self._put(serialize(msg), attachment=_ATTACHMENT.pack(seq, stamp, 16, self.gid))
 
     def try_send(self, sample: Sample) -> bool:
         if self.blocking:
@@ -160,10 +158,7 @@ class ZenohSubscription(SubscriptionLink):
         self._provisional: set[bytes] = set()  # publishers the graph does not know yet
         self._stop_listening = self._graph.add_listener(self._on_graph)
         self._refused = local.refused
-        if not raw:
-            from aiorobo.codec import deserialize
-
-            self._decode = deserialize
+        self._decode = deserialize
         qos = local.info.qos
         session = transport.session
         self.pump: HandlerPump | None = None
@@ -182,8 +177,9 @@ class ZenohSubscription(SubscriptionLink):
                 subscriber_detection=True,
             )
         else:
-            # KEEP_LAST: a ring drops its oldest sample when full, in Rust, without the GIL;
-            # what it drops shows as a gap in the publisher's sequence numbers. KEEP_ALL: a
+            # KEEP_LAST: a ring (at least RING_MIN) drops its oldest sample when full, in Rust,
+            # without the GIL; what it drops shows as a gap in the publisher's sequence
+            # numbers. The pump moves all it holds into the channel. KEEP_ALL: a
             # FIFO that the pump fills the channel from only while it has room; when the FIFO
             # (at most FIFO_LIMIT samples) is full too, Zenoh pushes back on the publisher.
             keep_last = qos.history is History.KEEP_LAST
@@ -192,7 +188,7 @@ class ZenohSubscription(SubscriptionLink):
             # this subscription, others from the first sample seen
             self._last_seq: dict[bytes, int] = transport.sent_sequences()
             handler: Any = (
-                zenoh.handlers.RingChannel(qos.depth)
+                zenoh.handlers.RingChannel(max(qos.depth, RING_MIN))
                 if keep_last
                 else zenoh.handlers.FifoChannel(min(qos.depth, FIFO_LIMIT))
             )
