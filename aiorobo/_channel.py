@@ -8,14 +8,13 @@ back on other threads hand items in through a bridge). Items are opaque to the c
   queue raises :class:`~aiorobo.WouldBlock`.
 
 Waiting uses one one-shot signal per wait (a bare future on asyncio, an anyio event
-elsewhere), created only when a side must block, so a busy
-stream costs a deque operation per item. Receivers yield to the scheduler every
+elsewhere), created only when a side must block, so a busy stream costs a deque operation per
+item. Receivers yield to the scheduler every
 :data:`CHECKPOINT_EVERY` items even when data is always ready, so that a hot stream never
 starves other tasks.
 
-Counters cost the producer nothing on the hot path: the consumer counts ``taken`` and keeps
-the newest taken item; ``received`` and ``last`` are derived from those, the queue and
-``evicted``.
+The producer counts only evictions; the consumer counts ``taken`` and keeps the newest taken
+item, and ``received`` and ``last`` are derived from those, the queue and ``evicted``.
 
 Hot paths inline parts of this class to save a Python call per message (a call costs more than
 the whole body here); keep them in step when changing the fields they touch:
