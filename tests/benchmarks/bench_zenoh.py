@@ -10,7 +10,9 @@ yields on its loop. Its subscription is RELIABLE KEEP_ALL(1000): like the baseli
 Zenoh's own thread, it pushes back on the sender rather than losing samples. ``--keep-last``
 uses KEEP_LAST(1000) instead: the sender then goes at its own pace and what the reader loses is
 reported, not counted.
-Latency: ping-pong medians (>= 1000 round trips), raw zenoh echo vs aiorobo echo, interleaved.
+Latency: ping-pong medians (>= 1000 round trips), interleaved: raw zenoh (callbacks on Zenoh's
+threads), the asyncio floor (the same over asyncio, the way one hands samples to a loop without
+aiorobo: callback -> call_soon_threadsafe -> asyncio.Queue) and aiorobo at both ends.
 Every session: peer mode, tcp/127.0.0.1 only, multicast scouting off, shared memory OFF.
 
 Run: /work/venv/bin/python tests/benchmarks/bench_zenoh.py [--quick] [--keep-last]
@@ -25,6 +27,7 @@ import subprocess
 import sys
 import threading
 import time
+from typing import Any
 
 SMALL_N, LARGE_N, RTT_N, RUNS = 100_000, 1_000, 1_000, 3
 
@@ -165,6 +168,9 @@ def echo(kind: str, port: int) -> None:
         print("ready", flush=True)
         time.sleep(120)
         return
+    if kind == "asyncio":
+        asyncio_echo(port)
+        return
     import anyio
 
     from aiorobo import Context, Node
@@ -181,6 +187,67 @@ def echo(kind: str, port: int) -> None:
                     await pub.publish(msg)
 
     anyio.run(run)
+
+
+# -- the asyncio floor: the least any asyncio program pays (no aiorobo) ---------------------------
+
+
+def _asyncio_inbox(session: Any, key: str) -> Any:
+    """An asyncio.Queue filled from a zenoh callback via call_soon_threadsafe (the usual way)."""
+    import asyncio
+
+    import zenoh
+
+    loop = asyncio.get_running_loop()
+    queue: asyncio.Queue[tuple[bytes, bytes]] = asyncio.Queue()
+
+    def on_sample(sample: zenoh.Sample) -> None:
+        attachment = sample.attachment
+        item = (sample.payload.to_bytes(), attachment.to_bytes() if attachment else b"")
+        loop.call_soon_threadsafe(queue.put_nowait, item)
+
+    return queue, session.declare_subscriber(
+        key, zenoh.handlers.Callback(on_sample, indirect=False)
+    )
+
+
+def asyncio_echo(port: int) -> None:
+    import asyncio
+
+    import zenoh
+
+    async def run() -> None:
+        session = zenoh.open(_config([f"tcp/127.0.0.1:{port}"], []))
+        pong = session.declare_publisher("pong")
+        queue, _sub = _asyncio_inbox(session, "ping")
+        print("ready", flush=True)
+        while True:
+            payload, attachment = await queue.get()
+            pong.put(payload, attachment=attachment)
+
+    asyncio.run(run())
+
+
+def asyncio_ping(port: int, rounds: int) -> float:
+    import asyncio
+
+    import zenoh
+
+    async def run() -> float:
+        session = zenoh.open(_config([f"tcp/127.0.0.1:{_port()}"], [f"tcp/127.0.0.1:{port}"]))
+        queue, _sub = _asyncio_inbox(session, "pong")
+        pub = session.declare_publisher("ping")
+        await asyncio.sleep(0.5)
+        rtts = []
+        for _ in range(rounds + 50):
+            t = time.perf_counter()
+            pub.put(b"x" * 64, attachment=bytes(33))
+            await asyncio.wait_for(queue.get(), 2)
+            rtts.append(time.perf_counter() - t)
+        session.close()
+        return statistics.median(rtts[50:]) * 1e6
+
+    return asyncio.run(run())
 
 
 # -- the driver --------------------------------------------------------------------------------
@@ -240,6 +307,8 @@ def ping(kind: str, rounds: int) -> float:
                 rtts.append(time.perf_counter() - t)
             session.close()
             return statistics.median(rtts[50:]) * 1e6
+        if kind == "asyncio":
+            return asyncio_ping(port, rounds)
 
         from aiorobo import Context, Node
         from interfaces.std_msgs.msg import String
@@ -294,15 +363,20 @@ def main() -> None:
             f"       -> aiorobo {med['aiorobo'] / med['rosbags']:.2f}x hand-written, "
             f"{med['aiorobo'] / med['raw']:.2f}x raw counting"
         )
-    raw_rtt: list[float] = []
-    ours_rtt: list[float] = []
+    rtts: dict[str, list[float]] = {"raw": [], "asyncio": [], "aiorobo": []}
     for _ in range(max(runs, 2)):  # interleaved runs
-        raw_rtt.append(ping("raw", RTT_N))
-        ours_rtt.append(ping("aiorobo", RTT_N))
-    r, o = statistics.median(raw_rtt), statistics.median(ours_rtt)
+        for kind, values in rtts.items():
+            values.append(ping(kind, RTT_N))
+    med = {k: statistics.median(v) for k, v in rtts.items()}
     print(
-        f"64 B RTT median (µs): raw {_spread(raw_rtt)}, aiorobo {_spread(ours_rtt)} "
-        f"-> {o / r:.2f}x raw"
+        f"64 B RTT median (µs): raw {_spread(rtts['raw'])}, asyncio floor "
+        f"{_spread(rtts['asyncio'])}, aiorobo {_spread(rtts['aiorobo'])}"
+    )
+    print(
+        f"       -> aiorobo {med['aiorobo'] / med['raw']:.2f}x raw; the asyncio floor (zenoh "
+        f"callback -> call_soon_threadsafe -> asyncio.Queue, no aiorobo) "
+        f"{med['asyncio'] / med['raw']:.2f}x raw; aiorobo {med['aiorobo'] / med['asyncio']:.2f}x "
+        "the floor"
     )
 
 
