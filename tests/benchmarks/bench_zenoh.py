@@ -12,7 +12,9 @@ uses KEEP_LAST(1000) instead: the sender then goes at its own pace and what the 
 reported, not counted.
 Latency: ping-pong medians (>= 1000 round trips), interleaved: raw zenoh (callbacks on Zenoh's
 threads), the asyncio floor (the same over asyncio, the way one hands samples to a loop without
-aiorobo: callback -> call_soon_threadsafe -> asyncio.Queue) and aiorobo at both ends.
+aiorobo: callback -> call_soon_threadsafe -> asyncio.Queue), and aiorobo at both ends, by
+default and with ``Context(..., busy_poll=0.002)`` (the loop polls for the next sample for 2 ms
+after one arrived instead of sleeping until a thread wakes it: a busy core meanwhile).
 Every session: peer mode, tcp/127.0.0.1 only, multicast scouting off, shared memory OFF.
 
 Run: /work/venv/bin/python tests/benchmarks/bench_zenoh.py [--quick] [--keep-last]
@@ -171,6 +173,7 @@ def echo(kind: str, port: int) -> None:
     if kind == "asyncio":
         asyncio_echo(port)
         return
+    poll = {"busy_poll": 0.002} if kind == "aiorobo-poll" else {}
     import anyio
 
     from aiorobo import Context, Node
@@ -178,7 +181,7 @@ def echo(kind: str, port: int) -> None:
 
     async def run() -> None:
         opts = {"connect": [], "listen": [f"tcp/127.0.0.1:{port}"], "config": {"scouting/delay": 0}}
-        async with Context("zenoh", **opts) as ctx, Node("echo", context=ctx) as node:
+        async with Context("zenoh", **opts, **poll) as ctx, Node("echo", context=ctx) as node:
             pub = node.create_publisher(String, "pong", qos=10)
             sub = node.create_subscription(String, "ping", qos=10)
             print("ready", flush=True)
@@ -314,7 +317,12 @@ def ping(kind: str, rounds: int) -> float:
         from interfaces.std_msgs.msg import String
 
         async def run() -> float:
-            opts = {"connect": [f"tcp/127.0.0.1:{port}"], "listen": [f"tcp/127.0.0.1:{_port()}"]}
+            opts: dict[str, Any] = {
+                "connect": [f"tcp/127.0.0.1:{port}"],
+                "listen": [f"tcp/127.0.0.1:{_port()}"],
+            }
+            if kind == "aiorobo-poll":
+                opts["busy_poll"] = 0.002
             async with Context("zenoh", **opts) as ctx, Node("pinger", context=ctx) as node:
                 pub = node.create_publisher(String, "ping", qos=10)
                 sub = node.create_subscription(String, "pong", qos=10)
@@ -363,20 +371,21 @@ def main() -> None:
             f"       -> aiorobo {med['aiorobo'] / med['rosbags']:.2f}x hand-written, "
             f"{med['aiorobo'] / med['raw']:.2f}x raw counting"
         )
-    rtts: dict[str, list[float]] = {"raw": [], "asyncio": [], "aiorobo": []}
+    rtts: dict[str, list[float]] = {"raw": [], "asyncio": [], "aiorobo": [], "aiorobo-poll": []}
     for _ in range(max(runs, 2)):  # interleaved runs
         for kind, values in rtts.items():
             values.append(ping(kind, RTT_N))
     med = {k: statistics.median(v) for k, v in rtts.items()}
     print(
         f"64 B RTT median (µs): raw {_spread(rtts['raw'])}, asyncio floor "
-        f"{_spread(rtts['asyncio'])}, aiorobo {_spread(rtts['aiorobo'])}"
+        f"{_spread(rtts['asyncio'])}, aiorobo {_spread(rtts['aiorobo'])}, aiorobo with "
+        f"busy_poll=0.002 {_spread(rtts['aiorobo-poll'])}"
     )
     print(
-        f"       -> aiorobo {med['aiorobo'] / med['raw']:.2f}x raw; the asyncio floor (zenoh "
-        f"callback -> call_soon_threadsafe -> asyncio.Queue, no aiorobo) "
-        f"{med['asyncio'] / med['raw']:.2f}x raw; aiorobo {med['aiorobo'] / med['asyncio']:.2f}x "
-        "the floor"
+        f"       -> aiorobo {med['aiorobo'] / med['raw']:.2f}x raw "
+        f"({med['aiorobo'] / med['asyncio']:.2f}x the asyncio floor, which is "
+        f"{med['asyncio'] / med['raw']:.2f}x raw); with busy_poll "
+        f"{med['aiorobo-poll'] / med['raw']:.2f}x raw"
     )
 
 

@@ -11,7 +11,7 @@ import anyio
 import pytest
 from zenoh_helpers import zenoh_options
 
-from aiorobo import Context, History, Node, QoS
+from aiorobo import Context, History, Node, QoS, TransportError
 from aiorobo.transport.zenoh._pump import HandlerPump
 from interfaces.std_msgs.msg import String
 
@@ -148,3 +148,36 @@ async def test_closing_a_subscription_ends_its_waiter_thread(router: str) -> Non
             while any(p.alive for p in pumps):
                 await anyio.sleep(0.02)
         assert threading.active_count() <= before
+
+
+async def test_busy_poll_delivers_in_order_and_parks_again(router: str) -> None:
+    """With busy_poll the loop keeps polling after a sample; once the window passes without
+    one, the pump parks on its waiter thread again."""
+    async with (
+        sessions(router, busy_poll=0.05) as (a, b),
+        Node("talker", context=a) as talker,
+        Node("listener", context=b) as listener,
+    ):
+        pub = talker.create_publisher(String, "polled", qos=10)
+        sub = listener.create_subscription(String, "polled", qos=10)
+        assert await pub.wait_for_subscribers(1, timeout=WAIT)
+        pump = sub._link.pump  # type: ignore[attr-defined]
+        got = []
+        with anyio.fail_after(WAIT):
+            for n in range(20):
+                await pub.publish(String(data=str(n)))
+                got.append((await sub.receive()).data)
+        assert got == [str(n) for n in range(20)]
+        with anyio.fail_after(WAIT):
+            while not pump._resume.is_set():  # the waiter was let go: back in recv()
+                await anyio.sleep(0.01)
+        await pub.publish(String(data="after"))
+        with anyio.fail_after(WAIT):
+            assert (await sub.receive()).data == "after"
+
+
+@pytest.mark.parametrize("bad", [-0.1, 1.5])
+async def test_busy_poll_out_of_range_is_refused(router: str, bad: float) -> None:
+    with pytest.raises(TransportError, match="busy_poll"):
+        async with Context("zenoh", **zenoh_options(router), busy_poll=bad):
+            pass

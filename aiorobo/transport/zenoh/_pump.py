@@ -61,7 +61,10 @@ class HandlerPump:
     off to :data:`RETRY_MAX`), so a FIFO handler fills and Zenoh pushes back on the publisher.
     If there is still no room after ``wait`` seconds the pump takes what queued and counts it
     with ``drop(n)`` (a stalled reader must not stall the whole session), and goes on doing so
-    until room appears.
+    until room appears. ``busy_poll`` > 0: after a sample the loop itself keeps polling the
+    handler (between its other callbacks) for that many seconds before it parks on the waiter
+    again, which saves request/reply traffic two thread wake-ups per sample at the cost of a
+    busy core meanwhile.
     Create the pump on the loop that should receive; :meth:`close` it there. Undeclaring the
     Zenoh subscriber also ends the waiter thread (its ``recv()`` then fails).
     """
@@ -75,6 +78,7 @@ class HandlerPump:
         room: Callable[[], int] | None = None,
         drop: Callable[[int], None] | None = None,
         wait: float = 1.0,
+        busy_poll: float = 0.0,
     ) -> None:
         self._recv = handler.recv
         self._try_recv = handler.try_recv
@@ -82,6 +86,8 @@ class HandlerPump:
         self._room = room
         self._drop = drop
         self._wait_limit = wait
+        self._busy_poll = busy_poll
+        self._poll_until = 0.0
         self._full_since: float | None = None
         self._schedule, self._schedule_later = loop_scheduler()
         self._soon = _loop_soon()
@@ -141,11 +147,27 @@ class HandlerPump:
             self._schedule(self._fire)
         elif taken > 1:  # a stream: let more arrive before looking again
             self._schedule_later(self._linger)
+        elif self._busy_poll > 0.0:  # keep looking for a while, the waiter stays parked
+            self._poll_until = time.monotonic() + self._busy_poll
+            self._soon(self._poll)
         else:  # a single sample (request/reply traffic): block for the next one, but only
             # once the tasks it woke have run (waking the waiter now makes it fight them for
             # the GIL on the way to their reply)
             self._retry = False
             self._soon(self._resume.set)
+
+    def _poll(self) -> None:
+        """Busy polling: look again after the other ready callbacks, until ``busy_poll``
+        seconds passed without a sample; then park on the waiter again."""
+        if self._closed:
+            return
+        if self._peek():
+            self._fire()
+        elif time.monotonic() < self._poll_until:
+            self._soon(self._poll)
+        else:
+            self._retry = False
+            self._resume.set()
 
     def _linger(self) -> None:
         if self._closed:

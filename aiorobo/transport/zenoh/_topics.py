@@ -200,6 +200,7 @@ class ZenohSubscription(SubscriptionLink):
                 room=None if keep_last else self._room,
                 drop=channel.count_drop,
                 wait=transport.keep_all_wait,
+                busy_poll=transport.busy_poll,
             )
 
     # -- on a Zenoh thread -------------------------------------------------------------------

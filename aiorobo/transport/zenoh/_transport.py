@@ -70,7 +70,9 @@ class ZenohTransport(Transport):
     ``tcp/127.0.0.1:0``), ``lease_ms`` (how soon a hung peer is declared gone; rmw_zenoh's
     60000 by default), ``config_file`` (else ``ZENOH_SESSION_CONFIG_URI``), ``config`` (more
     ``{key/path: value}`` settings), ``keep_all_wait`` (seconds a full KEEP_ALL subscription
-    holds Zenoh, and so its publishers, back before it drops what comes, 1.0).
+    holds Zenoh, and so its publishers, back before it drops what comes, 1.0), ``busy_poll``
+    (seconds a subscription's loop keeps polling for the next sample after one arrived, 0:
+    lower latency for request/reply traffic, a busy core while it polls).
     ``ZENOH_CONFIG_OVERRIDE`` applies.
     """
 
@@ -87,11 +89,15 @@ class ZenohTransport(Transport):
         config_file: str | None = None,
         config: dict[str, Any] | None = None,
         keep_all_wait: float = 1.0,
+        busy_poll: float = 0.0,
         enclave: str = "/",
     ) -> None:
         super().__init__()
         self.domain_id = int(domain_id)
         self.keep_all_wait = keep_all_wait
+        if not 0.0 <= busy_poll <= 1.0:
+            raise TransportError(f"busy_poll must be 0 to 1 seconds, not {busy_poll!r}")
+        self.busy_poll = float(busy_poll)
         self.enclave = enclave
         self._config = session_config(
             connect=connect,
