@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import pytest
 
-from aiorobo.tools.reliability.soak import RSS_GROWTH_LIMIT, run_soak
+from aiorobo.tools.reliability.soak import RSS_GROWTH_LIMIT, ZENOH_RSS_GROWTH_LIMIT, run_soak
 
 
 @pytest.mark.parametrize(
@@ -29,5 +29,7 @@ def test_short_soak_loses_nothing_and_leaks_nothing(transport: str, backend: str
         assert counts.reordered == 0
     assert result.offered_rate <= result.capacity / 2
     assert result.calls["ok"] > 50 and result.goals["succeeded"] > 10
-    assert all(growth < RSS_GROWTH_LIMIT for growth in result.rss_growth)
+    limit = ZENOH_RSS_GROWTH_LIMIT if transport == "zenoh" else RSS_GROWTH_LIMIT
+    assert result.rss_limit == limit
+    assert all(growth < limit for growth in result.rss_growth)
     assert all(after <= before for before, after in result.tasks)

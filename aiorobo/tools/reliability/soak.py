@@ -25,6 +25,7 @@ from aiorobo.tools.reliability._workload import QOS_CLASSES, SoakPlan, run_part
 
 __all__ = [
     "RSS_GROWTH_LIMIT",
+    "ZENOH_RSS_GROWTH_LIMIT",
     "ClassCounts",
     "SoakResult",
     "free_port",
@@ -36,6 +37,10 @@ __all__ = [
 
 #: the most a process's RSS may grow over the second half of a soak
 RSS_GROWTH_LIMIT = 1 << 20
+#: the same on Zenoh: samples waiting in a subscription's Zenoh handler (a bounded number)
+#: each hold part of a Zenoh receive buffer, kilobytes however small the sample, and those
+#: buffers reach their high-water mark (kept for reuse) at random moments of a run
+ZENOH_RSS_GROWTH_LIMIT = 3 << 20
 
 
 def free_port() -> int:
@@ -171,6 +176,11 @@ class SoakResult:
     peak_rss: int
     tasks: list[tuple[int, int]]
 
+    @property
+    def rss_limit(self) -> int:
+        """The most a process's RSS may grow over the second half, on this transport."""
+        return ZENOH_RSS_GROWTH_LIMIT if self.transport == "zenoh" else RSS_GROWTH_LIMIT
+
     def problems(self) -> list[str]:
         """Every broken promise of the run (empty when it is clean)."""
         found = []
@@ -183,7 +193,7 @@ class SoakResult:
                     f"{name}: sent {c.sent} != received {c.received} + dropped {c.dropped}"
                 )
         for growth in self.rss_growth:
-            if growth >= RSS_GROWTH_LIMIT:
+            if growth >= self.rss_limit:
                 found.append(f"RSS grew {growth / 1e6:.2f} MB over the second half")
         for before, after in self.tasks:
             if after > before:

@@ -44,7 +44,7 @@ _ATTACHMENT = struct.Struct("<qqB16s")  # the layout of _attachment, used inline
 #: the least a KEEP_LAST subscription's ring holds: a burst is taken whole into the channel,
 #: which counts each sample it pushes out; what the ring itself drops is only seen as a gap
 #: in the sequence numbers once a later sample arrives
-RING_MIN = 32
+RING_MIN = 16
 #: the most samples a KEEP_ALL subscription leaves in Zenoh's FIFO (beyond its own queue);
 #: each pins part of a Zenoh receive buffer (kilobytes, however small the sample) until taken
 FIFO_LIMIT = 64
