@@ -1,8 +1,9 @@
-"""Pulling samples from a Zenoh ring channel onto the event loop, without a Zenoh callback.
+"""Pulling samples from a Zenoh ring or FIFO channel onto the event loop, without a callback.
 
 A Python callback costs Zenoh a Python thread state and a GIL hand-over for every sample; a
 ring channel (``zenoh.handlers.RingChannel``) receives in Rust, without the GIL, and drops its
-oldest sample when full, which is exactly KEEP_LAST. A :class:`HandlerPump` gives the handler one
+oldest sample when full, which is exactly KEEP_LAST (a FIFO channel, for KEEP_ALL, makes Zenoh
+wait instead). A :class:`HandlerPump` gives the handler one
 waiter thread that blocks in ``recv()`` (GIL released) while the handler is empty. When a
 sample arrives the waiter hands it to the loop and waits; the loop takes that sample and all
 that queued up behind it with ``try_recv()``, keeps looking for :data:`LINGER` seconds while a
