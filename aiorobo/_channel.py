@@ -316,23 +316,18 @@ class Channel(Generic[T]):
 
 
 class DirectLink:
-    """A publisher link that can hand samples unchanged to its peers' channels.
+    """A publisher link that can hand samples unchanged to its only peer's channel.
 
-    An in-process transport sets :attr:`direct_channel` to its only peer's channel and
-    :attr:`direct_channels` to all of its peers' channels when none of them applies
-    backpressure (each None when samples need the link: no peer, serialization, history, raw
-    peers; KEEP_ALL fan-out), and calls :attr:`on_direct_change` whenever they change, so that
-    ``Publisher.publish`` can fill the channels without a call.
+    An in-process transport sets :attr:`direct_channel` to that channel (None when samples
+    need the link: no peer or several, serialization, history, raw peers) and calls
+    :attr:`on_direct_change` whenever it changes, so that ``Publisher.publish`` can fill the
+    channel without a call.
     """
 
     direct_channel: Channel[Any] | None = None
-    direct_channels: tuple[Channel[Any], ...] | None = None
     on_direct_change: Callable[[], None] | None = None
 
-    def _set_direct(
-        self, channel: Channel[Any] | None, channels: tuple[Channel[Any], ...] | None
-    ) -> None:
+    def _set_direct(self, channel: Channel[Any] | None) -> None:
         self.direct_channel = channel
-        self.direct_channels = channels
         if self.on_direct_change is not None:
             self.on_direct_change()

@@ -205,8 +205,6 @@ class Publisher(_Endpoint, Generic[M]):
         self.last_publish_ns = self._now_ns()
         #: the one channel samples go to unchanged (an in-process link's only peer), else None
         self._direct: Channel[Sample] | None = None
-        #: the channels samples go to unchanged when none applies backpressure, else None
-        self._direct_all: tuple[Channel[Sample], ...] | None = None
         self._link: PublisherLink = node.context.transport.create_publisher(self._spec())
         if isinstance(self._link, DirectLink):
             self._link.on_direct_change = self._direct_changed
@@ -220,10 +218,7 @@ class Publisher(_Endpoint, Generic[M]):
 
     def _direct_changed(self) -> None:
         link = self._link
-        if isinstance(link, DirectLink):
-            self._direct, self._direct_all = link.direct_channel, link.direct_channels
-        else:
-            self._direct = self._direct_all = None
+        self._direct = link.direct_channel if isinstance(link, DirectLink) else None
 
     def _sample(self, msg: Any) -> Sample:
         if type(msg) is not self._accepts:
@@ -267,17 +262,6 @@ class Publisher(_Endpoint, Generic[M]):
                 # what the link's send() does for its only direct peer, one frame less
                 await channel.put(sample)  # waits for room: the scheduler ran meanwhile
                 self._waited = True
-        elif self._direct_all is not None:
-            # in-process peers, none KEEP_ALL: Channel.push inlined (see aiorobo._channel)
-            for channel in self._direct_all:
-                items = channel._items
-                if len(items) < channel._limit:
-                    items.append(sample)
-                elif channel._evicting:  # full KEEP_LAST: the append pushes the oldest out
-                    channel.evicted += 1
-                    items.append(sample)
-                else:
-                    channel.push(sample)  # a reader to wake (or closed: discarded)
         else:
             link = self._link
             if not link.blocking:

@@ -82,12 +82,8 @@ class _MemoryPublisher(PublisherLink, DirectLink):
         self.blocking = bool(self.keep_all_channels)
         #: True when a sample goes out as it is (no CDR round trip, history or raw peers)
         self.direct = not self.transport.cdr and self.history is None and not self.raw_channels
-        # direct peers: the publisher fills their channels itself (no call per sample)
-        channels = self.channels if self.direct and self.channels else ()
-        self._set_direct(
-            channels[0] if len(channels) == 1 else None,
-            channels if channels and not self.blocking else None,
-        )
+        # a single direct peer: the publisher fills its channel itself (no call per sample)
+        self._set_direct(self.channels[0] if self.direct and len(self.channels) == 1 else None)
 
     def _prepare(self, sample: Sample) -> Sample:
         if self.transport.cdr:
