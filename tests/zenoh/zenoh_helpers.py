@@ -2,69 +2,36 @@
 
 from __future__ import annotations
 
-import os
-import socket
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
+
+# the router and port helpers are the reliability tools' own
+from aiorobo.tools.reliability.soak import free_port, router_process, start_router
+from aiorobo.tools.reliability.soak import stop_process as stop
+from aiorobo.tools.reliability.soak import zenoh_options as soak_options
+
+__all__ = [
+    "LineReader",
+    "free_port",
+    "router_process",
+    "start_peer",
+    "start_router",
+    "stop",
+    "zenoh_options",
+]
 
 PYTHON = sys.executable
 HERE = Path(__file__).parent
 
 
-def free_port() -> int:
-    """A TCP port free on 127.0.0.1 right now."""
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return int(sock.getsockname()[1])
-
-
-def start_router(port: int) -> subprocess.Popen[str]:
-    """Start `python -m aiorobo.transport.zenoh.router` on 127.0.0.1:port; wait until ready."""
-    proc = subprocess.Popen(
-        [PYTHON, "-m", "aiorobo.transport.zenoh.router", "--listen", f"tcp/127.0.0.1:{port}"],
-        stdout=subprocess.PIPE,
-        text=True,
-        env={**os.environ, "ZENOH_CONFIG_OVERRIDE": "", "ZENOH_ROUTER_CONFIG_URI": ""},
-    )
-    assert proc.stdout is not None
-    line = proc.stdout.readline()
-    assert "listening on" in line, line
-    return proc
-
-
-def stop(proc: subprocess.Popen[str], timeout: float = 5.0) -> None:
-    """Terminate ``proc`` (kill it if it does not stop within ``timeout``)."""
-    if proc.poll() is None:
-        proc.terminate()
-        try:
-            proc.wait(timeout)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait(timeout)
-
-
-@contextmanager
-def router_process(port: int | None = None) -> Iterator[str]:
-    """A router for the duration of a block; yields its endpoint."""
-    port = port or free_port()
-    proc = start_router(port)
-    try:
-        yield f"tcp/127.0.0.1:{port}"
-    finally:
-        stop(proc)
-
-
 def zenoh_options(endpoint: str) -> dict[str, object]:
-    """Transport options for a peer of the router at ``endpoint`` (loopback only)."""
-    return {
-        "connect": [endpoint],
-        "listen": ["tcp/127.0.0.1:0"],
-        "config": {"scouting/multicast/enabled": False},
-    }
+    """Transport options for a peer of the router at ``endpoint`` (loopback only, multicast
+    scouting off), for ``Context("zenoh", **options)``."""
+    options = soak_options(endpoint)
+    del options["transport"]
+    return options
 
 
 def start_peer(role: str, endpoint: str, *args: str) -> subprocess.Popen[str]:
