@@ -14,13 +14,13 @@ import threading
 import time
 from collections import deque
 from collections.abc import Callable
-from typing import Any
+from typing import Any, NamedTuple
 
 import sniffio
 
 from aiorobo._channel import Channel
 
-__all__ = ["LoopCaller", "SampleInbox", "loop_scheduler"]
+__all__ = ["LoopCaller", "LoopSchedulers", "SampleInbox", "loop_scheduler"]
 
 _log = logging.getLogger("aiorobo.transport.zenoh")
 
@@ -29,8 +29,20 @@ Scheduler = Callable[[Callable[[], None]], None]
 LINGER = 0.0001
 
 
-def loop_scheduler() -> tuple[Scheduler, Scheduler]:
-    """The running loop's thread-safe "call this soon" and its cheaper same-thread variant."""
+class LoopSchedulers(NamedTuple):
+    """Ways to have the running loop call ``fn()``."""
+
+    #: soon, from any thread
+    threadsafe: Scheduler
+    #: after the callbacks and tasks that are ready now, from the loop's own thread
+    soon: Scheduler
+    #: after :data:`LINGER` seconds on asyncio (soon on trio), from the loop's own thread
+    later: Scheduler
+
+
+def loop_scheduler() -> LoopSchedulers:
+    """The running loop's schedulers (asyncio ``call_soon_threadsafe``/``call_soon``/
+    ``call_later``, trio ``TrioToken.run_sync_soon``)."""
     if sniffio.current_async_library() == "trio":
         import trio
 
@@ -39,18 +51,21 @@ def loop_scheduler() -> tuple[Scheduler, Scheduler]:
         def schedule_trio(fn: Callable[[], None]) -> None:
             token.run_sync_soon(fn)
 
-        return schedule_trio, schedule_trio
+        return LoopSchedulers(schedule_trio, schedule_trio, schedule_trio)
     import asyncio
 
     loop = asyncio.get_running_loop()
 
-    def schedule(fn: Callable[[], None]) -> None:
+    def threadsafe(fn: Callable[[], None]) -> None:
         loop.call_soon_threadsafe(fn)
 
-    def schedule_local(fn: Callable[[], None]) -> None:
+    def soon(fn: Callable[[], None]) -> None:
+        loop.call_soon(fn)
+
+    def later(fn: Callable[[], None]) -> None:
         loop.call_later(LINGER, fn)
 
-    return schedule, schedule_local
+    return LoopSchedulers(threadsafe, soon, later)
 
 
 class _Waker:
@@ -64,7 +79,8 @@ class _Waker:
     """
 
     def __init__(self, run: Callable[[], int], has_work: Callable[[], bool]) -> None:
-        self._schedule, self._schedule_local = loop_scheduler()
+        schedulers = loop_scheduler()
+        self._schedule, self._schedule_local = schedulers.threadsafe, schedulers.later
         self._library = sniffio.current_async_library()
         self._run = run
         self._has_work = has_work

@@ -36,22 +36,6 @@ RETRY = 0.001
 RETRY_MAX = 0.05
 
 
-def _loop_soon() -> Callable[[Callable[[], None]], None]:
-    """The running loop's same-thread "call this after the ready tasks"."""
-    if sniffio.current_async_library() == "trio":
-        import trio
-
-        return trio.lowlevel.current_trio_token().run_sync_soon
-    import asyncio
-
-    loop = asyncio.get_running_loop()
-
-    def soon(fn: Callable[[], None]) -> None:
-        loop.call_soon(fn)
-
-    return soon
-
-
 class HandlerPump:
     """Moves samples from ``handler`` (a Zenoh ring or FIFO handler) to ``deliver`` on the loop.
 
@@ -90,8 +74,9 @@ class HandlerPump:
         self._busy_poll = busy_poll
         self._poll_until = 0.0
         self._full_since: float | None = None
-        self._schedule, self._schedule_later = loop_scheduler()
-        self._soon = _loop_soon()
+        schedulers = loop_scheduler()
+        self._schedule, self._soon = schedulers.threadsafe, schedulers.soon
+        self._schedule_later = schedulers.later
         self._library = sniffio.current_async_library()
         self._first: Any = None
         self._retry = False  # the waiter sleeps, then wakes the loop, instead of receiving
