@@ -39,20 +39,13 @@ from aiorobo.qos import QoS as QoS
 from aiorobo.qos import Reliability as Reliability
 
 if TYPE_CHECKING:
-    from aiorobo._action_client import ActionClient as ActionClient
-    from aiorobo._action_client import ClientGoalHandle as ClientGoalHandle
-    from aiorobo._action_common import GoalPolicy as GoalPolicy
-    from aiorobo._action_fsm import GoalState as GoalState
-    from aiorobo._action_fsm import InvalidTransition as InvalidTransition
-    from aiorobo._action_server import ActionServer as ActionServer
     from aiorobo._args import ArgumentError as ArgumentError
     from aiorobo._context import Context as Context
     from aiorobo._message import Action as Action
     from aiorobo._message import Message as Message
     from aiorobo._message import Service as Service
     from aiorobo._node import Node as Node
-    from aiorobo._node import Timer as Timer
-    from aiorobo._param_services import RemoteParameters as RemoteParameters
+    from aiorobo._publisher import Publisher as Publisher
     from aiorobo._registry import get_interface as get_interface
     from aiorobo._registry import interface_from_definition as interface_from_definition
     from aiorobo._registry import load_interfaces as load_interfaces
@@ -63,17 +56,24 @@ if TYPE_CHECKING:
     from aiorobo._run import run_async as run_async
     from aiorobo._service import Client as Client
     from aiorobo._service import ServiceServer as ServiceServer
-    from aiorobo._topic import GenericSubscription as GenericSubscription
-    from aiorobo._topic import Publisher as Publisher
-    from aiorobo._topic import RawMessage as RawMessage
-    from aiorobo._topic import Subscription as Subscription
-    from aiorobo._topic import SubscriptionStatistics as SubscriptionStatistics
+    from aiorobo._subscription import GenericSubscription as GenericSubscription
+    from aiorobo._subscription import RawMessage as RawMessage
+    from aiorobo._subscription import Subscription as Subscription
+    from aiorobo._subscription import SubscriptionStatistics as SubscriptionStatistics
+    from aiorobo._timer import Timer as Timer
+    from aiorobo.actions._client import ActionClient as ActionClient
+    from aiorobo.actions._client import ClientGoalHandle as ClientGoalHandle
+    from aiorobo.actions._common import GoalPolicy as GoalPolicy
+    from aiorobo.actions._fsm import GoalState as GoalState
+    from aiorobo.actions._fsm import InvalidTransition as InvalidTransition
+    from aiorobo.actions._server import ActionServer as ActionServer
     from aiorobo.clock import Clock as Clock
     from aiorobo.clock import Rate as Rate
     from aiorobo.clock import VirtualClock as VirtualClock
     from aiorobo.codec import EncodeError as EncodeError
     from aiorobo.codec import deserialize as deserialize
     from aiorobo.codec import serialize as serialize
+    from aiorobo.params._services import RemoteParameters as RemoteParameters
     from aiorobo.transport._base import DeadlineMissed as DeadlineMissed
     from aiorobo.transport._base import IncompatibleQoS as IncompatibleQoS
     from aiorobo.transport._base import IncompatibleType as IncompatibleType
@@ -83,13 +83,13 @@ if TYPE_CHECKING:
     from aiorobo.transport._base import MessageInfo as MessageInfo
 
 _LAZY: dict[str, str] = {
-    "RemoteParameters": "aiorobo._param_services",
-    "GoalPolicy": "aiorobo._action_common",
-    "GoalState": "aiorobo._action_fsm",
-    "InvalidTransition": "aiorobo._action_fsm",
-    "ActionServer": "aiorobo._action_server",
-    "ActionClient": "aiorobo._action_client",
-    "ClientGoalHandle": "aiorobo._action_client",
+    "RemoteParameters": "aiorobo.params._services",
+    "GoalPolicy": "aiorobo.actions._common",
+    "GoalState": "aiorobo.actions._fsm",
+    "InvalidTransition": "aiorobo.actions._fsm",
+    "ActionServer": "aiorobo.actions._server",
+    "ActionClient": "aiorobo.actions._client",
+    "ClientGoalHandle": "aiorobo.actions._client",
     "ServiceServer": "aiorobo._service",
     "Client": "aiorobo._service",
     "ArgumentError": "aiorobo._args",
@@ -108,14 +108,14 @@ _LAZY: dict[str, str] = {
     "type_name": "aiorobo._registry",
     "serialize": "aiorobo.codec",
     "deserialize": "aiorobo.codec",
-    "Timer": "aiorobo._node",
+    "Timer": "aiorobo._timer",
     "run": "aiorobo._run",
     "run_async": "aiorobo._run",
-    "GenericSubscription": "aiorobo._topic",
-    "Publisher": "aiorobo._topic",
-    "RawMessage": "aiorobo._topic",
-    "Subscription": "aiorobo._topic",
-    "SubscriptionStatistics": "aiorobo._topic",
+    "GenericSubscription": "aiorobo._subscription",
+    "Publisher": "aiorobo._publisher",
+    "RawMessage": "aiorobo._subscription",
+    "Subscription": "aiorobo._subscription",
+    "SubscriptionStatistics": "aiorobo._subscription",
     "Clock": "aiorobo.clock",
     "Rate": "aiorobo.clock",
     "DeadlineMissed": "aiorobo.transport._base",

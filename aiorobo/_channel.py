@@ -19,12 +19,12 @@ item, and ``received`` and ``last`` are derived from those, the queue and ``evic
 Hot paths inline parts of this class to save a Python call per message (a call costs more than
 the whole body here); keep them in step when changing the fields they touch:
 
-- the ready path of :meth:`Channel.get` in ``Subscription.__anext__`` (aiorobo._topic):
+- the ready path of :meth:`Channel.get` in ``Subscription.__anext__`` (aiorobo._subscription):
   ``_items``, ``taken``, ``_checkpoint_at``, ``_last_taken`` (a producer waiting for room sets
   ``_checkpoint_at`` to 0, so that the reader's next item goes through :meth:`Channel.get`,
   which wakes it);
 - :meth:`Channel.push` up to its slow path (``len(_items) >= _limit`` and not ``_evicting``)
-  in ``Publisher.publish`` (aiorobo._topic) and in the memory transport's fan-out
+  in ``Publisher.publish`` (aiorobo._publisher) and in the memory transport's fan-out
   (aiorobo.transport.memory): ``_items``, ``_limit``, ``_evicting``, ``evicted``.
 """
 

@@ -16,7 +16,7 @@ import logging
 import os
 import sys
 from collections.abc import AsyncIterator, Awaitable, Callable, Coroutine, Mapping, Sequence
-from typing import Any, Literal, TypeVar
+from typing import TYPE_CHECKING, Any, Literal, TypeVar
 
 import anyio
 import anyio.abc
@@ -24,19 +24,29 @@ import sniffio
 
 from aiorobo import names
 from aiorobo._args import RosArgs, parse_ros_args
+from aiorobo._builtin_services import BuiltinServices
 from aiorobo._context import Context, default_context
+from aiorobo._endpoint import Endpoint
 from aiorobo._errors import AioroboError, ClosedError
-from aiorobo._node_services import ServicesMixin
-from aiorobo._topic import GenericSubscription, Publisher, Subscription, _Endpoint
+from aiorobo._publisher import Publisher
+from aiorobo._service import DEFAULT_CONCURRENCY, Client, ServiceHandler, ServiceServer
+from aiorobo._subscription import GenericSubscription, Subscription
+from aiorobo._timer import Timer
 from aiorobo.clock import Clock, ManualClock, Rate
 from aiorobo.graph import Graph
 from aiorobo.params import ParameterStore
 from aiorobo.qos import QoS, as_qos
 from aiorobo.transport._graph import NodeInfo
 
+if TYPE_CHECKING:
+    from aiorobo.actions._client import ActionClient
+    from aiorobo.actions._server import ActionServer
+    from aiorobo.params._services import RemoteParameters
+
 __all__ = ["Node", "Timer"]
 
 M = TypeVar("M")
+S = TypeVar("S")
 F = TypeVar("F", bound=Callable[..., Any])
 NS = 1_000_000_000
 ErrorPolicy = Literal["log", "raise"]
@@ -45,53 +55,6 @@ ErrorPolicy = Literal["log", "raise"]
 DEFAULT_GRACE_PERIOD = 2.0
 #: The exit status of a script under :func:`aiorobo.run` whose handlers did not stop in time.
 EXIT_STUCK = 3
-
-
-class Timer:
-    """Calls a function every ``period`` seconds on the node's clock (``node.create_timer``).
-
-    The callback may be sync or async; ticks that pass while it runs are skipped and counted
-    in :attr:`missed`. ``cancel()`` stops it.
-    """
-
-    def __init__(self, node: Node, period: float, callback: Callable[[], Any], name: str) -> None:
-        if not period > 0:
-            raise ValueError(f"a timer period must be positive, not {period!r}")
-        self.node = node
-        self.period = period
-        self.callback = callback
-        self.name = name
-        self.rate: Rate | None = None
-        self._scope: anyio.CancelScope | None = None
-        self._canceled = False
-
-    @property
-    def missed(self) -> int:
-        """Ticks skipped because the callback overran."""
-        return self.rate.missed if self.rate else 0
-
-    @property
-    def calls(self) -> int:
-        """How many times the callback ran."""
-        return self.rate.ticks if self.rate else 0
-
-    async def _run(self) -> None:
-        self.rate = Rate(self.node.clock, 1.0 / self.period)
-        with anyio.CancelScope() as self._scope:
-            if self._canceled:
-                return
-            ticks = aiter(self.rate)
-            await anext(ticks)  # the first tick is due now; timers fire after one period
-            async for _ in ticks:
-                result = self.callback()
-                if inspect.isawaitable(result):
-                    await result
-
-    def cancel(self) -> None:
-        """Stop the timer."""
-        self._canceled = True
-        if self._scope is not None:
-            self._scope.cancel()
 
 
 class _Declaration:
@@ -104,7 +67,7 @@ class _Declaration:
         self.name = getattr(fn, "__qualname__", repr(fn))
 
 
-class Node(ServicesMixin):
+class Node:
     """A ROS 2-style node: ``Node(name, namespace="", *, context=None, ...)``.
 
     - ``parameter_overrides``: values that win over declared defaults;
@@ -142,7 +105,7 @@ class Node(ServicesMixin):
         self._context: Context | None = None
         self.on_error: ErrorPolicy = on_error
         #: parameter services, /parameter_events, /rosout and logger-level services
-        self._enable_builtin_services = parameter_services
+        self.builtin_services = BuiltinServices(self, parameter_services)
         self.grace_period = grace_period
         self._exit_when_stuck = False  # set by aiorobo.run()
         self.logger = logging.getLogger(self.fqn.lstrip("/").replace("/", "."))
@@ -157,7 +120,7 @@ class Node(ServicesMixin):
         self._clock: Clock | None = None
         self._declarations: list[_Declaration] = []
         self._timers: list[Timer] = []
-        self._endpoints: list[_Endpoint] = []
+        self._endpoints: list[Endpoint] = []
         self._task_group: anyio.abc.TaskGroup | None = None
         self._running_handlers: dict[int, str] = {}
         self._handler_scopes: set[anyio.CancelScope] = set()
@@ -270,10 +233,15 @@ class Node(ServicesMixin):
         if d.kind == "timer":
             timer = Timer(self, d.args[0], d.fn, d.name)
             self._timers.append(timer)
-            return lambda: self._spawn_handler(timer._run, d.name)
-        extra = self._realize_extra(d)
-        if extra is not None:
-            return extra
+            return lambda: self._spawn_handler(timer.run, d.name)
+        if d.kind == "service":
+            srv_type, name, qos, concurrency = d.args
+            self.create_service(srv_type, name, d.fn, qos=qos, concurrency=concurrency)
+            return lambda: None
+        if d.kind == "action":
+            action_type, name, options = d.args
+            self.create_action_server(action_type, name, d.fn, **options)
+            return lambda: None
         return lambda: self._spawn_handler(d.fn, d.name)
 
     # -- imperative API ----------------------------------------------------------------------
@@ -307,12 +275,62 @@ class Node(ServicesMixin):
         self._endpoints.append(sub)
         return sub
 
+    def service(
+        self,
+        srv_type: type[S],
+        name: str,
+        *,
+        qos: QoS | int | None = None,
+        concurrency: int = DEFAULT_CONCURRENCY,
+    ) -> Callable[[F], F]:
+        """Decorate ``async def handler(request) -> Response`` to serve ``name`` once the node
+        runs (see :meth:`create_service`). Returns the function unchanged."""
+        return self._declare("service", (srv_type, name, qos, concurrency))
+
+    def create_service(
+        self,
+        srv_type: type[S],
+        name: str,
+        handler: ServiceHandler,
+        *,
+        qos: QoS | int | None = None,
+        concurrency: int = DEFAULT_CONCURRENCY,
+    ) -> ServiceServer[S]:
+        """Serve ``name`` with ``handler(request) -> Response`` (async, or sync run on the loop).
+
+        At most ``concurrency`` requests (default 16) are handled at once; up to the QoS depth
+        (default 10) more wait in a queue, and beyond that callers get ServiceUnavailable
+        ("busy"). A handler that raises sends the caller a ServiceError; the server goes on.
+        """
+        self._require_running()
+        server: ServiceServer[S] = ServiceServer(
+            self, srv_type, self.resolve_topic_name(name), handler, _service_qos(qos), concurrency
+        )
+        self._endpoints.append(server)
+        return server
+
+    def create_client(
+        self, srv_type: type[S], name: str, *, qos: QoS | int | None = None
+    ) -> Client[S]:
+        """A client of ``name``: ``await client.call(request, timeout=...)``."""
+        self._require_running()
+        client: Client[S] = Client(self, srv_type, self.resolve_topic_name(name), _service_qos(qos))
+        self._endpoints.append(client)
+        return client
+
+    def remote_parameters(self, node_name: str) -> RemoteParameters:
+        """The parameters of another node (``"/robot1/talker"``) through its parameter
+        services: ``await remote.get("x")``, ``set``, ``list``, ``describe``."""
+        from aiorobo.params._services import RemoteParameters
+
+        return RemoteParameters(self, node_name)
+
     def create_timer(self, period: float, callback: Callable[[], Any]) -> Timer:
         """Call ``callback`` (sync or async) every ``period`` seconds on the node's clock."""
         self._require_running()
         timer = Timer(self, period, callback, getattr(callback, "__qualname__", "timer"))
         self._timers.append(timer)
-        self._spawn_handler(timer._run, timer.name)
+        self._spawn_handler(timer.run, timer.name)
         return timer
 
     def rate(self, hz: float) -> Rate:
@@ -361,7 +379,7 @@ class Node(ServicesMixin):
         try:
             if self._use_sim_time:
                 self._start_sim_time()
-            self._start_builtin_services()
+            self.builtin_services.start()
             starters = [self._realize(d) for d in self._declarations]
         except BaseException as exc:
             await self._shutdown(type(exc), exc, exc.__traceback__)
@@ -484,7 +502,7 @@ class Node(ServicesMixin):
         if self._state != "running":
             raise ClosedError(self._not_running_message())
 
-    def _forget(self, endpoint: _Endpoint) -> None:
+    def _forget(self, endpoint: Endpoint) -> None:
         if endpoint in self._endpoints:
             self._endpoints.remove(endpoint)
 
@@ -583,7 +601,7 @@ class Node(ServicesMixin):
     def __repr__(self) -> str:
         return f"<Node {self.fqn} {self._state}>"
 
-    # -- actions (thin: the logic lives in aiorobo._action) ----------------------------------
+    # -- actions -----------------------------------------------------------------------------
 
     def action(self, action_type: Any, name: str, **options: Any) -> Callable[[F], F]:
         """Decorate an async generator ``execute(goal)`` (yields Feedback, then one Result) to
@@ -592,26 +610,25 @@ class Node(ServicesMixin):
 
     def create_action_server(
         self, action_type: Any, name: str, execute: Callable[..., Any], **options: Any
-    ) -> Any:
+    ) -> ActionServer:
         """Serve an action: ``accept=``, ``cancel=``, ``policy=`` (a ``GoalPolicy`` or
         ``"parallel"``, ``"queue"``, ``"reject_while_busy"``, ``"preempt"``),
         ``result_timeout=``, ``cancel_grace=``."""
-        from aiorobo._action import create_action_server
+        from aiorobo.actions._server import ActionServer
 
-        return create_action_server(self, action_type, name, execute, **options)
+        self._require_running()
+        return ActionServer(self, action_type, name, execute, **options)
 
-    def create_action_client(self, action_type: Any, name: str) -> Any:
+    def create_action_client(self, action_type: Any, name: str) -> ActionClient:
         """A client of an action: ``async with client.send_goal(goal) as handle: ...``."""
-        from aiorobo._action import create_action_client
+        from aiorobo.actions._client import ActionClient
 
-        return create_action_client(self, action_type, name)
+        self._require_running()
+        return ActionClient(self, action_type, name)
 
-    def _realize_extra(self, declaration: _Declaration) -> Callable[[], None] | None:
-        if declaration.kind == "action":
-            action_type, name, options = declaration.args
-            self.create_action_server(action_type, name, declaration.fn, **options)
-            return lambda: None
-        return super()._realize_extra(declaration)
+
+def _service_qos(qos: QoS | int | None) -> QoS:
+    return QoS.services_default() if qos is None else as_qos(qos)
 
 
 async def _publish_from(fn: Callable[..., Any], pub: Publisher[Any]) -> None:

@@ -13,7 +13,7 @@ import logging
 import threading
 from typing import TYPE_CHECKING, Any
 
-from aiorobo._topic import Publisher
+from aiorobo._publisher import Publisher
 from aiorobo.qos import Durability, QoS
 
 if TYPE_CHECKING:

@@ -18,10 +18,9 @@ from typing import TYPE_CHECKING, Any, Generic, TypeVar
 
 import anyio
 
+from aiorobo._endpoint import Endpoint, type_name_of
 from aiorobo._errors import ServiceTimeout, ServiceUnavailable
 from aiorobo._message import Message
-from aiorobo._node_services import DEFAULT_CONCURRENCY
-from aiorobo._topic import _Endpoint, _type_name
 from aiorobo.qos import QoS
 from aiorobo.transport._base import (
     ClientLink,
@@ -41,6 +40,9 @@ __all__ = ["DEFAULT_CONCURRENCY", "Client", "ServiceServer"]
 
 S = TypeVar("S")
 
+#: Requests a server handles at once unless ``concurrency=`` says otherwise.
+DEFAULT_CONCURRENCY = 16
+
 ServiceHandler = Callable[[Any], Any]
 
 
@@ -56,7 +58,7 @@ def _check_service_type(srv_type: Any) -> None:
         )
 
 
-def _error_type_name(exc: BaseException) -> str:
+def _errortype_name_of(exc: BaseException) -> str:
     cls = type(exc)
     if cls.__module__ == "builtins":
         return cls.__qualname__
@@ -73,7 +75,7 @@ class _Idle:
         self.request: IncomingRequest | None = None
 
 
-class ServiceServer(_Endpoint, Generic[S]):
+class ServiceServer(Endpoint, Generic[S]):
     """Answers the requests of one service with a handler (``node.create_service``).
 
     ``handler(request)`` is an ``async def`` (or a plain function, run on the event loop) that
@@ -95,7 +97,7 @@ class ServiceServer(_Endpoint, Generic[S]):
         _check_service_type(srv_type)
         if isinstance(concurrency, bool) or not isinstance(concurrency, int) or concurrency < 1:
             raise ValueError(f"concurrency must be an int >= 1, not {concurrency!r}")
-        super().__init__(node, srv_type, name, qos, _type_name(srv_type))
+        super().__init__(node, srv_type, name, qos, type_name_of(srv_type))
         self.handler = handler
         self.concurrency = concurrency
         self.response_type: type[Message] = srv_type.Response  # type: ignore[attr-defined]
@@ -193,7 +195,7 @@ class ServiceServer(_Endpoint, Generic[S]):
                     exc,
                     exc_info=True,
                 )
-                request.reply_error(_error_type_name(exc), str(exc))
+                request.reply_error(_errortype_name_of(exc), str(exc))
                 return
             finally:
                 del self._running[request]
@@ -241,14 +243,14 @@ class ServiceServer(_Endpoint, Generic[S]):
         return f"<ServiceServer {self.service_name} [{self.info.type_name}]>"
 
 
-class Client(_Endpoint, Generic[S]):
+class Client(Endpoint, Generic[S]):
     """Calls one service (``node.create_client``); safe to use from many tasks at once."""
 
     kind = EndpointKind.CLIENT
 
     def __init__(self, node: Node, srv_type: type[S], name: str, qos: QoS) -> None:
         _check_service_type(srv_type)
-        super().__init__(node, srv_type, name, qos, _type_name(srv_type))
+        super().__init__(node, srv_type, name, qos, type_name_of(srv_type))
         self.request_type: type[Message] = srv_type.Request  # type: ignore[attr-defined]
         self._seq = 0
         self._server_event: anyio.Event | None = None
@@ -304,7 +306,7 @@ class Client(_Endpoint, Generic[S]):
             request, self.request_type
         ):
             raise TypeError(
-                f"client of {self.service_name} sends {_type_name(self.request_type)}, "
+                f"client of {self.service_name} sends {type_name_of(self.request_type)}, "
                 f"not {type(request).__name__}"
             )
         self._check_open()

@@ -35,11 +35,12 @@ from typing import Any, Generic, TypeVar
 import anyio
 from anyio.from_thread import BlockingPortal, start_blocking_portal
 
-from aiorobo._action_client import ActionClient, ClientGoalHandle
 from aiorobo._errors import AioroboError, ClosedError
 from aiorobo._node import Node
+from aiorobo._publisher import Publisher
 from aiorobo._service import Client
-from aiorobo._topic import Publisher, Subscription
+from aiorobo._subscription import Subscription
+from aiorobo.actions._client import ActionClient, ClientGoalHandle
 from aiorobo.qos import QoS
 
 __all__ = [

@@ -21,8 +21,9 @@ from aiorobo._errors import AioroboError
 from aiorobo.clock import VirtualClock as VirtualClock
 
 if TYPE_CHECKING:
+    from aiorobo._publisher import Publisher
     from aiorobo._service import Client
-    from aiorobo._topic import Publisher, Subscription
+from aiorobo._subscription import Subscription
 
 __all__ = [
     "VirtualClock",

@@ -24,7 +24,7 @@ from aiorobo.qos import QoS
 
 if TYPE_CHECKING:
     from aiorobo._node import Node
-    from aiorobo._topic import Publisher
+    from aiorobo._publisher import Publisher
 
 __all__ = ["PlaybackStatus", "Player", "play"]
 

@@ -20,7 +20,7 @@ import anyio
 import anyio.abc
 
 from aiorobo._errors import ClosedError, InterfaceError
-from aiorobo._topic import GenericSubscription
+from aiorobo._subscription import GenericSubscription
 from aiorobo.bag._errors import BagError
 from aiorobo.bag._metadata import BagMetadata
 from aiorobo.bag._qos_yaml import adapt_qos

@@ -82,7 +82,7 @@ def node_info(
 
 
 async def _remote(node: Any, name: str) -> Any:
-    from aiorobo._param_services import RemoteParameters
+    from aiorobo.params._services import RemoteParameters
 
     return RemoteParameters(node, _known_node(node, name))
 

@@ -202,8 +202,8 @@ def action_send_goal(
 
 async def _send_goal(client: Any, goal: Any, show_feedback: bool) -> int:
     """Send, follow and print one goal; a signal cancels it (exit code 1)."""
-    from aiorobo._action_common import goal_id_text
     from aiorobo._errors import GoalAborted, GoalCanceled, GoalRejected
+    from aiorobo.actions._common import goal_id_text
     from aiorobo.cli._common import until_interrupted
     from aiorobo.tools.yaml_messages import message_to_yaml
 

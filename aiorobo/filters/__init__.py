@@ -24,7 +24,7 @@ from typing import Any
 import anyio
 
 from aiorobo._errors import ClosedError, WouldBlock
-from aiorobo._topic import Subscription
+from aiorobo._subscription import Subscription
 from aiorobo.filters._policies import (
     NS,
     ApproximateTimePolicy,

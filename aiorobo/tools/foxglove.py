@@ -30,7 +30,7 @@ if TYPE_CHECKING:
     from websockets.asyncio.server import Server, ServerConnection
 
     from aiorobo._node import Node
-    from aiorobo._topic import GenericSubscription
+    from aiorobo._subscription import GenericSubscription
 
 __all__ = ["SUBPROTOCOLS", "FoxgloveBridge", "serve_foxglove"]
 

@@ -9,7 +9,7 @@ from aiorobo._args import PARAMETERS_KEY, load_parameter_file
 from aiorobo.params import ParameterDescriptor, ParameterType, SetResult
 
 if TYPE_CHECKING:
-    from aiorobo._param_services import RemoteParameters
+    from aiorobo.params._services import RemoteParameters
 
 __all__ = ["describe_lines", "dump", "load", "value_line"]
 

@@ -7,7 +7,7 @@ import itertools
 import pytest
 
 from aiorobo import AioroboError
-from aiorobo._action_fsm import (
+from aiorobo.actions._fsm import (
     TERMINAL_STATES,
     TRANSITIONS,
     GoalEvent,

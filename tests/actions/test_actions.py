@@ -9,8 +9,15 @@ import anyio
 import pytest
 
 import aiorobo
-from aiorobo import GoalAborted, GoalCanceled, GoalRejected, Node, ServiceUnavailable
-from aiorobo._action import GoalPolicy, GoalState
+from aiorobo import (
+    GoalAborted,
+    GoalCanceled,
+    GoalPolicy,
+    GoalRejected,
+    GoalState,
+    Node,
+    ServiceUnavailable,
+)
 from interfaces.action_msgs.msg import GoalStatusArray
 from interfaces.action_msgs.srv import CancelGoal
 from interfaces.action_tutorials_interfaces.action import Fibonacci
@@ -264,12 +271,14 @@ async def test_preempt_cancels_the_running_goal() -> None:
 async def test_queue_runs_goals_one_at_a_time_in_order() -> None:
     running: list[int] = []
     log: list[int] = []
+    go = anyio.Event()  # the first goal runs until the test has seen the others queued
     async with Node("n") as node:
 
         async def execute(goal: Any) -> AsyncIterator[Any]:
             running.append(goal.order)
             assert len(running) == 1
-            await anyio.sleep(0.005)
+            await go.wait()
+            await anyio.sleep(0)  # a second goal running now would be seen above
             log.append(goal.order)
             running.remove(goal.order)
             yield Result(sequence=[goal.order])
@@ -280,6 +289,7 @@ async def test_queue_runs_goals_one_at_a_time_in_order() -> None:
         assert [h.status for h in handles[1:]] == [GoalState.ACCEPTED] * 4
         # a queued goal canceled before its turn never runs
         await handles[3].cancel()
+        go.set()
         with anyio.fail_after(2):
             for k, h in enumerate(handles):
                 if k == 3:

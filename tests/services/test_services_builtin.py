@@ -10,8 +10,8 @@ import anyio
 import pytest
 
 from aiorobo import Node, ParameterError
-from aiorobo._param_services import from_parameter_value, to_parameter_value
 from aiorobo.params import IntegerRange, ParameterType
+from aiorobo.params._services import from_parameter_value, to_parameter_value
 from interfaces.rcl_interfaces.msg import Log, LoggerLevel, ParameterEvent
 from interfaces.rcl_interfaces.srv import (
     GetLoggerLevels,
@@ -110,8 +110,7 @@ async def test_parameter_events_are_published() -> None:
 
 
 async def test_builtin_services_can_be_switched_off() -> None:
-    node = Node("quiet")
-    node._enable_builtin_services = False  # type: ignore[attr-defined]  # the constructor flag
+    node = Node("quiet", parameter_services=False)
     async with node:
         assert node.graph.service_names_and_types() == {}
 

@@ -19,7 +19,8 @@ from typing import TYPE_CHECKING, Any
 
 import anyio
 
-from aiorobo._action_common import (
+from aiorobo._errors import Abort, Canceled, ClosedError, WouldBlock
+from aiorobo.actions._common import (
     FEEDBACK_QOS,
     SERVICE_CONCURRENCY,
     STATUS_QOS,
@@ -30,8 +31,7 @@ from aiorobo._action_common import (
     time_msg,
     time_ns,
 )
-from aiorobo._action_fsm import GoalEvent, GoalState, GoalStateMachine
-from aiorobo._errors import Abort, Canceled, ClosedError, WouldBlock
+from aiorobo.actions._fsm import GoalEvent, GoalState, GoalStateMachine
 
 if TYPE_CHECKING:
     from aiorobo._node import Node

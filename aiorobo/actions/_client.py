@@ -18,15 +18,6 @@ from typing import TYPE_CHECKING, Any
 
 import anyio
 
-from aiorobo._action_common import (
-    STATUS_QOS,
-    action_endpoints,
-    goal_id_bytes,
-    goal_id_text,
-    time_msg,
-    time_ns,
-)
-from aiorobo._action_fsm import GoalState
 from aiorobo._channel import Channel
 from aiorobo._errors import (
     AioroboError,
@@ -37,6 +28,15 @@ from aiorobo._errors import (
     ServiceUnavailable,
     WouldBlock,
 )
+from aiorobo.actions._common import (
+    STATUS_QOS,
+    action_endpoints,
+    goal_id_bytes,
+    goal_id_text,
+    time_msg,
+    time_ns,
+)
+from aiorobo.actions._fsm import GoalState
 
 if TYPE_CHECKING:
     from aiorobo._node import Node

@@ -1,0 +1,33 @@
+"""What every node serves, as every rclpy node does: its parameter services
+(``<node>/get_parameters`` ...), ``/parameter_events``, ``/rosout`` and the logger-level
+services. ``Node(..., parameter_services=False)`` switches them off.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from aiorobo._node import Node
+
+__all__ = ["BuiltinServices"]
+
+
+class BuiltinServices:
+    """Starts a node's built-in services when the node starts (they close with the node)."""
+
+    def __init__(self, node: Node, enabled: bool = True) -> None:
+        self.node = node
+        #: False: the node serves nothing it was not asked to
+        self.enabled = enabled
+
+    def start(self) -> None:
+        """Create the parameter services, ``/parameter_events``, ``/rosout`` and the
+        logger-level services of the running node."""
+        if not self.enabled:
+            return
+        from aiorobo._rosout import start_rosout
+        from aiorobo.params._services import start_parameter_services
+
+        start_parameter_services(self.node)
+        start_rosout(self.node)

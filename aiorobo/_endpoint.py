@@ -1,0 +1,206 @@
+"""What every endpoint shares: graph identity, QoS events, and their monitors.
+
+:class:`Endpoint` is the base of publishers, subscriptions, service servers and clients: the
+endpoint's graph record (:class:`~aiorobo.transport._graph.EndpointInfo`), its queue of QoS
+events, waiting for matches, and the deadline and liveliness watchers that run on the node's
+clock.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import AsyncIterator, Callable
+from typing import TYPE_CHECKING, Any
+
+import anyio
+
+from aiorobo._channel import Channel
+from aiorobo._errors import ClosedError
+from aiorobo.clock import Clock, SystemClock
+from aiorobo.qos import QoS
+from aiorobo.transport._base import (
+    DeadlineMissed,
+    EndpointEvent,
+    EndpointSpec,
+    IncompatibleQoS,
+    IncompatibleType,
+    RemoteLiveliness,
+    new_gid,
+)
+from aiorobo.transport._graph import EndpointInfo, EndpointKind
+
+if TYPE_CHECKING:
+    from aiorobo._node import Node
+
+__all__ = ["Endpoint", "now_function", "type_name_of", "wait_until", "watch_period"]
+
+_EVENT_QUEUE_DEPTH = 100
+
+
+class Endpoint:
+    """What publishers and subscriptions share: graph identity, events and their monitors."""
+
+    kind: EndpointKind
+
+    def __init__(self, node: Node, msg_type: Any, name: str, qos: QoS, type_name: str) -> None:
+        self.node = node
+        self.msg_type = msg_type
+        self.qos = qos
+        self.gid = new_gid()
+        self.info = EndpointInfo(
+            kind=self.kind,
+            name=name,
+            type_name=type_name,
+            type_hash=getattr(msg_type, "__ros_hash__", "") if msg_type is not None else "",
+            qos=qos,
+            node_name=node.name,
+            node_namespace=node.namespace,
+            gid=self.gid,
+        )
+        self._events: Channel[EndpointEvent] = Channel(_EVENT_QUEUE_DEPTH)
+        self._closed = False
+        self.deadline_missed = 0
+        self.incompatible: list[EndpointEvent] = []
+        self._change: anyio.Event | None = None  # set on the next event (for waiters)
+
+    @property
+    def topic(self) -> str:
+        """The fully qualified topic name."""
+        return self.info.name
+
+    @property
+    def closed(self) -> bool:
+        """True once closed (explicitly, or with its node)."""
+        return self._closed
+
+    def _spec(self) -> EndpointSpec:
+        return EndpointSpec(self.info, self.msg_type, self._on_event)
+
+    def _adopt_wire_gid(self, link: object) -> None:
+        """Use the GID the transport puts on the wire (rmw_zenoh derives it from the
+        endpoint's liveliness token), so that ``gid``, the graph and ``with_info()`` agree."""
+        wire = getattr(link, "gid", None)
+        if isinstance(wire, bytes) and wire != self.gid:
+            self.gid = wire
+            self.info = dataclasses.replace(self.info, gid=wire)
+
+    def _on_event(self, event: EndpointEvent) -> None:
+        if isinstance(event, (IncompatibleQoS, IncompatibleType)):
+            self.incompatible.append(event)
+            self._log_incompatible(event)
+        if not isinstance(event, RemoteLiveliness):  # internal: becomes LivelinessChanged
+            self._events.push(event)
+        self._matched_changed(event)
+        self._wake_waiters()
+
+    def _wake_waiters(self) -> None:
+        change, self._change = self._change, None
+        if change is not None:
+            change.set()
+
+    def _matched_changed(self, event: EndpointEvent) -> None:
+        """Hook for subclasses."""
+
+    def _log_incompatible(self, event: IncompatibleQoS | IncompatibleType) -> None:
+        other = "subscription" if self.kind is EndpointKind.PUBLISHER else "publisher"
+        if isinstance(event, IncompatibleQoS):
+            why = f"incompatible QoS ({event.policy.name}: {event.reason})"
+        else:
+            why = f"another type ({event.remote.type_name})"
+        self.node.logger.warning(
+            "%s on %s found a %s of node %s with %s; they do not connect",
+            self.kind.value,
+            self.topic,
+            other,
+            event.remote.node_fqn,
+            why,
+        )
+
+    def events(self) -> AsyncIterator[EndpointEvent]:
+        """QoS events of this endpoint (matched, incompatible QoS/type, deadline, liveliness).
+
+        Events are kept in a KEEP_LAST(100) queue from the endpoint's creation on.
+        """
+        return self._iterate_events()
+
+    async def _iterate_events(self) -> AsyncIterator[EndpointEvent]:
+        while True:
+            try:
+                yield await self._events.get()
+            except ClosedError:
+                return
+
+    def _emit(self, event: EndpointEvent) -> None:
+        self._events.push(event)
+
+    def _check_open(self) -> None:
+        if self._closed:
+            raise ClosedError(f"the {self.kind.value} on {self.topic} is closed")
+
+    def _close_events(self) -> None:
+        self._closed = True
+        self._events.close()
+        self._wake_waiters()
+
+    def close(self) -> None:
+        """Withdraw the endpoint (also done when its node closes)."""
+        raise NotImplementedError
+
+
+async def watch_period(
+    endpoint: Endpoint,
+    period: int,
+    event_type: type[Any],
+    last_activity: Callable[[], int],
+    on_missed: Callable[[], None] | None = None,
+) -> None:
+    """Emit ``event_type`` each time ``period`` ns pass with no activity (DDS deadline and
+    lease semantics: the period restarts at every message)."""
+    clock = endpoint.node.context.clock
+    count = 0
+    missed_since = last_activity()
+    due = missed_since + period
+    while not endpoint.closed:
+        await clock.sleep_until_ns(due)
+        last = last_activity()
+        if last > missed_since:
+            missed_since = last
+            due = last + period
+            continue
+        count += 1
+        if event_type is DeadlineMissed:
+            endpoint.deadline_missed = count
+        endpoint._emit(event_type(count, 1))
+        if on_missed is not None:
+            on_missed()
+        due += period
+
+
+async def wait_until(
+    condition: Callable[[], bool], endpoint: Endpoint, timeout: float | None
+) -> bool:
+    """Wait until ``condition()`` holds, re-checking at each event of the endpoint; False on
+    timeout (ClosedError if the endpoint closes meanwhile)."""
+    with anyio.move_on_after(timeout):
+        while not condition():
+            endpoint._check_open()
+            if endpoint._change is None:
+                endpoint._change = anyio.Event()
+            await endpoint._change.wait()
+        return True
+    return False
+
+
+def now_function(clock: Clock) -> Callable[[], int]:
+    """The cheapest callable that reads ``clock`` (the builtin itself for the system clock)."""
+    if type(clock) is SystemClock:
+        return time.time_ns
+    return clock.now_ns
+
+
+def type_name_of(msg_type: Any) -> str:
+    name = getattr(msg_type, "__ros_type__", None)
+    if isinstance(name, str):
+        return name
+    return f"{msg_type.__module__}/{msg_type.__qualname__}"

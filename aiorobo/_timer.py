@@ -1,0 +1,72 @@
+"""Timers: a function called every period on a node's clock (``node.create_timer``)."""
+
+from __future__ import annotations
+
+import inspect
+from collections.abc import Callable
+from typing import Any, Protocol
+
+import anyio
+
+from aiorobo.clock import Clock, Rate
+
+__all__ = ["HasClock", "Timer"]
+
+
+class HasClock(Protocol):
+    """What a timer needs of its node: the clock it ticks on."""
+
+    @property
+    def clock(self) -> Clock:
+        """The clock the timer ticks on."""
+        ...
+
+
+class Timer:
+    """Calls a function every ``period`` seconds on the node's clock (``node.create_timer``).
+
+    The callback may be sync or async; ticks that pass while it runs are skipped and counted
+    in :attr:`missed`. ``cancel()`` stops it.
+    """
+
+    def __init__(
+        self, node: HasClock, period: float, callback: Callable[[], Any], name: str
+    ) -> None:
+        if not period > 0:
+            raise ValueError(f"a timer period must be positive, not {period!r}")
+        self.node = node
+        self.period = period
+        self.callback = callback
+        self.name = name
+        self.rate: Rate | None = None
+        self._scope: anyio.CancelScope | None = None
+        self._canceled = False
+
+    @property
+    def missed(self) -> int:
+        """Ticks skipped because the callback overran."""
+        return self.rate.missed if self.rate else 0
+
+    @property
+    def calls(self) -> int:
+        """How many times the callback ran."""
+        return self.rate.ticks if self.rate else 0
+
+    async def run(self) -> None:
+        """Tick until cancelled (the node runs this as one of its handler tasks)."""
+        self.rate = Rate(self.node.clock, 1.0 / self.period)
+        with anyio.CancelScope() as self._scope:
+            if self._canceled:
+                return
+            ticks = aiter(self.rate)
+            await anext(ticks)  # the first tick is due now; timers fire after one period
+            async for _ in ticks:
+                result = self.callback()
+                if inspect.isawaitable(result):
+                    await result
+
+    def cancel(self) -> None:
+        """Stop the timer."""
+        self._canceled = True
+        if self._scope is not None:
+            self._scope.cancel()
