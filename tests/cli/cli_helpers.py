@@ -18,6 +18,8 @@ import pytest
 
 SAMPLES = Path(__file__).resolve().parent / "sample_nodes.py"
 COMMAND = [sys.executable, "-m", "aiorobo.cli"]
+#: commands run at once by run_many (each is a Python process with a Zenoh session)
+PARALLEL_COMMANDS = 4
 
 
 def free_port() -> int:
@@ -38,8 +40,9 @@ def run_cli(
 def run_many(
     commands: dict[str, Sequence[str]], env: dict[str, str] | None = None
 ) -> dict[str, subprocess.CompletedProcess[str]]:
-    """Several commands at once (they only read the graph), by name."""
-    with ThreadPoolExecutor(max_workers=len(commands)) as pool:
+    """Several commands at once (they only read the graph), by name; a few at a time, so that
+    each one's timeout holds on a loaded machine."""
+    with ThreadPoolExecutor(max_workers=min(len(commands), PARALLEL_COMMANDS)) as pool:
         futures = {name: pool.submit(run_cli, args, env) for name, args in commands.items()}
         return {name: future.result() for name, future in futures.items()}
 
