@@ -23,6 +23,7 @@ from aiorobo._errors import GoalCanceled as GoalCanceled
 from aiorobo._errors import GoalRejected as GoalRejected
 from aiorobo._errors import InterfaceError as InterfaceError
 from aiorobo._errors import InvalidNameError as InvalidNameError
+from aiorobo._errors import LoopRunningError as LoopRunningError
 from aiorobo._errors import ParameterError as ParameterError
 from aiorobo._errors import QoSError as QoSError
 from aiorobo._errors import SealedMessageError as SealedMessageError
@@ -128,7 +129,13 @@ _LAZY: dict[str, str] = {
 }
 
 
+#: subpackages reachable as attributes after ``import aiorobo`` (loaded on first use)
+_SUBMODULES = frozenset({"bag", "blocking", "convert", "filters", "testing"})
+
+
 def __getattr__(name: str) -> Any:
+    if name in _SUBMODULES:
+        return importlib.import_module(f"aiorobo.{name}")
     module = _LAZY.get(name)
     if module is None:
         raise AttributeError(f"module 'aiorobo' has no attribute {name!r}")
@@ -138,7 +145,7 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted({*globals(), *_LAZY})
+    return sorted({*globals(), *_LAZY, *_SUBMODULES})
 
 
 __version__ = "0.1.0"

@@ -123,14 +123,15 @@ class Context:
 
     async def _attach(self, node: Node) -> None:
         await self.start()
-        for other in list(self.nodes):
-            if other.fqn == node.fqn and other is not node:
-                node.logger.warning(
-                    "a node named %s already runs in this context: closing the old one",
-                    node.fqn,
-                )
-                await other.aclose()
+        # the newcomer joins before the node it replaces leaves, so that replacing the last
+        # node of a default context (a re-run notebook cell) keeps the context open
+        replaced = [other for other in self.nodes if other.fqn == node.fqn and other is not node]
         self.nodes.append(node)
+        for other in replaced:
+            node.logger.warning(
+                "a node named %s already runs in this context: closing the old one", node.fqn
+            )
+            await other.aclose()
 
     async def _detach(self, node: Node) -> None:
         if node in self.nodes:

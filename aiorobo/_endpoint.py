@@ -36,6 +36,13 @@ if TYPE_CHECKING:
 __all__ = ["Endpoint", "now_function", "type_name_of", "wait_until", "watch_period"]
 
 _EVENT_QUEUE_DEPTH = 100
+#: what each kind of endpoint matches with, as log lines name it
+_COUNTERPART = {
+    EndpointKind.PUBLISHER: "subscription",
+    EndpointKind.SUBSCRIPTION: "publisher",
+    EndpointKind.SERVICE: "client",
+    EndpointKind.CLIENT: "server",
+}
 
 
 class Endpoint:
@@ -63,6 +70,8 @@ class Endpoint:
         self.deadline_missed = 0
         self.incompatible: list[EndpointEvent] = []
         self._change: anyio.Event | None = None  # set on the next event (for waiters)
+        #: the exception that stopped this endpoint's handler, if one did (see :meth:`fail`)
+        self.failure: BaseException | None = None
 
     @property
     def topic(self) -> str:
@@ -103,7 +112,7 @@ class Endpoint:
         """Hook for subclasses."""
 
     def _log_incompatible(self, event: IncompatibleQoS | IncompatibleType) -> None:
-        other = "subscription" if self.kind is EndpointKind.PUBLISHER else "publisher"
+        other = _COUNTERPART[self.kind]
         if isinstance(event, IncompatibleQoS):
             why = f"incompatible QoS ({event.policy.name}: {event.reason})"
         else:
@@ -146,6 +155,13 @@ class Endpoint:
     def close(self) -> None:
         """Withdraw the endpoint (also done when its node closes)."""
         raise NotImplementedError
+
+    def fail(self, error: BaseException) -> None:
+        """Record that the handler driving this endpoint failed with ``error``, and withdraw
+        the endpoint, so that the graph no longer counts it (a dead subscription is no
+        reader). :attr:`failure` keeps the error."""
+        self.failure = error
+        self.close()
 
 
 async def watch_period(

@@ -13,6 +13,7 @@ __all__ = [
     "GoalRejected",
     "InterfaceError",
     "InvalidNameError",
+    "LoopRunningError",
     "ParameterError",
     "QoSError",
     "SealedMessageError",
@@ -117,7 +118,12 @@ class ServiceError(AioroboError):
 
 
 class GoalRejected(AioroboError):
-    """The action server rejected the goal."""
+    """The action server rejected the goal; ``reason`` is what its ``accept=`` said, when the
+    server runs in this process (ROS 2's reply carries no reason across processes)."""
+
+    def __init__(self, message: str = "goal rejected", *, reason: str | None = None) -> None:
+        self.reason = reason
+        super().__init__(message)
 
 
 class GoalAborted(AioroboError):
@@ -150,3 +156,8 @@ class Canceled(AioroboError):
     def __init__(self, result: object | None = None) -> None:
         self.result = result
         super().__init__("goal canceled by the server")
+
+
+class LoopRunningError(AioroboError, RuntimeError):
+    """:func:`aiorobo.run` was called where an event loop already runs (a Jupyter cell, an
+    ``async def``, or a module imported by ``aiorobo run``)."""

@@ -340,7 +340,7 @@ class Service:
     if TYPE_CHECKING:
         __ros_spec__: ClassVar[ServiceSpec]
 
-    def __init__(self) -> None:
+    def __init__(self, *args: Any, **fields: Any) -> None:
         raise TypeError(
             f"{type(self).__name__} is a service type, not a message: "
             f"build {type(self).__name__}.Request(...) or .Response(...)"
@@ -365,7 +365,7 @@ class Action:
     if TYPE_CHECKING:
         __ros_spec__: ClassVar[ActionSpec]
 
-    def __init__(self) -> None:
+    def __init__(self, *args: Any, **fields: Any) -> None:
         raise TypeError(
             f"{type(self).__name__} is an action type, not a message: "
             f"build {type(self).__name__}.Goal(...)"

@@ -25,10 +25,14 @@ import sniffio
 from aiorobo import names
 from aiorobo._args import RosArgs, parse_ros_args
 from aiorobo._builtin_services import BuiltinServices
+from aiorobo._console import attach_console
 from aiorobo._context import Context, default_context
+from aiorobo._duplicates import DuplicateWarnings
 from aiorobo._endpoint import Endpoint
 from aiorobo._errors import AioroboError, ClosedError
+from aiorobo._handlers import check_handler
 from aiorobo._publisher import Publisher
+from aiorobo._registry import as_message_type
 from aiorobo._service import DEFAULT_CONCURRENCY, Client, ServiceHandler, ServiceServer
 from aiorobo._subscription import GenericSubscription, Subscription
 from aiorobo._timer import Timer
@@ -55,6 +59,14 @@ ErrorPolicy = Literal["log", "raise"]
 DEFAULT_GRACE_PERIOD = 2.0
 #: The exit status of a script under :func:`aiorobo.run` whose handlers did not stop in time.
 EXIT_STUCK = 3
+
+
+def node_logger(fqn: str) -> logging.Logger:
+    """The logger of the node ``fqn`` (``/robot1/talker`` -> ``robot1.talker``), printing on
+    the console as rclpy's do."""
+    logger = logging.getLogger(fqn.lstrip("/").replace("/", "."))
+    attach_console(logger)
+    return logger
 
 
 class _Declaration:
@@ -108,7 +120,7 @@ class Node:
         self.builtin_services = BuiltinServices(self, parameter_services)
         self.grace_period = grace_period
         self._exit_when_stuck = False  # set by aiorobo.run()
-        self.logger = logging.getLogger(self.fqn.lstrip("/").replace("/", "."))
+        self.logger = node_logger(self.fqn)
         self._explicit_overrides = dict(parameter_overrides or {})
         overrides = self._ros_args.parameter_overrides(self.fqn)
         overrides.update(self._explicit_overrides)
@@ -129,6 +141,7 @@ class Node:
         self._host_task: asyncio.Task[None] | None = None
         self._stop_event: anyio.Event | None = None
         self._failure: BaseException | None = None
+        self._stop_duplicate_warnings: Callable[[], None] = lambda: None
 
     # -- identity ----------------------------------------------------------------------------
 
@@ -208,10 +221,7 @@ class Node:
 
     def _declare(self, kind: str, args: tuple[Any, ...]) -> Callable[[F], F]:
         def decorator(fn: F) -> F:
-            if kind in ("publisher", "subscription", "task", "service", "action") and not (
-                inspect.isasyncgenfunction(fn) or inspect.iscoroutinefunction(fn)
-            ):
-                raise TypeError(f"@node.{kind} needs an async function, not {fn!r}")
+            check_handler(kind, fn)
             declaration = _Declaration(kind, fn, args)
             self._declarations.append(declaration)
             if self._state == "running":
@@ -251,6 +261,7 @@ class Node:
     ) -> Publisher[M]:
         """A publisher of ``msg_type`` on ``topic`` (an int QoS is a KEEP_LAST depth)."""
         self._require_running()
+        msg_type = as_message_type(msg_type, f"a publisher on {topic!r}")
         pub: Publisher[M] = Publisher(self, msg_type, self.resolve_topic_name(topic), as_qos(qos))
         self._endpoints.append(pub)
         return pub
@@ -260,6 +271,7 @@ class Node:
     ) -> Subscription[M]:
         """A subscription to ``topic``: an async iterator of ``msg_type`` messages."""
         self._require_running()
+        msg_type = as_message_type(msg_type, f"a subscription to {topic!r}")
         sub: Subscription[M] = Subscription(
             self, msg_type, self.resolve_topic_name(topic), as_qos(qos)
         )
@@ -362,7 +374,10 @@ class Node:
 
         result = self.parameters.set(name, value)
         if not result.successful:
-            raise ParameterError(f"cannot set parameter {name!r}: {result.reason}")
+            reason = result.reason
+            if not reason.startswith(f"parameter {name!r}"):
+                reason = f"cannot set parameter {name!r}: {reason}"
+            raise ParameterError(reason)
 
     # -- lifecycle ---------------------------------------------------------------------------
 
@@ -379,6 +394,7 @@ class Node:
         try:
             if self._use_sim_time:
                 self._start_sim_time()
+            self._stop_duplicate_warnings = self.graph.add_listener(DuplicateWarnings(self).check)
             self.builtin_services.start()
             starters = [self._realize(d) for d in self._declarations]
         except BaseException as exc:
@@ -424,6 +440,7 @@ class Node:
             scope.cancel()
 
     def _release(self) -> None:
+        self._stop_duplicate_warnings()
         for endpoint in list(self._endpoints):
             endpoint.close()
         for timer in self._timers:
@@ -484,7 +501,7 @@ class Node:
         )
         self._ros_args = combined
         self._name, self._namespace = combined.resolve_node(self._base_name, self._base_namespace)
-        self.logger = logging.getLogger(self.fqn.lstrip("/").replace("/", "."))
+        self.logger = node_logger(self.fqn)
         overrides = combined.parameter_overrides(self.fqn)
         overrides.update(self._explicit_overrides)
         for name, value in overrides.items():
@@ -632,14 +649,22 @@ def _service_qos(qos: QoS | int | None) -> QoS:
 
 
 async def _publish_from(fn: Callable[..., Any], pub: Publisher[Any]) -> None:
-    if inspect.isasyncgenfunction(fn):
-        params = inspect.signature(fn).parameters
-        gen: AsyncIterator[Any] = fn(pub) if params else fn()
-        async for msg in gen:
-            await pub.publish(msg)
-    else:
-        await fn(pub)
+    try:
+        if inspect.isasyncgenfunction(fn):
+            params = inspect.signature(fn).parameters
+            gen: AsyncIterator[Any] = fn(pub) if params else fn()
+            async for msg in gen:
+                await pub.publish(msg)
+        else:
+            await fn(pub)
+    except Exception as exc:
+        pub.fail(exc)
+        raise
 
 
 async def _consume_with(fn: Callable[..., Any], sub: Subscription[Any]) -> None:
-    await fn(sub)
+    try:
+        await fn(sub)
+    except Exception as exc:
+        sub.fail(exc)
+        raise

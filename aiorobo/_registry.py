@@ -18,6 +18,7 @@ from aiorobo._errors import InterfaceError
 from aiorobo.codegen import build_classes, shipped_root
 
 __all__ = [
+    "as_message_type",
     "get_interface",
     "interface_from_definition",
     "load_interfaces",
@@ -80,6 +81,34 @@ def get_interface(name: str) -> type[Any]:
     hint = f"; did you mean {', '.join(close)}?" if close else ""
     raise InterfaceError(
         f"unknown interface type {name!r}{hint} (user packages: aiorobo.load_interfaces(path))"
+    )
+
+
+def as_message_type(value: Any, role: str) -> type[Any]:
+    """The message class that a publisher or subscription (``role``, for the error) is given:
+    a :class:`~aiorobo.Message` subclass, or its type name (``"std_msgs/msg/String"``), which
+    is looked up. A service or action type, or anything else, is a TypeError that says what to
+    pass instead."""
+    from aiorobo._message import Action, Message, Service
+
+    cls = get_interface(value) if isinstance(value, str) else value
+    if isinstance(cls, type) and issubclass(cls, Message):
+        return cls
+    if isinstance(cls, type) and issubclass(cls, Service):
+        name = cls.__name__
+        raise TypeError(
+            f"{role} needs a message type; {name} is a service type: "
+            f"use {name}.Request or {name}.Response"
+        )
+    if isinstance(cls, type) and issubclass(cls, Action):
+        name = cls.__name__
+        raise TypeError(
+            f"{role} needs a message type; {name} is an action type: "
+            f"use {name}.Goal, {name}.Result or {name}.Feedback"
+        )
+    raise TypeError(
+        f"{role} needs a message class such as String, or its type name such as "
+        f"'std_msgs/msg/String', not {value!r}"
     )
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import asyncio
 import logging
 import signal
 import sys
@@ -12,12 +13,13 @@ from typing import TYPE_CHECKING, Any
 import anyio
 
 from aiorobo._args import parse_ros_args
+from aiorobo._errors import LoopRunningError
 
 if TYPE_CHECKING:
     from aiorobo._context import Context
     from aiorobo._node import Node
 
-__all__ = ["run", "run_async"]
+__all__ = ["refuse_inside_a_loop", "run", "run_async"]
 
 
 async def run_async(
@@ -59,6 +61,32 @@ def _log_to_console(level: str | None) -> None:
         )
 
 
+def _loop_running() -> bool:
+    try:
+        asyncio.get_running_loop()
+    except RuntimeError:
+        pass
+    else:
+        return True
+    trio = sys.modules.get("trio")
+    if trio is None:
+        return False
+    try:
+        trio.lowlevel.current_trio_token()
+    except RuntimeError:
+        return False
+    return True
+
+
+def refuse_inside_a_loop() -> None:
+    """Raise :class:`~aiorobo.LoopRunningError` when an event loop already runs here."""
+    if _loop_running():
+        raise LoopRunningError(
+            "aiorobo.run() starts an event loop, and one already runs here (Jupyter, or an "
+            "async function): use `await node.start()` or `await aiorobo.run_async(node)`"
+        )
+
+
 def run(
     *nodes: Node,
     args: Sequence[str] | None = None,
@@ -76,6 +104,7 @@ def run(
     ROS-style arguments are read from ``sys.argv`` after ``--ros-args`` (or from ``args``) and
     applied to every node: remaps, ``-p`` parameters, ``__ns``/``__node``.
     """
+    refuse_inside_a_loop()
     argv = list(sys.argv[1:] if args is None else args)
     ros_args = parse_ros_args(argv)
     if ros_args.remaps or ros_args.parameters or ros_args.params_files:

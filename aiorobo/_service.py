@@ -39,6 +39,8 @@ if TYPE_CHECKING:
 __all__ = ["DEFAULT_CONCURRENCY", "Client", "ServiceServer"]
 
 S = TypeVar("S")
+#: how long a call without a timeout waits for a server before it says so in the log
+WAIT_NOTICE_S = 3.0
 
 #: Requests a server handles at once unless ``concurrency=`` says otherwise.
 DEFAULT_CONCURRENCY = 16
@@ -254,6 +256,7 @@ class Client(Endpoint, Generic[S]):
         self.request_type: type[Message] = srv_type.Request  # type: ignore[attr-defined]
         self._seq = 0
         self._server_event: anyio.Event | None = None
+        self._noticed = False  # "waiting for a server" was logged
         self._link: ClientLink = node.context.transport.create_client(self._spec())
 
     @property
@@ -278,6 +281,18 @@ class Client(Endpoint, Generic[S]):
             if self._server_event is None:
                 self._server_event = anyio.Event()
             await self._server_event.wait()
+
+    async def _wait_for_server_with_notice(self) -> None:
+        """Wait for a server with no time limit; after :data:`WAIT_NOTICE_S` without one, say
+        once on the node's log what the call waits for (as ``wait_for_service`` users
+        expect)."""
+        with anyio.move_on_after(WAIT_NOTICE_S):
+            await self._wait_for_server()
+            return
+        if not self._noticed:
+            self._noticed = True
+            self.node.logger.info("waiting for a server on %s", self.service_name)
+        await self._wait_for_server()
 
     def _matched_changed(self, event: EndpointEvent) -> None:
         if isinstance(event, Matched) and self._server_event is not None:
@@ -316,7 +331,7 @@ class Client(Endpoint, Generic[S]):
         link = self._link
         if timeout is None:
             if link.server_count() == 0:
-                await self._wait_for_server()
+                await self._wait_for_server_with_notice()
             return await link.request(request, seq)
         sent = False
         with anyio.move_on_after(timeout):

@@ -50,6 +50,8 @@ class SubscriptionStatistics:
     queued: int  #: messages waiting in the queue now
     deadline_missed: int  #: deadline periods that passed without a message
     publishers: int  #: matched publishers now
+    #: ``"open"``, ``"closed"``, or ``"failed"`` (its handler raised: see ``sub.failure``)
+    state: str = "open"
 
 
 @dataclass(frozen=True, slots=True)
@@ -167,6 +169,7 @@ class Subscription(Endpoint, Generic[M]):
             queued=len(channel),
             deadline_missed=self.deadline_missed,
             publishers=self._link.matched_count(),
+            state="failed" if self.failure else "closed" if self._closed else "open",
         )
 
     @property

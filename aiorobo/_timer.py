@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import inspect
+import logging
 from collections.abc import Callable
 from typing import Any, Protocol
 
@@ -14,11 +15,27 @@ __all__ = ["HasClock", "Timer"]
 
 
 class HasClock(Protocol):
-    """What a timer needs of its node: the clock it ticks on."""
+    """What a timer needs of its node: the clock it ticks on, and where a failing call goes
+    (the node's ``on_error`` policy, its logger and name)."""
 
     @property
     def clock(self) -> Clock:
         """The clock the timer ticks on."""
+        ...
+
+    @property
+    def fqn(self) -> str:
+        """The node's name, for the log."""
+        ...
+
+    @property
+    def on_error(self) -> str:
+        """``"log"`` or ``"raise"``: what a failing call does."""
+        ...
+
+    @property
+    def logger(self) -> logging.Logger:
+        """Where a failing call is logged."""
         ...
 
 
@@ -26,7 +43,9 @@ class Timer:
     """Calls a function every ``period`` seconds on the node's clock (``node.create_timer``).
 
     The callback may be sync or async; ticks that pass while it runs are skipped and counted
-    in :attr:`missed`. ``cancel()`` stops it.
+    in :attr:`missed`. A call that raises is handled by the node's ``on_error`` policy:
+    logged and counted in :attr:`failures` (the timer keeps running), or, with ``"raise"``,
+    the node stops with the error. ``cancel()`` stops it.
     """
 
     def __init__(
@@ -41,6 +60,8 @@ class Timer:
         self.rate: Rate | None = None
         self._scope: anyio.CancelScope | None = None
         self._canceled = False
+        #: calls of the callback that raised
+        self.failures = 0
 
     @property
     def missed(self) -> int:
@@ -61,9 +82,20 @@ class Timer:
             ticks = aiter(self.rate)
             await anext(ticks)  # the first tick is due now; timers fire after one period
             async for _ in ticks:
-                result = self.callback()
-                if inspect.isawaitable(result):
-                    await result
+                try:
+                    result = self.callback()
+                    if inspect.isawaitable(result):
+                        await result
+                except Exception:
+                    if self.node.on_error == "raise":
+                        raise
+                    self.failures += 1
+                    self.node.logger.exception(
+                        "timer %s of node %s failed (call %d); it keeps its period",
+                        self.name,
+                        self.node.fqn,
+                        self.calls,
+                    )
 
     def cancel(self) -> None:
         """Stop the timer."""

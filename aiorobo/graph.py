@@ -131,6 +131,11 @@ class Graph:
         finally:
             remove()
 
+    def add_listener(self, callback: Callable[[GraphEvent], None]) -> Callable[[], None]:
+        """Call ``callback(event)`` on every change of the graph, from the event loop, until
+        the returned function is called."""
+        return self._cache.add_listener(callback)
+
     def changes(self) -> AsyncIterator[GraphEvent]:
         """Every change from now on, as an async iterator (KEEP_LAST 1000 if not read)."""
         channel: Channel[GraphEvent] = Channel(_CHANGES_DEPTH)

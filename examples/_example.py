@@ -38,7 +38,8 @@ def context(args: argparse.Namespace) -> Context:
 
 
 def load_my_robot_interfaces() -> dict[str, type]:
-    """The chapter's custom interfaces (RobotStatus, SetMode, Navigate), built at runtime."""
+    """The ROS 2 Topics-Services-Actions chapter's custom interfaces (RobotStatus, SetMode,
+    Navigate), built at runtime."""
     import aiorobo
 
     return aiorobo.load_interfaces(HERE / "my_robot_interfaces")

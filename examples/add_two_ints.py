@@ -1,4 +1,5 @@
-"""Service server and asynchronous client (the chapter's AdditionServer and AsyncClient).
+"""Service server and asynchronous client (the ROS 2 Topics-Services-Actions chapter's
+AdditionServer and AsyncClient).
 
 The server's callback is an ``async def`` returning the response; the client's
 ``call_async`` + done-callback becomes one ``await client.call(...)`` with a timeout, and

@@ -1,4 +1,5 @@
-"""Synchronous service client (the chapter's AdditionClient) with aiorobo.blocking.
+"""Synchronous service client (the ROS 2 Topics-Services-Actions chapter's AdditionClient) with
+aiorobo.blocking.
 
 No ``async``: ``open_node`` runs the node on a background event loop, and ``client.call``
 blocks until the answer (or the timeout). The server runs in the same script here; with

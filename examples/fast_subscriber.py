@@ -1,6 +1,6 @@
-"""Latency optimization (the chapter's FastSubscriber): the subscription handler only queues
-each scan; a worker does the heavy processing in a thread (``anyio.to_thread.run_sync``), so
-the event loop stays responsive.
+"""Latency optimization (the ROS 2 Topics-Services-Actions chapter's FastSubscriber): the
+subscription handler only queues each scan; a worker does the heavy processing in a thread
+(``anyio.to_thread.run_sync``), so the event loop stays responsive.
 
 The hand-off queue is bounded: when the worker falls behind, new scans are dropped and counted
 instead of piling up (the subscription's own QoS depth does the same one step earlier).

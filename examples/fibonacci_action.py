@@ -1,5 +1,5 @@
-"""Action server and client with feedback (the chapter's FibonacciActionServer and
-FibonacciActionClient).
+"""Action server and client with feedback (the ROS 2 Topics-Services-Actions chapter's
+FibonacciActionServer and FibonacciActionClient).
 
 The server's execute callback is an async generator: each yielded Feedback is published, the
 final Result ends the goal SUCCEEDED, and a cancel request arrives as cancellation at the next

@@ -1,4 +1,5 @@
-"""Canceling a goal (the chapter's CancellableClient): cancel after 2 s.
+"""Canceling a goal (the ROS 2 Topics-Services-Actions chapter's CancellableClient): cancel
+after 2 s.
 
 Two ways: ``await handle.cancel()`` (explicit, returns the CancelGoal response), or simply
 leaving the ``async with`` block / cancelling the task (``anyio.move_on_after``), which cancels

@@ -1,4 +1,5 @@
-"""Service server with validation (the chapter's MotorControlServer, std_srvs/SetBool).
+"""Service server with validation (the ROS 2 Topics-Services-Actions chapter's MotorControlServer,
+std_srvs/SetBool).
 
 python examples/motor_control_server.py
 """

@@ -1,4 +1,5 @@
-"""Subscriber with multiple topics (the chapter's MultiSubscriber): /scan and /camera/image.
+"""Subscriber with multiple topics (the ROS 2 Topics-Services-Actions chapter's MultiSubscriber):
+/scan and /camera/image.
 
 Two subscription handlers keep the latest message of each; fusion runs once both are there.
 

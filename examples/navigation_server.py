@@ -1,5 +1,6 @@
-"""Action server with goal policies (the chapter's NavigationActionServer), on the chapter's
-custom Navigate action loaded from examples/my_robot_interfaces.
+"""Action server with goal policies (the ROS 2 Topics-Services-Actions chapter's
+NavigationActionServer), on the chapter's custom Navigate action loaded from
+examples/my_robot_interfaces.
 
 ``goal_callback`` becomes ``accept=`` (validation), "reject while busy" is the
 ``policy="reject_while_busy"`` goal policy, ``cancel_callback`` becomes ``cancel=``.

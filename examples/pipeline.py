@@ -1,5 +1,5 @@
 """Pipeline processing: [camera] -> /image -> [detector] -> /detections -> [tracker] ->
-/tracked_objects (the chapter's PipelineNode, one node per stage).
+/tracked_objects (the ROS 2 Topics-Services-Actions chapter's PipelineNode, one node per stage).
 
 Each stage is a subscription handler that publishes its output; detections are
 ``geometry_msgs/PoseArray`` (one pose per detected blob).

@@ -1,6 +1,7 @@
-"""Using custom interfaces (the chapter's RobotStatusPublisher): RobotStatus and SetMode from
-examples/my_robot_interfaces, loaded at runtime with ``aiorobo.load_interfaces`` (no build
-step; ``aiorobo interface generate`` writes them as a Python package instead).
+"""Using custom interfaces (the ROS 2 Topics-Services-Actions chapter's RobotStatusPublisher):
+RobotStatus and SetMode from examples/my_robot_interfaces, loaded at runtime with
+``aiorobo.load_interfaces`` (no build step; ``aiorobo interface generate`` writes them as a Python
+package instead).
 
     python examples/robot_status_publisher.py --count 3 --rate 1
 """

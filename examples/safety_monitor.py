@@ -1,8 +1,8 @@
-"""Safety monitor (the chapter's SafetyMonitor): watch /scan and call the /emergency_stop
-service (std_srvs/SetBool) when an obstacle comes closer than 30 cm.
+"""Safety monitor (the ROS 2 Topics-Services-Actions chapter's SafetyMonitor): watch /scan and call
+the /emergency_stop service (std_srvs/SetBool) when an obstacle comes closer than 30 cm.
 
-The chapter's ``call_async`` from a callback is fire-and-forget; here the call is awaited with
-a timeout, so a missing or failing e-stop server is noticed and logged.
+The ROS 2 Topics-Services-Actions chapter's ``call_async`` from a callback is fire-and-forget; here
+the call is awaited with a timeout, so a missing or failing e-stop server is noticed and logged.
 
     python examples/safety_monitor.py
 """

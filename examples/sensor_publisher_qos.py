@@ -1,4 +1,5 @@
-"""Publisher with custom QoS (the chapter's SensorPublisher): BEST_EFFORT, KEEP_LAST 5 on /scan.
+"""Publisher with custom QoS (the ROS 2 Topics-Services-Actions chapter's SensorPublisher):
+BEST_EFFORT, KEEP_LAST 5 on /scan.
 
 A subscriber with the sensor-data profile (best effort) matches it; a RELIABLE subscriber would
 not, and the graph reports the incompatibility, as in ROS 2.

@@ -1,4 +1,5 @@
-"""Basic publisher and subscriber (the chapter's StringPublisher / StringSubscriber).
+"""Basic publisher and subscriber (the ROS 2 Topics-Services-Actions chapter's StringPublisher /
+StringSubscriber).
 
 rclpy's timer callback becomes an async generator (each yield is published) and the
 subscription callback a loop over the message stream.

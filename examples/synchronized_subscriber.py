@@ -1,5 +1,5 @@
-"""Message synchronization (the chapter's SynchronizedSubscriber): image + camera_info paired
-by ApproximateTime with a 0.1 s slop.
+"""Message synchronization (the ROS 2 Topics-Services-Actions chapter's SynchronizedSubscriber):
+image + camera_info paired by ApproximateTime with a 0.1 s slop.
 
 ``approximate_time(...)`` replaces ``ApproximateTimeSynchronizer`` + ``registerCallback``: it
 is an async iterator of ``(image, info)`` pairs.

@@ -1,5 +1,5 @@
-"""Robot teleoperation (the chapter's Teleop): /joy (sensor_msgs/Joy) -> /cmd_vel
-(geometry_msgs/Twist). A simulated joystick sweeps its axes.
+"""Robot teleoperation (the ROS 2 Topics-Services-Actions chapter's Teleop): /joy (sensor_msgs/Joy)
+-> /cmd_vel (geometry_msgs/Twist). A simulated joystick sweeps its axes.
 
     python examples/teleop.py --count 5
 """

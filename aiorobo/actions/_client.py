@@ -33,6 +33,7 @@ from aiorobo.actions._common import (
     action_endpoints,
     goal_id_bytes,
     goal_id_text,
+    rejection_reason,
     time_msg,
     time_ns,
 )
@@ -286,7 +287,12 @@ class ActionClient:
             raise
         if not response.accepted:
             del self._handles[handle.id]
-            raise GoalRejected(f"action {self.name} rejected the goal {goal!r}")
+            reason = rejection_reason(goal_id_bytes(goal_id))
+            raise GoalRejected(
+                f"action {self.name} rejected the goal {goal!r}: "
+                + (reason or "the server gave no reason (see its log)"),
+                reason=reason,
+            )
         handle.stamp = response.stamp
         if handle._status is GoalState.UNKNOWN:
             handle._status = GoalState.ACCEPTED

@@ -3,11 +3,20 @@
 from __future__ import annotations
 
 import enum
+from collections import OrderedDict
 from typing import Any
 
 from aiorobo.qos import Durability, QoS
 
-__all__ = ["FEEDBACK_QOS", "STATUS_QOS", "GoalPolicy", "action_endpoints", "goal_id_text"]
+__all__ = [
+    "FEEDBACK_QOS",
+    "STATUS_QOS",
+    "GoalPolicy",
+    "action_endpoints",
+    "goal_id_text",
+    "note_rejection",
+    "rejection_reason",
+]
 
 #: rcl_action's status topic profile: reliable, transient local, KEEP_LAST 1 (the latest array)
 STATUS_QOS = QoS(depth=1, durability=Durability.TRANSIENT_LOCAL)
@@ -75,3 +84,22 @@ def time_msg(ns: int) -> Any:
 
     sec, nanosec = divmod(ns, 1_000_000_000)
     return Time(sec=sec, nanosec=nanosec)
+
+
+#: ROS 2's SendGoal reply carries no reason: servers in this process note theirs here, by goal
+#: id, so that a client of this process can give it (bounded; the oldest are forgotten)
+_REJECTIONS: OrderedDict[bytes, str] = OrderedDict()
+_REJECTIONS_KEPT = 256
+
+
+def note_rejection(goal_id: bytes, reason: str) -> None:
+    """Remember why the goal ``goal_id`` was rejected (for clients in this process)."""
+    _REJECTIONS[goal_id] = reason
+    while len(_REJECTIONS) > _REJECTIONS_KEPT:
+        _REJECTIONS.popitem(last=False)
+
+
+def rejection_reason(goal_id: bytes) -> str | None:
+    """Why a server of this process rejected ``goal_id``; None when it is not known (the
+    server runs in another process: ROS 2's reply carries no reason)."""
+    return _REJECTIONS.pop(goal_id, None)

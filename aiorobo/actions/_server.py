@@ -28,6 +28,7 @@ from aiorobo.actions._common import (
     action_endpoints,
     goal_id_bytes,
     goal_id_text,
+    note_rejection,
     time_msg,
     time_ns,
 )
@@ -218,7 +219,8 @@ class ActionServer:
         goal_id = goal_id_bytes(request.goal_id)
         accepted, reason = await self._decide(request.goal, goal_id)
         if not accepted:
-            self.node.logger.debug(
+            note_rejection(goal_id, reason)
+            self.node.logger.info(
                 "action %s rejected goal %s: %s", self.name, goal_id_text(goal_id), reason
             )
             return response_type(accepted=False)

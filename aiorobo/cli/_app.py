@@ -3,10 +3,16 @@ in a module of its own, added by :func:`_register_command_groups`)."""
 
 from __future__ import annotations
 
+from importlib.metadata import PackageNotFoundError
+from importlib.metadata import version as distribution_version
+
 import anyio
 import typer
 
 from aiorobo.cli._common import choice
+from aiorobo.cli._help import show_flags_bare
+
+show_flags_bare()
 
 app = typer.Typer(
     help="aiorobo: asyncio-native ROS 2-compatible robotics.",
@@ -33,6 +39,13 @@ def _global_options(
         help="Zenoh endpoint(s) to connect to, e.g. tcp/127.0.0.1:7447 (default: the local "
         "router). Repeat for several.",
     ),
+    version: bool = typer.Option(
+        False,
+        "--version",
+        is_eager=True,
+        callback=lambda shown: _print_version() if shown else None,
+        help="Print aiorobo's version and exit.",
+    ),
 ) -> None:
     """aiorobo: asyncio-native ROS 2-compatible robotics.
 
@@ -40,6 +53,19 @@ def _global_options(
     """
     choice.transport = transport or None
     choice.connect = [e for item in connect for e in item.split(",") if e]
+
+
+def package_version() -> str:
+    """The installed aiorobo distribution's version."""
+    try:
+        return distribution_version("aiorobo")
+    except PackageNotFoundError:  # running from a source tree that is not installed
+        return "unknown (not installed)"
+
+
+def _print_version() -> None:
+    print(f"aiorobo {package_version()}")
+    raise typer.Exit(0)
 
 
 @app.command()

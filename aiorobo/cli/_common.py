@@ -57,6 +57,14 @@ class TransportChoice:
     transport: str | None = None
     connect: list[str] = field(default_factory=list)
 
+    def override(self, transport: str | None, connect: list[str]) -> None:
+        """Apply ``--transport``/``--connect`` given after a subcommand (they win over the
+        ones given before it)."""
+        if transport:
+            self.transport = transport
+        if connect:
+            self.connect = [e for item in connect for e in item.split(",") if e]
+
     def for_introspection(self) -> str:
         """Introspection sees other processes: Zenoh unless told otherwise."""
         return self.transport or os.environ.get("AIOROBO_TRANSPORT") or _INTROSPECTION_DEFAULT

@@ -12,6 +12,8 @@ import typer
 from aiorobo.cli._common import CliError, choice, fail, run_command
 
 _EXTRA = {"allow_extra_args": True, "ignore_unknown_options": True}
+_TRANSPORT_HELP = "memory, memory+cdr or zenoh (also accepted before the subcommand)."
+_CONNECT_HELP = "Zenoh endpoint(s) to connect to (also accepted before the subcommand)."
 
 
 def _setup_logging(level: str | None) -> None:
@@ -32,6 +34,8 @@ def run(
     namespace: str = typer.Option(None, "--ns", "--namespace", help="Push the node(s) here."),
     name: str = typer.Option(None, "--name", help="Rename the node."),
     duration: float = typer.Option(None, help="Stop after this many seconds."),
+    transport: str = typer.Option(None, "--transport", help=_TRANSPORT_HELP),
+    connect: list[str] = typer.Option([], "--connect", help=_CONNECT_HELP),
 ) -> None:
     """Run the node(s) of a Python target until Ctrl-C. ROS-style arguments work too.
 
@@ -58,11 +62,12 @@ def run(
     except Exception as error:  # reported as one line below
         fail(" ".join(str(error).split()))
     _setup_logging(level)
-    transport = choice.for_running()
+    choice.override(transport, connect)
+    chosen = choice.for_running()
 
     async def main() -> None:
         nodes = load_nodes(target, argv, base=Path.cwd())
-        context = Context(transport=transport, **choice.options(transport))
+        context = Context(transport=chosen, **choice.options(chosen))
         await run_async(*nodes, context=context, duration=duration)
 
     run_command(main)
@@ -71,6 +76,8 @@ def run(
 def launch(
     path: str = typer.Argument(..., help="A launch file (YAML: a 'nodes:' list)."),
     duration: float = typer.Option(None, help="Stop every node after this many seconds."),
+    transport: str = typer.Option(None, "--transport", help=_TRANSPORT_HELP),
+    connect: list[str] = typer.Option([], "--connect", help=_CONNECT_HELP),
 ) -> None:
     """Start several nodes, in this process or as processes; Ctrl-C stops them all.
 
@@ -92,16 +99,17 @@ def launch(
     from aiorobo.tools.launch import parse_launch, run_launch
 
     _setup_logging(None)
-    transport = choice.for_running()
+    choice.override(transport, connect)
+    chosen = choice.for_running()
 
     async def main() -> int:
         description = parse_launch(path)
-        if any(e.process for e in description.nodes) and (transport or "memory") != "zenoh":
+        if any(e.process for e in description.nodes) and (chosen or "memory") != "zenoh":
             raise CliError(
                 "process: true nodes can only talk to each other over a network transport: "
                 "add --transport zenoh (and run `aiorobo router`)"
             )
-        context = Context(transport=transport, **choice.options(transport))
+        context = Context(transport=chosen, **choice.options(chosen))
         env = dict(os.environ)
         env.update(choice.child_env())
         paths = [str(Path.cwd()), str(description.base), env.get("PYTHONPATH", "")]

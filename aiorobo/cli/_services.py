@@ -175,6 +175,9 @@ def action_send_goal(
     type_name: str = typer.Argument(..., help="The action type."),
     values: str = typer.Argument("{}", help="The goal as YAML, e.g. '{order: 5}'."),
     feedback: bool = typer.Option(False, "-f", "--feedback", help="Print the feedback."),
+    full: bool = typer.Option(
+        False, "--full", help="Print arrays in full (else arrays over 16 values are shortened)."
+    ),
     timeout: float = typer.Option(None, help="Give up waiting for the server after this long."),
 ) -> None:
     """Send a goal and print its result (and feedback); Ctrl-C cancels the goal.
@@ -195,20 +198,23 @@ def action_send_goal(
                 say(f"waiting for action server {action}...")
                 if not await client.wait_for_server(timeout=timeout):
                     raise CliTimeout(f"timed out after {timeout:g} s waiting for action {action}")
-            return await _send_goal(client, goal, feedback)
+            return await _send_goal(client, goal, feedback, full)
 
     raise typer.Exit(run_command(main))
 
 
-async def _send_goal(client: Any, goal: Any, show_feedback: bool) -> int:
+async def _send_goal(client: Any, goal: Any, show_feedback: bool, full: bool) -> int:
     """Send, follow and print one goal; a signal cancels it (exit code 1)."""
     from aiorobo._errors import GoalAborted, GoalCanceled, GoalRejected
     from aiorobo.actions._common import goal_id_text
     from aiorobo.cli._common import until_interrupted
     from aiorobo.tools.yaml_messages import message_to_yaml
 
+    def show(message: Any) -> str:
+        return _indent(message_to_yaml(message, full=full))
+
     print("Sending goal:")
-    print(_indent(message_to_yaml(goal)), flush=True)
+    print(show(goal), flush=True)
     outcome: dict[str, Any] = {}
 
     async def follow() -> None:
@@ -218,7 +224,7 @@ async def _send_goal(client: Any, goal: Any, show_feedback: bool) -> int:
             async for message in handle:
                 if show_feedback:
                     print("Feedback:")
-                    print(_indent(message_to_yaml(message)), flush=True)
+                    print(show(message), flush=True)
             outcome["result"] = await handle.result()
 
     try:
@@ -230,7 +236,7 @@ async def _send_goal(client: Any, goal: Any, show_feedback: bool) -> int:
         status = "ABORTED" if isinstance(error, GoalAborted) else "CANCELED"
         if error.result is not None:
             print("Result:")
-            print(_indent(message_to_yaml(error.result)))
+            print(show(error.result))
         print(f"Goal finished with status: {status}")
         return 1
     if interrupted:
@@ -238,7 +244,7 @@ async def _send_goal(client: Any, goal: Any, show_feedback: bool) -> int:
             print(f"Goal canceled (interrupted): {outcome.get('id', 'not accepted yet')}")
         return 1
     print("Result:")
-    print(_indent(message_to_yaml(outcome["result"])))
+    print(show(outcome["result"]))
     print("Goal finished with status: SUCCEEDED", flush=True)
     return 0
 

@@ -253,10 +253,11 @@ def topic_pub(
 
     Example: aiorobo topic pub /chatter std_msgs/msg/String '{data: hello}' --once
     """
-    from aiorobo.tools.yaml_messages import message_from_text
+    from aiorobo.tools.yaml_messages import message_maker
 
     msg_type = _run_or_fail(lambda: interface(type_name))
-    message = _run_or_fail(lambda: message_from_text(msg_type, values))
+    make, stamped = _run_or_fail(lambda: message_maker(msg_type, values))
+    message = make(0)
     total = 1 if once else times
     wanted = wait_subscribers if wait_subscribers is not None else (1 if total else 0)
     if rate <= 0:
@@ -266,10 +267,22 @@ def topic_pub(
         async with introspection_node() as node:
             name = resolve(node, topic)
             pub = node.create_publisher(msg_type, name)
+
+            def same_type_only() -> bool:
+                """Refuse a topic that carries another type (CliError), rather than waiting
+                for subscriptions that will never match."""
+                others = sorted(set(types_of_topic(node, name)) - {pub.info.type_name})
+                if others:
+                    raise CliError(
+                        f"{name} carries {', '.join(others)}, not {pub.info.type_name}: "
+                        f"publish that type (see `aiorobo topic info {name} -v`)"
+                    )
+                return True
+
             if wanted:
                 await wait_for(
                     f"{wanted} subscription(s) on {name}",
-                    lambda: pub.subscription_count >= wanted,
+                    lambda: same_type_only() and pub.subscription_count >= wanted,
                     node,
                     timeout,
                 )
@@ -277,9 +290,11 @@ def topic_pub(
             async def publish() -> None:
                 sent = 0
                 async for _ in node.rate(rate):
-                    await pub.publish(message.model_copy())
+                    same_type_only()
+                    each = make(node.clock.now_ns()) if stamped else message.model_copy()
+                    await pub.publish(each)
                     sent += 1
-                    say(f"publishing #{sent}: {message!r}")
+                    say(f"publishing #{sent}: {each!r}")
                     if total is not None and sent >= total:
                         await anyio.sleep(0.2)  # let the transport deliver before closing
                         return

@@ -22,7 +22,7 @@ from typing import Any
 import yaml
 
 from aiorobo._args import parse_ros_args
-from aiorobo._errors import AioroboError
+from aiorobo._errors import AioroboError, LoopRunningError
 from aiorobo._node import Node
 
 __all__ = ["TargetError", "load_nodes", "ros_argv"]
@@ -53,21 +53,40 @@ def _load_file(path: Path, fresh: bool) -> ModuleType:
     if spec is None or spec.loader is None:
         raise TargetError(f"cannot load {path} as a Python module")
     module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    _execute(spec.loader, module, str(path))
     return module
+
+
+def _execute(loader: Any, module: ModuleType, where: str) -> None:
+    """Run a target module's code; a module that calls ``aiorobo.run()`` when imported gets
+    one line that explains the ``__main__`` guard."""
+    try:
+        loader.exec_module(module)
+    except LoopRunningError:
+        raise TargetError(
+            f"{where} calls aiorobo.run() when it is imported; put that call under "
+            '`if __name__ == "__main__":` so that `aiorobo run` can import the node'
+        ) from None
 
 
 def _load_module(name: str, fresh: bool) -> ModuleType:
     try:
         if not fresh:
-            return importlib.import_module(name)
+            try:
+                return importlib.import_module(name)
+            except LoopRunningError:
+                sys.modules.pop(name, None)
+                raise TargetError(
+                    f"module {name!r} calls aiorobo.run() when it is imported; put that call "
+                    'under `if __name__ == "__main__":` so that `aiorobo run` can import the node'
+                ) from None
         spec = importlib.util.find_spec(name)
     except ModuleNotFoundError as error:
         raise TargetError(f"cannot import module {name!r}: {error}") from None
     if spec is None or spec.loader is None:
         raise TargetError(f"cannot import module {name!r}")
     module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    _execute(spec.loader, module, name)
     return module
 
 

@@ -27,6 +27,7 @@ __all__ = [
     "field_value",
     "message_from_data",
     "message_from_text",
+    "message_maker",
     "message_to_data",
     "message_to_json",
     "message_to_yaml",
@@ -99,6 +100,68 @@ def message_from_text(msg_type: type[Any], text: str) -> Any:
     """Build a ``msg_type`` message from YAML/JSON text (``"{data: hello}"``, ``"{}"``)."""
     name = getattr(msg_type, "__ros_type__", msg_type.__name__)
     return message_from_data(msg_type, parse_text(text, name))
+
+
+#: ros2 topic pub's stamp keywords: a Time field given as ``now``, a Header given as ``auto``
+_TIME_TYPE = "builtin_interfaces/msg/Time"
+_HEADER_TYPE = "std_msgs/msg/Header"
+
+
+def _field_class(msg_type: type[Any], field: str) -> type[Any] | None:
+    info = getattr(msg_type, "model_fields", {}).get(field)
+    annotation = getattr(info, "annotation", None)
+    return annotation if isinstance(annotation, type) and issubclass(annotation, Message) else None
+
+
+def _has_stamp_keyword(msg_type: type[Any], data: Any) -> bool:
+    if not isinstance(data, Mapping):
+        return False
+    for field, value in data.items():
+        inner = _field_class(msg_type, str(field))
+        if inner is None:
+            continue
+        ros_type = getattr(inner, "__ros_type__", "")
+        if (ros_type, value) in ((_TIME_TYPE, "now"), (_HEADER_TYPE, "auto")):
+            return True
+        if _has_stamp_keyword(inner, value):
+            return True
+    return False
+
+
+def _with_stamps(msg_type: type[Any], data: Any, now_ns: int) -> Any:
+    """``data`` with ``now`` (Time fields) and ``auto`` (Header fields) replaced."""
+    if not isinstance(data, Mapping):
+        return data
+    stamp = {"sec": now_ns // 1_000_000_000, "nanosec": now_ns % 1_000_000_000}
+    resolved: dict[Any, Any] = {}
+    for field, value in data.items():
+        inner = _field_class(msg_type, str(field))
+        ros_type = getattr(inner, "__ros_type__", "") if inner is not None else ""
+        if ros_type == _TIME_TYPE and value == "now":
+            resolved[field] = stamp
+        elif ros_type == _HEADER_TYPE and value == "auto":
+            resolved[field] = {"stamp": stamp, "frame_id": ""}
+        else:
+            resolved[field] = _with_stamps(inner, value, now_ns) if inner is not None else value
+    return resolved
+
+
+def message_maker(msg_type: type[Any], text: str) -> tuple[Any, bool]:
+    """A function ``make(now_ns)`` building a ``msg_type`` message from YAML text, with
+    ros2 topic pub's keywords: ``now`` for a Time field, ``auto`` for a Header (the current
+    stamp, an empty frame id), and whether the text uses them (then each message is built
+    anew). The text is checked at once: MessageInputError names the field."""
+    name = getattr(msg_type, "__ros_type__", msg_type.__name__)
+    data = parse_text(text, name)
+    stamped = _has_stamp_keyword(msg_type, data)
+
+    def make(now_ns: int) -> Any:
+        return message_from_data(
+            msg_type, _with_stamps(msg_type, data, now_ns) if stamped else data
+        )
+
+    make(0)
+    return make, stamped
 
 
 def _array_summary(array: np.ndarray[Any, Any]) -> str:

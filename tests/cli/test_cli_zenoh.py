@@ -130,6 +130,11 @@ def test_actions(results: dict[str, subprocess.CompletedProcess[str]]) -> None:
         r"Action servers: 1\n    /servers\n",
         info,
     ), info
+    long_goal = ok(results, "send_goal_full")
+    assert (
+        long_goal.count("Feedback:") == 19 and "..." not in long_goal and "<int32" not in long_goal
+    )
+    assert long_goal.count("    - 4181\n") == 2  # the last feedback and the result, in full
     goal = ok(results, "send_goal")
     assert "Goal accepted with ID: " in goal
     assert goal.count("Feedback:") == 4
@@ -202,6 +207,51 @@ def test_pub_reaches_echo(zenoh_graph: ZenohGraph) -> None:
         stop(echo)
     assert echo.returncode == 0, err
     assert out == "data: hi\n---\ndata: hi\n---\n"
+
+
+def test_send_goal_full_prints_every_array_in_full(zenoh_graph: ZenohGraph) -> None:
+    done = run_cli(
+        ["action", "send_goal", "/fibonacci", FIB, "{order: 20}", "--feedback", "--full"],
+        zenoh_graph.env,
+        timeout=90,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.count("Feedback:") == 19
+    assert "..." not in done.stdout and "<int32" not in done.stdout
+    assert done.stdout.count("    - 4181\n") == 2  # the last feedback and the result
+
+
+def test_pub_onto_a_topic_of_another_type_fails(zenoh_graph: ZenohGraph) -> None:
+    done = run_cli(
+        ["topic", "pub", "/chatter", "std_msgs/msg/Int32", "{data: 1}", "--once"],
+        zenoh_graph.env,
+    )
+    assert done.returncode == 2, done.stderr
+    assert (
+        done.stderr.strip()
+        .splitlines()[-1]
+        .startswith("error: /chatter carries std_msgs/msg/String, not std_msgs/msg/Int32")
+    )
+
+
+def test_pub_fills_auto_header_stamps(zenoh_graph: ZenohGraph) -> None:
+    echo = start(
+        ["topic", "echo", "/stamped", "geometry_msgs/msg/PoseStamped", "--count", "1", "--json"],
+        zenoh_graph.env,
+    )
+    try:
+        pub = run_cli(
+            ["topic", "pub", "/stamped", "geometry_msgs/msg/PoseStamped", "{header: auto}",
+             "--times", "2", "--rate", "20"],
+            zenoh_graph.env,
+        )  # fmt: skip
+        assert pub.returncode == 0, pub.stderr
+        out, err = echo.communicate(timeout=20)
+    finally:
+        stop(echo)
+    assert echo.returncode == 0, err
+    stamp = json.loads(out.splitlines()[0])["header"]["stamp"]
+    assert abs(stamp["sec"] - time.time()) < 120  # a current stamp, not zero
 
 
 def test_ctrl_c_cancels_a_goal(zenoh_graph: ZenohGraph) -> None:

@@ -27,7 +27,6 @@ Everything here runs on the in-memory transport of the notebook's default contex
 import anyio
 
 from aiorobo import Node
-from aiorobo._context import default_context
 from interfaces.action_tutorials_interfaces.action import Fibonacci
 from interfaces.example_interfaces.srv import AddTwoInts
 from interfaces.std_msgs.msg import String""",
@@ -61,7 +60,7 @@ runs twice to show it.""",
     talker = await Node("talker").start()
     pub = talker.create_publisher(String, "chatter")
 node_tasks = sorted(t.get_name() for t in asyncio.all_tasks() if t.get_name().startswith("node "))
-print("nodes:", [n.fqn for n in default_context().nodes])
+print("nodes:", [n.fqn for n in talker.context.nodes])
 print("node tasks:", node_tasks)
 print("publishers on /chatter:", sub.publisher_count)""",
     ),
@@ -110,9 +109,10 @@ Closing the last node also closes the default context.""",
     ),
     (
         "code",
-        """for node in (talker, listener, server):
+        """context = talker.context
+for node in (talker, listener, server):
     await node.aclose()
-print("nodes left:", default_context().nodes)""",
+print("nodes left:", context.nodes, "- context closed:", context.closed)""",
     ),
 ]
 

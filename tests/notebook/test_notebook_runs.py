@@ -31,10 +31,10 @@ def kernel_name(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> str:
     return KERNEL
 
 
-def _outputs(cell: dict) -> str:
+def _outputs(cell: dict, stream: str = "stdout") -> str:
     parts = []
     for out in cell["outputs"]:
-        if out["output_type"] == "stream":
+        if out["output_type"] == "stream" and out["name"] == stream:
             parts.append(out["text"])
         elif out["output_type"] == "execute_result":
             parts.append(out["data"]["text/plain"])
@@ -61,6 +61,8 @@ def test_notebook_executes_with_readable_outputs(kernel_name: str) -> None:
         "node tasks: ['node /listener', 'node /talker']\n"
         "publishers on /chatter: 1"
     )  # the first /talker was closed: one node, one task, one publisher
+    replaced = _outputs([c for c in nb.cells if c.cell_type == "code"][2], "stderr")
+    assert "a node named /talker already runs in this context: closing the old one" in replaced
     assert code[3] == "AddTwoInts_Response(sum=5)"
     assert code[4].splitlines() == [
         "Fibonacci_Feedback(partial_sequence=array([0, 1, 1], dtype=int32))",
@@ -69,4 +71,4 @@ def test_notebook_executes_with_readable_outputs(kernel_name: str) -> None:
         "Fibonacci_Feedback(partial_sequence=array([0, 1, 1, 2, 3, 5], dtype=int32))",
         "Fibonacci_Result(sequence=array([0, 1, 1, 2, 3, 5], dtype=int32))",
     ]
-    assert code[5] == "nodes left: []"
+    assert code[5] == "nodes left: [] - context closed: True"
