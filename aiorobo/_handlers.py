@@ -82,5 +82,3 @@ def _handler_problem(kind: str, fn: Callable[..., Any]) -> str | None:
     elif kind == "timer" and not takes(0):
         return "it must take no argument"
     return None
-
-
