@@ -1,15 +1,4 @@
-"""Public helpers for testing nodes: the :class:`VirtualClock` and waiting helpers.
-
-Every helper waits on the real (wall) clock with a timeout and fails with an
-``AssertionError`` that says what was missing, so that a failing test reads like::
-
-    AssertionError: no message on /chatter within 1.0 s; publishers: 0
-
-- :func:`next_message`: the next message of a subscription;
-- :func:`collect_messages`: the next ``count`` messages;
-- :func:`assert_service_answers`: call a service and return its response;
-- :func:`wait_for_publishers` / :func:`wait_for_subscribers`: matching, with a readable failure.
-"""
+"""Waiting helpers: each waits on the wall clock with a timeout and fails readably."""
 
 from __future__ import annotations
 
@@ -18,7 +7,6 @@ from typing import TYPE_CHECKING, Any, TypeVar
 import anyio
 
 from aiorobo._errors import AioroboError
-from aiorobo.clock import VirtualClock as VirtualClock
 
 if TYPE_CHECKING:
     from aiorobo._publisher import Publisher
@@ -26,7 +14,7 @@ if TYPE_CHECKING:
 from aiorobo._subscription import Subscription
 
 __all__ = [
-    "VirtualClock",
+    "DEFAULT_TIMEOUT",
     "assert_service_answers",
     "collect_messages",
     "next_message",

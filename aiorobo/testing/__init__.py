@@ -1,0 +1,32 @@
+"""Public helpers for testing nodes: the :class:`VirtualClock` and waiting helpers.
+
+Every waiting helper waits on the real (wall) clock with a timeout and fails with an
+``AssertionError`` that says what was missing, so that a failing test reads like::
+
+    AssertionError: no message on /chatter within 1.0 s; publishers: 0
+
+- :func:`next_message`: the next message of a subscription;
+- :func:`collect_messages`: the next ``count`` messages;
+- :func:`assert_service_answers`: call a service and return its response;
+- :func:`wait_for_publishers` / :func:`wait_for_subscribers`: matching, with a readable failure.
+"""
+
+from __future__ import annotations
+
+from aiorobo.clock import VirtualClock
+from aiorobo.testing._waiting import (
+    assert_service_answers,
+    collect_messages,
+    next_message,
+    wait_for_publishers,
+    wait_for_subscribers,
+)
+
+__all__ = [
+    "VirtualClock",
+    "assert_service_answers",
+    "collect_messages",
+    "next_message",
+    "wait_for_publishers",
+    "wait_for_subscribers",
+]
