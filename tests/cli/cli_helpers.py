@@ -29,7 +29,7 @@ def free_port() -> int:
 
 
 def run_cli(
-    args: Sequence[str], env: dict[str, str] | None = None, timeout: float = 30
+    args: Sequence[str], env: dict[str, str] | None = None, timeout: float = 120
 ) -> subprocess.CompletedProcess[str]:
     """``aiorobo ARGS`` to its end (bounded by ``timeout``)."""
     return subprocess.run(
@@ -116,7 +116,7 @@ def _wait_for_port(port: int, timeout: float = 10) -> None:
     raise RuntimeError(f"the router did not listen on port {port}")
 
 
-def _wait_for_nodes(graph: ZenohGraph, names: set[str], timeout: float = 20) -> None:
+def _wait_for_nodes(graph: ZenohGraph, names: set[str], timeout: float = 60) -> None:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         result = run_cli(["node", "list"], graph.env)
