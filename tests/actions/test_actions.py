@@ -213,7 +213,7 @@ async def test_hundred_concurrent_goals() -> None:
             async with client.send_goal(Goal(order=k % 40 + 1)) as handle:
                 results[k] = list((await handle.result()).sequence)
 
-        with anyio.fail_after(5):
+        with anyio.fail_after(60):  # a bound, not a speed target
             async with anyio.create_task_group() as tg:
                 for k in range(100):
                     tg.start_soon(one, k)

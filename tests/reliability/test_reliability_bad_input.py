@@ -83,17 +83,19 @@ def _attachment(seq: int, gid: bytes = b"\x01" * 16) -> bytes:
     return struct.pack("<qqB16s", seq, time.time_ns(), 16, gid)
 
 
-async def _until_routed(raw: zenoh.Session, key: str, sub: aiorobo.Subscription[String]) -> int:
-    """Put warm-up samples (from another GID) until one arrives: the raw session then knows the
-    subscription. Returns how many were put (all of them may still arrive)."""
+async def _until_routed(raw: zenoh.Session, key: str, sub: aiorobo.Subscription[String]) -> None:
+    """Put warm-up samples (from another GID) until one has arrived: the raw session then
+    knows the subscription."""
     warmup = aiorobo.serialize(String(data="warmup"))
     with anyio.fail_after(60):
-        for seq in range(1, 10_000):
+        seq = 0
+        while sub.statistics().received == 0:
+            seq += 1
             raw.put(key, warmup, attachment=_attachment(seq, b"\x02" * 16))
-            with anyio.move_on_after(0.2):
-                await sub.receive()
-                return seq
-    raise AssertionError("unreachable")
+            for _ in range(10):
+                if sub.statistics().received:
+                    break
+                await anyio.sleep(0.02)
 
 
 @pytest.mark.anyio
@@ -110,7 +112,7 @@ async def test_forged_samples_are_dropped_and_counted(router: str) -> None:
         sub = node.create_subscription(String, "/forged", qos=100)
         raw = await anyio.to_thread.run_sync(_raw_session, router)
         try:
-            warmups = await _until_routed(raw, good_key, sub)
+            await _until_routed(raw, good_key, sub)
             forged = [
                 (good_key, valid, None),  # no attachment
                 (good_key, valid, b"\x01\x02\x03"),  # a short attachment
@@ -125,15 +127,15 @@ async def test_forged_samples_are_dropped_and_counted(router: str) -> None:
                 raw.put(key, payload, attachment=attachment)
             raw.put(good_key, valid, attachment=_attachment(5))
             with anyio.fail_after(60):  # generous: a loaded machine decodes 4 MB slowly
-                late_warmups = 0
+                warmups = 0
                 while (msg := await sub.receive()).data == "warmup":
-                    late_warmups += 1
+                    warmups += 1
                 while sub.statistics().dropped < len(forged):
                     await anyio.sleep(0.02)
-            assert msg.data == "real" and late_warmups <= warmups - 1
+            assert msg.data == "real" and warmups >= 1
             await anyio.sleep(0.2)  # nothing else arrives
             stats = sub.statistics()
-            assert stats.dropped == len(forged) and stats.received == 1 + late_warmups + 1
+            assert stats.dropped == len(forged) and stats.received == warmups + 1
         finally:
             raw.close()
 
