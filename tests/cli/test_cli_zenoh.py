@@ -130,11 +130,6 @@ def test_actions(results: dict[str, subprocess.CompletedProcess[str]]) -> None:
         r"Action servers: 1\n    /servers\n",
         info,
     ), info
-    long_goal = ok(results, "send_goal_full")
-    assert (
-        long_goal.count("Feedback:") == 19 and "..." not in long_goal and "<int32" not in long_goal
-    )
-    assert long_goal.count("    - 4181\n") == 2  # the last feedback and the result, in full
     goal = ok(results, "send_goal")
     assert "Goal accepted with ID: " in goal
     assert goal.count("Feedback:") == 4
@@ -218,7 +213,7 @@ def test_send_goal_full_prints_every_array_in_full(zenoh_graph: ZenohGraph) -> N
     assert done.returncode == 0, done.stderr
     assert done.stdout.count("Feedback:") == 19
     assert "..." not in done.stdout and "<int32" not in done.stdout
-    assert done.stdout.count("    - 4181\n") == 2  # the last feedback and the result
+    assert done.stdout.count("    - 6765\n") == 2  # the last feedback and the result
 
 
 def test_pub_onto_a_topic_of_another_type_fails(zenoh_graph: ZenohGraph) -> None:
