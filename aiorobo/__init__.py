@@ -22,7 +22,9 @@ from aiorobo._errors import GoalAborted as GoalAborted
 from aiorobo._errors import GoalCanceled as GoalCanceled
 from aiorobo._errors import GoalRejected as GoalRejected
 from aiorobo._errors import InterfaceError as InterfaceError
+from aiorobo._errors import InvalidLifecycleTransition as InvalidLifecycleTransition
 from aiorobo._errors import InvalidNameError as InvalidNameError
+from aiorobo._errors import LifecycleError as LifecycleError
 from aiorobo._errors import LoopRunningError as LoopRunningError
 from aiorobo._errors import ParameterError as ParameterError
 from aiorobo._errors import QoSError as QoSError
@@ -30,6 +32,8 @@ from aiorobo._errors import SealedMessageError as SealedMessageError
 from aiorobo._errors import ServiceError as ServiceError
 from aiorobo._errors import ServiceTimeout as ServiceTimeout
 from aiorobo._errors import ServiceUnavailable as ServiceUnavailable
+from aiorobo._errors import TransitionFailed as TransitionFailed
+from aiorobo._errors import TransitionInProgress as TransitionInProgress
 from aiorobo._errors import TransportError as TransportError
 from aiorobo._errors import WouldBlock as WouldBlock
 from aiorobo.qos import Durability as Durability
@@ -74,6 +78,7 @@ if TYPE_CHECKING:
     from aiorobo.codec import EncodeError as EncodeError
     from aiorobo.codec import deserialize as deserialize
     from aiorobo.codec import serialize as serialize
+    from aiorobo.lifecycle import LifecycleNode as LifecycleNode
     from aiorobo.params._services import RemoteParameters as RemoteParameters
     from aiorobo.transport._base import DeadlineMissed as DeadlineMissed
     from aiorobo.transport._base import IncompatibleQoS as IncompatibleQoS
@@ -101,6 +106,7 @@ _LAZY: dict[str, str] = {
     "Message": "aiorobo._message",
     "Service": "aiorobo._message",
     "Node": "aiorobo._node",
+    "LifecycleNode": "aiorobo.lifecycle",
     "get_interface": "aiorobo._registry",
     "interface_from_definition": "aiorobo._registry",
     "load_interfaces": "aiorobo._registry",

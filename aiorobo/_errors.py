@@ -12,7 +12,9 @@ __all__ = [
     "GoalCanceled",
     "GoalRejected",
     "InterfaceError",
+    "InvalidLifecycleTransition",
     "InvalidNameError",
+    "LifecycleError",
     "LoopRunningError",
     "ParameterError",
     "QoSError",
@@ -20,6 +22,8 @@ __all__ = [
     "ServiceError",
     "ServiceTimeout",
     "ServiceUnavailable",
+    "TransitionFailed",
+    "TransitionInProgress",
     "TransportError",
     "WouldBlock",
 ]
@@ -161,3 +165,50 @@ class Canceled(AioroboError):
 class LoopRunningError(AioroboError, RuntimeError):
     """:func:`aiorobo.run` was called where an event loop already runs (a Jupyter cell, an
     ``async def``, or a module imported by ``aiorobo run``)."""
+
+
+class LifecycleError(AioroboError):
+    """A managed (lifecycle) node could not take a transition; the subclasses say why."""
+
+
+class TransitionFailed(LifecycleError):
+    """A lifecycle transition did not succeed.
+
+    Raised inside a hook (``raise aiorobo.TransitionFailed("no camera")``) to fail the
+    transition: the node goes back to the primary state it came from. Raised to the caller of a
+    transition that failed or ended in ErrorProcessing; ``reason`` says why (when known),
+    ``state`` is the label of the state the node ended in, ``node`` the node's name.
+    """
+
+    def __init__(self, reason: str = "", *, state: str = "", node: str = "") -> None:
+        self.reason = reason
+        self.state = state
+        self.node = node
+        parts = [f"node {node}: " if node else "", reason or "transition failed"]
+        if state:
+            parts.append(f" (now {state})")
+        super().__init__("".join(parts))
+
+
+class InvalidLifecycleTransition(LifecycleError, ValueError):
+    """A transition that is unknown, or not valid from the node's current state.
+
+    ``state`` is the current state's label, ``transition`` what was asked for, ``valid`` the
+    labels of the transitions that are valid now.
+    """
+
+    def __init__(
+        self, state: str, transition: object, valid: tuple[str, ...], *, node: str = ""
+    ) -> None:
+        self.state = state
+        self.transition = transition
+        self.valid = valid
+        who = f"node {node} in" if node else "in"
+        allowed = ", ".join(valid) if valid else "none"
+        super().__init__(
+            f"{who} state {state} cannot take transition {transition!r} (valid now: {allowed})"
+        )
+
+
+class TransitionInProgress(LifecycleError):
+    """A transition was asked for while another one is still running (as in rclcpp)."""

@@ -35,7 +35,7 @@ from aiorobo._publisher import Publisher
 from aiorobo._registry import as_message_type
 from aiorobo._service import DEFAULT_CONCURRENCY, Client, ServiceHandler, ServiceServer
 from aiorobo._subscription import GenericSubscription, Subscription
-from aiorobo._timer import Timer
+from aiorobo._timer import Timer, wait_for_activity
 from aiorobo.clock import Clock, ManualClock, Rate
 from aiorobo.graph import Graph
 from aiorobo.params import ParameterStore
@@ -91,6 +91,11 @@ class Node:
     - ``parameter_services``: serve the parameter and logger-level services and publish
       ``/parameter_events`` and ``/rosout``, as every rclpy node does (default True).
     """
+
+    #: The class :meth:`create_publisher` and ``@node.publisher`` make (a Publisher subclass
+    #: taking the same arguments). Managed nodes make publishers that deliver only while
+    #: Active (:class:`aiorobo.lifecycle.LifecyclePublisher`).
+    publisher_class: type[Publisher[Any]] = Publisher
 
     def __init__(
         self,
@@ -262,7 +267,9 @@ class Node:
         """A publisher of ``msg_type`` on ``topic`` (an int QoS is a KEEP_LAST depth)."""
         self._require_running()
         msg_type = as_message_type(msg_type, f"a publisher on {topic!r}")
-        pub: Publisher[M] = Publisher(self, msg_type, self.resolve_topic_name(topic), as_qos(qos))
+        pub: Publisher[M] = self.publisher_class(
+            self, msg_type, self.resolve_topic_name(topic), as_qos(qos)
+        )
         self._endpoints.append(pub)
         return pub
 
@@ -344,6 +351,15 @@ class Node:
         self._timers.append(timer)
         self._spawn_handler(timer.run, timer.name)
         return timer
+
+    def activity_gate(self) -> anyio.Event | None:
+        """What timers and ``@node.publisher`` generators wait for before each run.
+
+        None (a plain node): they always run. A managed node
+        (:class:`aiorobo.lifecycle.LifecycleNode`) returns an event that is set only while it
+        is Active, so that its periodic work pauses in every other state.
+        """
+        return None
 
     def rate(self, hz: float) -> Rate:
         """An async iterator ticking ``0, 1, 2, ...`` at ``hz`` on the node's clock."""
@@ -653,8 +669,14 @@ async def _publish_from(fn: Callable[..., Any], pub: Publisher[Any]) -> None:
         if inspect.isasyncgenfunction(fn):
             params = inspect.signature(fn).parameters
             gen: AsyncIterator[Any] = fn(pub) if params else fn()
+            node = pub.node
+            gated = node.activity_gate() is not None  # a managed node: pause while not Active
+            if gated:
+                await wait_for_activity(node)
             async for msg in gen:
                 await pub.publish(msg)
+                if gated:
+                    await wait_for_activity(node)
         else:
             await fn(pub)
     except Exception as exc:

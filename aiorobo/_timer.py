@@ -11,12 +11,12 @@ import anyio
 
 from aiorobo.clock import Clock, Rate
 
-__all__ = ["HasClock", "Timer"]
+__all__ = ["HasClock", "Timer", "wait_for_activity"]
 
 
 class HasClock(Protocol):
     """What a timer needs of its node: the clock it ticks on, and where a failing call goes
-    (the node's ``on_error`` policy, its logger and name)."""
+    (the node's ``on_error`` policy, its logger and name), and its activity gate."""
 
     @property
     def clock(self) -> Clock:
@@ -37,6 +37,16 @@ class HasClock(Protocol):
     def logger(self) -> logging.Logger:
         """Where a failing call is logged."""
         ...
+
+    def activity_gate(self) -> anyio.Event | None:
+        """None, or an event the timer waits for before each call (see Node.activity_gate)."""
+        ...
+
+
+async def wait_for_activity(node: HasClock) -> None:
+    """Return once ``node.activity_gate()`` lets periodic work run (at once for a plain node)."""
+    while (gate := node.activity_gate()) is not None and not gate.is_set():
+        await gate.wait()
 
 
 class Timer:
@@ -82,6 +92,7 @@ class Timer:
             ticks = aiter(self.rate)
             await anext(ticks)  # the first tick is due now; timers fire after one period
             async for _ in ticks:
+                await wait_for_activity(self.node)
                 try:
                     result = self.callback()
                     if inspect.isawaitable(result):

@@ -22,6 +22,7 @@ SECTIONS = [
     ("aiorobo.bag", "aiorobo.bag (record, read, play, info)"),
     ("aiorobo.filters", "aiorobo.filters (message_filters)"),
     ("aiorobo.convert", "aiorobo.convert (numpy and time conversions)"),
+    ("aiorobo.lifecycle", "aiorobo.lifecycle (managed nodes)"),
     ("aiorobo.testing", "aiorobo.testing"),
     ("aiorobo.pytest_plugin", "aiorobo.pytest_plugin (fixtures)"),
     ("aiorobo.blocking", "aiorobo.blocking (synchronous facade)"),
