@@ -84,9 +84,17 @@ def demo(
 
 def _register_command_groups() -> None:
     """Each command group lives in a module of its own and adds itself here."""
-    from aiorobo.cli import _bag, _foxglove, _introspection, _launch, _reliability, _router
+    from aiorobo.cli import (
+        _bag,
+        _foxglove,
+        _introspection,
+        _launch,
+        _lifecycle,
+        _reliability,
+        _router,
+    )
 
-    for module in (_introspection, _launch, _router, _bag, _foxglove, _reliability):
+    for module in (_introspection, _launch, _router, _bag, _foxglove, _reliability, _lifecycle):
         module.register(app)
 
 
