@@ -18,6 +18,17 @@ A launch file::
 
 A node that crashes is reported with its name (and restarted if ``respawn``); Ctrl-C (or the
 ``duration``) stops every node.
+
+Managed (lifecycle) nodes are brought up by a lifecycle manager, as Nav2's
+lifecycle_manager does, when the file has a ``lifecycle:`` section::
+
+    lifecycle:
+      nodes: [/camera, /detector]         # bring-up order (down in reverse)
+      autostart: true                     # configure then activate them all at start
+      timeout: 10.0                       # seconds per transition (and per node's services)
+
+A failed bring-up is reported like a crash (with the node and the reason); on Ctrl-C the
+manager brings the nodes down in reverse order before they stop.
 """
 
 from __future__ import annotations
@@ -25,7 +36,7 @@ from __future__ import annotations
 import os
 import signal
 import sys
-from collections.abc import Callable, Mapping
+from collections.abc import Awaitable, Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -38,7 +49,15 @@ from aiorobo._context import Context
 from aiorobo._errors import AioroboError
 from aiorobo.tools.node_loader import load_nodes, ros_argv
 
-__all__ = ["LaunchError", "LaunchFile", "LaunchReport", "NodeEntry", "parse_launch", "run_launch"]
+__all__ = [
+    "LaunchError",
+    "LaunchFile",
+    "LaunchReport",
+    "LifecycleSection",
+    "NodeEntry",
+    "parse_launch",
+    "run_launch",
+]
 
 _KEYS = {
     "node",
@@ -97,11 +116,52 @@ class NodeEntry:
 
 
 @dataclass(frozen=True, slots=True)
+class LifecycleSection:
+    """The ``lifecycle:`` section: which managed nodes to bring up, in order."""
+
+    nodes: tuple[str, ...]
+    autostart: bool = True
+    timeout: float = 10.0
+
+
+@dataclass(frozen=True, slots=True)
 class LaunchFile:
     """A parsed launch file: its entries and the folder relative paths start from."""
 
     nodes: tuple[NodeEntry, ...]
     base: Path
+    lifecycle: LifecycleSection | None = None
+
+
+_LIFECYCLE_KEYS = {"nodes", "autostart", "timeout"}
+
+
+def _lifecycle_section(raw: Any) -> LifecycleSection | None:
+    if raw is None:
+        return None
+    where = "the 'lifecycle' section"
+    if not isinstance(raw, Mapping):
+        raise LaunchError(f"{where} must be a mapping with a 'nodes:' list")
+    unknown = set(raw) - _LIFECYCLE_KEYS
+    if unknown:
+        raise LaunchError(
+            f"{where}: unknown key(s) {', '.join(sorted(map(str, unknown)))} "
+            f"(known: {', '.join(sorted(_LIFECYCLE_KEYS))})"
+        )
+    nodes = raw.get("nodes")
+    if not isinstance(nodes, list) or not nodes or not all(isinstance(n, str) for n in nodes):
+        raise LaunchError(f"{where}: 'nodes' must be a list of node names such as /camera")
+    try:
+        timeout = float(raw.get("timeout", 10.0))
+    except (TypeError, ValueError):
+        raise LaunchError(f"{where}: 'timeout' must be a number of seconds") from None
+    if not timeout > 0:
+        raise LaunchError(f"{where}: 'timeout' must be positive")
+    autostart = raw.get("autostart", True)
+    if not isinstance(autostart, bool):
+        raise LaunchError(f"{where}: 'autostart' must be true or false")
+    names = tuple(n if n.startswith("/") else f"/{n}" for n in nodes)
+    return LifecycleSection(names, autostart, timeout)
 
 
 def _entry(raw: Any, index: int, base: Path) -> NodeEntry:
@@ -172,11 +232,14 @@ def parse_launch(path_or_text: str | os.PathLike[str], *, base: Path | None = No
         data = yaml.safe_load(text)
     except yaml.YAMLError as error:
         raise LaunchError(f"the launch file is not valid YAML: {error}") from None
+    lifecycle = None
     if isinstance(data, Mapping):
+        lifecycle = _lifecycle_section(data.get("lifecycle"))
         data = data.get("nodes")
     if not isinstance(data, list) or not data:
         raise LaunchError("a launch file holds a 'nodes:' list (or a top-level list) of entries")
-    return LaunchFile(tuple(_entry(raw, i, folder) for i, raw in enumerate(data)), folder)
+    entries = tuple(_entry(raw, i, folder) for i, raw in enumerate(data))
+    return LaunchFile(entries, folder, lifecycle)
 
 
 @dataclass(slots=True)
@@ -312,8 +375,10 @@ async def run_launch(
     echo: Callable[[str], None] = print,
     handle_signals: bool = True,
     env: Mapping[str, str] | None = None,
+    stop: anyio.Event | None = None,
 ) -> LaunchReport:
-    """Run every entry until SIGINT/SIGTERM, ``duration`` seconds, or until all have ended.
+    """Run every entry until SIGINT/SIGTERM, ``duration`` seconds, ``stop`` is set, or until
+    all have ended.
 
     In-process entries share ``context`` (by default a new one from the environment);
     ``process: true`` entries run as ``aiorobo run`` children with ``env``.
@@ -321,10 +386,25 @@ async def run_launch(
     report = LaunchReport()
     context = context if context is not None else Context()
     child_env = dict(env) if env is not None else _child_env(launch.base)
+    managers: list[Any] = []
+
+    async def bring_down() -> None:
+        from aiorobo.lifecycle import LifecycleError
+
+        for manager in managers:
+            try:
+                await manager.shutdown()
+            except LifecycleError as error:
+                echo(f"[launch] lifecycle: bringing the nodes down: {error}")
+
     async with context, anyio.create_task_group() as group:
         async with anyio.create_task_group() as nodes:
             # signals are caught before any node starts, so an early Ctrl-C is not lost
-            await group.start(_stop_after, nodes.cancel_scope, duration, handle_signals, echo)
+            await group.start(
+                _stop_after, nodes.cancel_scope, duration, handle_signals, echo, bring_down, stop
+            )
+            if launch.lifecycle is not None:
+                group.start_soon(_manage, launch.lifecycle, context, report, echo, managers)
             for entry in launch.nodes:
                 if entry.process:
                     nodes.start_soon(_run_process, entry, launch.base, child_env, report, echo)
@@ -334,22 +414,61 @@ async def run_launch(
     return report
 
 
+async def _manage(
+    section: LifecycleSection,
+    context: Context,
+    report: LaunchReport,
+    echo: Callable[[str], None],
+    managers: list[Any],
+) -> None:
+    """The ``lifecycle:`` section: a manager node that brings the managed nodes up."""
+    from aiorobo._node import Node
+    from aiorobo.lifecycle import LifecycleError, LifecycleManager
+
+    async with Node("lifecycle_manager", context=context) as node:
+        manager = LifecycleManager(node, section.nodes, timeout=section.timeout)
+        managers.append(manager)
+        if section.autostart:
+            try:
+                await manager.startup()
+            except LifecycleError as error:
+                report.crashes.append(("lifecycle_manager", str(error)))
+                echo(f"[launch] lifecycle bring-up failed: {error}")
+            else:
+                echo(f"[launch] lifecycle: {', '.join(section.nodes)} active")
+        await anyio.sleep_forever()
+
+
 async def _stop_after(
     scope: anyio.CancelScope,
     duration: float | None,
     handle_signals: bool,
     echo: Callable[[str], None],
+    before_stop: Callable[[], Awaitable[None]] | None = None,
+    stop: anyio.Event | None = None,
     *,
     task_status: anyio.abc.TaskStatus[None] = anyio.TASK_STATUS_IGNORED,
 ) -> None:
-    with anyio.move_on_after(duration):
-        if handle_signals:
-            with anyio.open_signal_receiver(signal.SIGINT, signal.SIGTERM) as signals:
+    async with anyio.create_task_group() as watching:
+        if stop is not None:
+            watching.start_soon(_cancel_when_set, stop, watching.cancel_scope)
+        with anyio.move_on_after(duration):
+            if handle_signals:
+                with anyio.open_signal_receiver(signal.SIGINT, signal.SIGTERM) as signals:
+                    task_status.started()
+                    async for signum in signals:
+                        echo(f"[launch] {signal.Signals(signum).name}: stopping every node")
+                        break
+            else:
                 task_status.started()
-                async for signum in signals:
-                    echo(f"[launch] {signal.Signals(signum).name}: stopping every node")
-                    break
-        else:
-            task_status.started()
-            await anyio.sleep_forever()
+                await anyio.sleep_forever()
+        watching.cancel_scope.cancel()
+    if before_stop is not None:  # managed nodes come down in order before the nodes stop
+        with anyio.CancelScope(shield=True):
+            await before_stop()
+    scope.cancel()
+
+
+async def _cancel_when_set(event: anyio.Event, scope: anyio.CancelScope) -> None:
+    await event.wait()
     scope.cancel()

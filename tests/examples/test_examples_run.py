@@ -124,6 +124,19 @@ CASES: dict[str, tuple[list[str], list[str]]] = {
             r"cmd_vel: linear.x=\+0.00 angular.z=\+1.00",
         ],
     ),
+    "lifecycle_camera.py": (
+        ["--frames", "3"],
+        [
+            r"\[lifecycle_manager\] configure /camera",
+            r"\[camera\] opened fake camera /dev/video0",
+            r"\[lifecycle_manager\] activate /camera",
+            r"\[viewer\] frame 0: 4x4 mono8",
+            r"\[viewer\] frame 2: 4x4 mono8",
+            r"\[lifecycle_manager\] deactivate /camera",
+            r"\[camera\] released /dev/video0",
+            r"\[lifecycle_manager\] shutdown /camera",
+        ],
+    ),
     "safety_monitor.py": (
         ["--rate", "50"],
         [
