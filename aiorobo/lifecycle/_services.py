@@ -12,17 +12,17 @@ already running, or its hook failed: the state is then unchanged (or where the f
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+import logging
+from typing import TYPE_CHECKING, Any, Protocol
 
 from aiorobo._errors import LifecycleError
-from aiorobo.lifecycle._fsm import TRANSITIONS, State
+from aiorobo.lifecycle._fsm import TRANSITIONS, Edge, State
 from aiorobo.lifecycle._messages import description_msg, state_msg
 
 if TYPE_CHECKING:
     from aiorobo._publisher import Publisher
-    from aiorobo.lifecycle._node import LifecycleNode
 
-__all__ = ["EVENT_QOS", "SERVICE_NAMES", "TRANSITION_EVENT", "serve_lifecycle"]
+__all__ = ["EVENT_QOS", "SERVICE_NAMES", "TRANSITION_EVENT", "ManagedNode", "serve_lifecycle"]
 
 #: The services every managed node serves, relative to the node.
 SERVICE_NAMES = (
@@ -38,7 +38,39 @@ TRANSITION_EVENT = "transition_event"
 EVENT_QOS = 10
 
 
-def serve_lifecycle(node: LifecycleNode) -> Publisher[Any]:
+class ManagedNode(Protocol):
+    """What the services need of a managed node (:class:`~aiorobo.lifecycle.LifecycleNode`)."""
+
+    @property
+    def fqn(self) -> str:
+        """The node's fully qualified name."""
+        ...
+
+    @property
+    def state(self) -> State:
+        """The current lifecycle state."""
+        ...
+
+    logger: logging.Logger
+
+    async def trigger(self, transition: int | str, *, timeout: float | None = None) -> State:
+        """Take a transition (raises a LifecycleError when it is refused or fails)."""
+        ...
+
+    def available_transitions(self) -> tuple[Edge, ...]:
+        """The transitions valid now."""
+        ...
+
+    def create_service(self, srv_type: Any, name: str, handler: Any) -> Any:
+        """Serve ``name``."""
+        ...
+
+    def create_publisher(self, msg_type: Any, topic: str, qos: Any = None) -> Publisher[Any]:
+        """A publisher."""
+        ...
+
+
+def serve_lifecycle(node: ManagedNode) -> Publisher[Any]:
     """Create the five services of ``node``; return its ``~/transition_event`` publisher."""
     from interfaces.lifecycle_msgs.msg import TransitionEvent
     from interfaces.lifecycle_msgs.srv import (

@@ -422,10 +422,10 @@ async def _manage(
     managers: list[Any],
 ) -> None:
     """The ``lifecycle:`` section: a manager node that brings the managed nodes up."""
-    from aiorobo._node import Node
+    import aiorobo
     from aiorobo.lifecycle import LifecycleError, LifecycleManager
 
-    async with Node("lifecycle_manager", context=context) as node:
+    async with aiorobo.Node("lifecycle_manager", context=context) as node:
         manager = LifecycleManager(node, section.nodes, timeout=section.timeout)
         managers.append(manager)
         if section.autostart:
