@@ -26,6 +26,7 @@ SECTIONS = [
     ("aiorobo.testing", "aiorobo.testing"),
     ("aiorobo.pytest_plugin", "aiorobo.pytest_plugin (fixtures)"),
     ("aiorobo.blocking", "aiorobo.blocking (synchronous facade)"),
+    ("aiorobo.tf", "aiorobo.tf (tf2: transform buffer, listener, broadcasters)"),
 ]
 
 #: what ``node.logger`` is, for the reference (a stdlib logger has no aiorobo docstring)

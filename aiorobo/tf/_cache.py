@@ -1,0 +1,194 @@
+"""Per-frame storage of transforms to the parent, with tf2's rules (``TimeCache`` and
+``StaticCache``).
+
+A :class:`TimeCache` keeps the samples of one child frame, sorted by stamp (integer
+nanoseconds). It refuses a sample older than the newest minus ``cache_time`` and a second
+sample at a stamp it already has, and after each insertion drops what is older than the
+newest minus ``cache_time``: the newest sample always stays. A :class:`StaticCache` holds one
+sample that is valid at every time and never expires.
+
+``get(time)`` returns ``(parent, pose)`` (interpolated between the samples around ``time``
+when both have the same parent, else the older one), or ``None``; ``error(time)`` then says
+why, in tf2's words. ``time == 0`` means the newest sample.
+"""
+
+from __future__ import annotations
+
+import bisect
+import enum
+
+from aiorobo.tf._math import Pose7, interpolate
+
+__all__ = ["Insert", "Sample", "StaticCache", "TimeCache", "format_time"]
+
+#: ``(parent frame, pose of the child in the parent)``
+Sample = tuple[str, Pose7]
+
+_NS = 1_000_000_000
+
+
+def format_time(ns: int) -> str:
+    """A time as tf2 prints it: seconds, a dot, nine digits of nanoseconds."""
+    sec, nsec = divmod(ns, _NS)
+    return f"{sec}.{nsec:09d}"
+
+
+class Insert(enum.Enum):
+    """What an insertion did."""
+
+    STORED = "stored"
+    OLD = "old"  #: older than the newest sample minus cache_time: refused
+    REPEATED = "repeated"  #: a sample with this stamp exists: refused
+
+
+class TimeCache:
+    """The time series of one dynamic frame (see the module docstring)."""
+
+    __slots__ = ("_stamps", "_values", "max_ns")
+    static = False
+
+    def __init__(self, max_ns: int) -> None:
+        self.max_ns = max_ns
+        self._stamps: list[int] = []
+        self._values: list[Sample] = []
+
+    def __len__(self) -> int:
+        return len(self._stamps)
+
+    def insert(self, stamp: int, parent: str, pose: Pose7) -> Insert:
+        """Store one sample (tf2's ``insertData`` and ``pruneList``)."""
+        stamps = self._stamps
+        if not stamps or stamp > stamps[-1]:
+            stamps.append(stamp)
+            self._values.append((parent, pose))
+            limit = stamp - self.max_ns
+            if stamps[0] < limit:
+                k = bisect.bisect_left(stamps, limit)
+                del stamps[:k]
+                del self._values[:k]
+            return Insert.STORED
+        if stamps[-1] > stamp + self.max_ns:
+            return Insert.OLD
+        i = bisect.bisect_left(stamps, stamp)
+        if stamps[i] == stamp:
+            return Insert.REPEATED
+        stamps.insert(i, stamp)
+        self._values.insert(i, (parent, pose))
+        return Insert.STORED
+
+    def get(self, time: int) -> Sample | None:
+        """The sample at ``time`` (interpolated), the newest for 0, None when out of range."""
+        stamps = self._stamps
+        if time == 0:
+            return self._values[-1] if stamps else None
+        i = bisect.bisect_left(stamps, time)
+        if i == len(stamps):
+            return None
+        t1 = stamps[i]
+        if t1 == time:
+            return self._values[i]
+        if i == 0:
+            return None
+        older = self._values[i - 1]
+        newer = self._values[i]
+        if older[0] != newer[0]:
+            return older
+        t0 = stamps[i - 1]
+        return older[0], interpolate(older[1], newer[1], (time - t0) / (t1 - t0))
+
+    def parent(self, time: int) -> str | None:
+        """The parent at ``time`` (that of the older of the samples around it)."""
+        stamps = self._stamps
+        if time == 0:
+            return self._values[-1][0] if stamps else None
+        i = bisect.bisect_left(stamps, time)
+        if i == len(stamps):
+            return None
+        if stamps[i] == time:
+            return self._values[i][0]
+        return self._values[i - 1][0] if i else None
+
+    def error(self, time: int) -> str:
+        """Why :meth:`get` returned None for ``time``, in tf2's words."""
+        stamps = self._stamps
+        if not stamps:
+            return "Lookup would require extrapolation, the cache is empty"
+        if len(stamps) == 1:
+            return (
+                f"Lookup would require extrapolation at time {format_time(time)}, "
+                f"but only time {format_time(stamps[0])} is in the buffer"
+            )
+        if time > stamps[-1]:
+            return (
+                "Lookup would require extrapolation into the future.  Requested time "
+                f"{format_time(time)} but the latest data is at time {format_time(stamps[-1])}"
+            )
+        return (
+            "Lookup would require extrapolation into the past.  Requested time "
+            f"{format_time(time)} but the earliest data is at time {format_time(stamps[0])}"
+        )
+
+    def latest(self) -> tuple[int, str]:
+        """``(newest stamp, its parent)``; the cache is never empty once created."""
+        return self._stamps[-1], self._values[-1][0]
+
+    def latest_stamp(self) -> int:
+        """The newest stamp."""
+        return self._stamps[-1]
+
+    def oldest_stamp(self) -> int:
+        """The oldest stamp still stored."""
+        return self._stamps[0]
+
+    def clear(self) -> None:
+        """Forget every sample."""
+        self._stamps.clear()
+        self._values.clear()
+
+
+class StaticCache:
+    """One static sample: valid at every time, never expires, replaced by the next one."""
+
+    __slots__ = ("_sample", "stamp")
+    static = True
+
+    def __init__(self) -> None:
+        self._sample: Sample | None = None
+        self.stamp = 0
+
+    def __len__(self) -> int:
+        return 1 if self._sample is not None else 0
+
+    def insert(self, stamp: int, parent: str, pose: Pose7) -> Insert:
+        """Replace the sample."""
+        self._sample = (parent, pose)
+        self.stamp = stamp
+        return Insert.STORED
+
+    def get(self, time: int) -> Sample | None:
+        """The sample, whatever the time."""
+        return self._sample
+
+    def parent(self, time: int) -> str | None:
+        """The parent, whatever the time."""
+        return self._sample[0] if self._sample is not None else None
+
+    def error(self, time: int) -> str:
+        """Why :meth:`get` returned None (only after :meth:`clear`)."""
+        return "Lookup would require extrapolation, the cache is empty"
+
+    def latest(self) -> tuple[int, str]:
+        """``(0, parent)``: a static frame does not limit the latest common time."""
+        return 0, self._sample[0] if self._sample is not None else ""
+
+    def latest_stamp(self) -> int:
+        """0, as tf2's StaticCache reports."""
+        return 0
+
+    def oldest_stamp(self) -> int:
+        """0, as tf2's StaticCache reports."""
+        return 0
+
+    def clear(self) -> None:
+        """Forget the sample."""
+        self._sample = None
