@@ -92,9 +92,11 @@ def _register_command_groups() -> None:
         _lifecycle,
         _reliability,
         _router,
+        _tf,
     )
 
-    for module in (_introspection, _launch, _router, _bag, _foxglove, _reliability, _lifecycle):
+    modules = (_introspection, _launch, _router, _bag, _foxglove, _reliability, _lifecycle, _tf)
+    for module in modules:
         module.register(app)
 
 

@@ -18,6 +18,7 @@ helpers work on plain 7-tuples ``(tx, ty, tz, qx, qy, qz, qw)``.
 from __future__ import annotations
 
 from aiorobo.tf._buffer import Buffer as Buffer
+from aiorobo.tf._cache import format_time as format_time
 from aiorobo.tf._core import BufferCore as BufferCore
 from aiorobo.tf._errors import ConnectivityError as ConnectivityError
 from aiorobo.tf._errors import ConnectivityException as ConnectivityException
@@ -38,6 +39,7 @@ from aiorobo.tf._math import euler_from_quaternion as euler_from_quaternion
 from aiorobo.tf._math import interpolate as interpolate
 from aiorobo.tf._math import inverse as inverse
 from aiorobo.tf._math import quaternion_from_euler as quaternion_from_euler
+from aiorobo.tf._math import rotation_matrix as rotation_matrix
 from aiorobo.tf._math import slerp as slerp
 from aiorobo.tf._math import transform_points as transform_points
 from aiorobo.tf._messages import transform_stamped as transform_stamped
@@ -73,9 +75,11 @@ __all__ = (
     "compose",
     "do_transform",
     "euler_from_quaternion",
+    "format_time",
     "interpolate",
     "inverse",
     "quaternion_from_euler",
+    "rotation_matrix",
     "slerp",
     "transform_points",
     "transform_stamped",
