@@ -137,6 +137,14 @@ CASES: dict[str, tuple[list[str], list[str]]] = {
             r"\[lifecycle_manager\] shutdown /camera",
         ],
     ),
+    "tf_laser.py": (
+        ["--count", "3"],
+        [
+            r"\[consumer\] scan 0: 5 points in odom, the one ahead at x=2\.20 y=0\.00",
+            r"\[consumer\] scan 1: 5 points in odom, the one ahead at x=2\.30 y=0\.00",
+            r"\[consumer\] scan 2: 5 points in odom, the one ahead at x=2\.40 y=0\.00",
+        ],
+    ),
     "safety_monitor.py": (
         ["--rate", "50"],
         [
