@@ -12,6 +12,7 @@ from collections.abc import AsyncIterator, Callable
 from typing import Any
 
 import anyio
+import anyio.lowlevel
 import numpy as np
 
 from aiorobo.tf._core import BufferCore
@@ -54,6 +55,7 @@ class Buffer(BufferCore):
     def __init__(self, cache_time: float = 10.0, **options: Any) -> None:
         super().__init__(cache_time, **options)
         self._event: anyio.Event | None = None
+        self._event_loop: object = None  # the event loop the event belongs to
 
     def _changed(self) -> None:
         event = self._event
@@ -62,9 +64,12 @@ class Buffer(BufferCore):
             event.set()
 
     async def _next_change(self) -> None:
+        """Sleep until the next insertion (one event shared by every waiter of this loop)."""
         event = self._event
-        if event is None:
+        token = anyio.lowlevel.current_token()
+        if event is None or self._event_loop != token:
             event = self._event = anyio.Event()
+            self._event_loop = token
         await event.wait()
 
     # -- waiting -----------------------------------------------------------------------------

@@ -16,8 +16,9 @@ from __future__ import annotations
 
 import bisect
 import enum
+import math
 
-from aiorobo.tf._math import Pose7, interpolate
+from aiorobo.tf._math import Pose7, compose, interpolate
 
 __all__ = ["Insert", "Sample", "StaticCache", "TimeCache", "format_time"]
 
@@ -25,6 +26,9 @@ __all__ = ["Insert", "Sample", "StaticCache", "TimeCache", "format_time"]
 Sample = tuple[str, Pose7]
 
 _NS = 1_000_000_000
+_bisect = bisect.bisect_left
+_acos = math.acos
+_sin = math.sin
 
 
 def format_time(ns: int) -> str:
@@ -95,6 +99,67 @@ class TimeCache:
             return older
         t0 = stamps[i - 1]
         return older[0], interpolate(older[1], newer[1], (time - t0) / (t1 - t0))
+
+    def accumulate(self, time: int, inner: Pose7 | None) -> Sample | None:
+        """``(parent, pose * inner)`` with the pose at ``time`` (``inner`` None: the pose
+        alone), or None when :meth:`get` would return None. The lookup hot path: the
+        interpolation and the composition in one straight-line function."""
+        stamps = self._stamps
+        if time == 0:
+            if not stamps:
+                return None
+            parent, pose = self._values[-1]
+            return parent, pose if inner is None else compose(pose, inner)
+        i = _bisect(stamps, time)
+        if i == len(stamps):
+            return None
+        values = self._values
+        if stamps[i] == time:
+            parent, pose = values[i]
+            return parent, pose if inner is None else compose(pose, inner)
+        if i == 0:
+            return None
+        parent, older = values[i - 1]
+        newer_parent, newer = values[i]
+        if parent != newer_parent:
+            return parent, older if inner is None else compose(older, inner)
+        t0 = stamps[i - 1]
+        r = (time - t0) / (stamps[i] - t0)
+        ax, ay, az, x0, y0, z0, w0 = older
+        bx, by, bz, x1, y1, z1, w1 = newer
+        d = x0 * x1 + y0 * y1 + z0 * z1 + w0 * w1
+        if d < 0.0:
+            d = -d
+            x1, y1, z1, w1 = -x1, -y1, -z1, -w1
+        if d >= 1.0:
+            p, q = 1.0, 0.0
+        else:
+            theta = _acos(d)
+            s = _sin(theta)
+            p = _sin((1.0 - r) * theta) / s
+            q = _sin(r * theta) / s
+        ax += (bx - ax) * r
+        ay += (by - ay) * r
+        az += (bz - az) * r
+        qx = p * x0 + q * x1
+        qy = p * y0 + q * y1
+        qz = p * z0 + q * z1
+        qw = p * w0 + q * w1
+        if inner is None:
+            return parent, (ax, ay, az, qx, qy, qz, qw)
+        bx, by, bz, rx, ry, rz, rw = inner
+        tx = 2.0 * (qy * bz - qz * by)
+        ty = 2.0 * (qz * bx - qx * bz)
+        tz = 2.0 * (qx * by - qy * bx)
+        return parent, (
+            bx + qw * tx + (qy * tz - qz * ty) + ax,
+            by + qw * ty + (qz * tx - qx * tz) + ay,
+            bz + qw * tz + (qx * ty - qy * tx) + az,
+            qw * rx + qx * rw + qy * rz - qz * ry,
+            qw * ry - qx * rz + qy * rw + qz * rx,
+            qw * rz + qx * ry - qy * rx + qz * rw,
+            qw * rw - qx * rx - qy * ry - qz * rz,
+        )
 
     def parent(self, time: int) -> str | None:
         """The parent at ``time`` (that of the older of the samples around it)."""
@@ -168,6 +233,13 @@ class StaticCache:
     def get(self, time: int) -> Sample | None:
         """The sample, whatever the time."""
         return self._sample
+
+    def accumulate(self, time: int, inner: Pose7 | None) -> Sample | None:
+        """``(parent, pose * inner)`` whatever the time (see TimeCache.accumulate)."""
+        sample = self._sample
+        if sample is None or inner is None:
+            return sample
+        return sample[0], compose(sample[1], inner)
 
     def parent(self, time: int) -> str | None:
         """The parent, whatever the time."""

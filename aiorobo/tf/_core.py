@@ -326,13 +326,12 @@ class BufferCore:
             if cache is None:
                 top = frame
                 break
-            sample = cache.get(time)
+            sample = cache.accumulate(time, to_top)
             if sample is None:
                 top = frame
                 extrapolation = cache.error(time)
                 break
-            to_top = sample[1] if to_top is None else compose(sample[1], to_top)
-            frame = sample[0]
+            frame, to_top = sample
             depth += 1
             if depth > MAX_GRAPH_DEPTH:
                 raise self._loop_error()
@@ -345,16 +344,13 @@ class BufferCore:
             cache = frames.get(frame)
             if cache is None:
                 break
-            sample = cache.get(time)
+            sample = cache.accumulate(time, target_to_top)
             if sample is None:
                 raise ExtrapolationError(
                     f"{cache.error(time)}, when looking up transform from frame [{source}] to "
                     f"frame [{target}]"
                 )
-            target_to_top = (
-                sample[1] if target_to_top is None else compose(sample[1], target_to_top)
-            )
-            frame = sample[0]
+            frame, target_to_top = sample
             depth += 1
             if depth > MAX_GRAPH_DEPTH:
                 raise self._loop_error()

@@ -173,8 +173,19 @@ def rotation_matrix(q: tuple[float, float, float, float]) -> np.ndarray[Any, Any
 
 
 def transform_points(pose: Pose7, points: np.ndarray[Any, Any]) -> np.ndarray[Any, Any]:
-    """``(N, 3)`` points mapped by ``pose`` in one vectorized call (a new float64 array)."""
-    rotation = rotation_matrix(pose[3:])  # type: ignore[arg-type]
-    out: np.ndarray[Any, Any] = np.asarray(points, dtype=np.float64) @ rotation.T
-    out += pose[:3]
+    """``(N, 3)`` points mapped by ``pose``: a new float64 array.
+
+    Column arithmetic (nine multiply-adds over whole columns), not ``points @ R.T``: for an
+    inner dimension of 3, BLAS's matrix product is slower and its threads fight for the cores.
+    """
+    array = np.asarray(points, dtype=np.float64)
+    r = rotation_matrix(pose[3:])  # type: ignore[arg-type]
+    x, y, z = array[:, 0], array[:, 1], array[:, 2]
+    out = np.empty_like(array)
+    for i in range(3):
+        column = out[:, i]
+        np.multiply(x, r[i, 0], out=column)
+        column += r[i, 1] * y
+        column += r[i, 2] * z
+        column += pose[i]
     return out
