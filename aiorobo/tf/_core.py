@@ -476,6 +476,11 @@ class BufferCore:
             )
         return rows
 
+    def all_frames(self) -> dict[str, dict[str, Any]]:
+        """The frames report as a structure: ``{child: row}`` with the rows of
+        :meth:`frames_table` (the same facts as :meth:`all_frames_as_yaml`)."""
+        return {row["frame"]: row for row in self.frames_table()}
+
     def all_frames_as_string(self) -> str:
         """tf2's ``allFramesAsString``: ``Frame X exists with parent Y.`` per line."""
         return "".join(

@@ -228,8 +228,11 @@ def test_the_frames_report_as_tf2_yaml_and_as_a_structure() -> None:
         "  buffer_length: 0.000\n"
     )
     assert "  transform_delay: 1.500\n" in buffer.all_frames_as_yaml(current_time_ns=4_500_000_000)
-    rows = {row["frame"]: row for row in buffer.frames_table()}
+    rows = buffer.all_frames()
+    assert list(rows) == ["base_link", "laser"]
     assert rows["base_link"]["parent"] == "odom" and rows["base_link"]["samples"] == 2
+    assert rows["base_link"]["most_recent_transform"] == 3 * NS
+    assert rows["base_link"]["broadcaster"] == "/robot" and rows["base_link"]["rate"] == 1.0
     assert rows["laser"]["static"] is True
     assert buffer.all_frames_as_string() == (
         "Frame base_link exists with parent odom.\nFrame laser exists with parent base_link.\n"

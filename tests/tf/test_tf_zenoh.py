@@ -7,6 +7,7 @@ from __future__ import annotations
 import math
 import os
 import re
+import shutil
 import subprocess
 import sys
 import threading
@@ -194,6 +195,13 @@ async def test_echo_and_frames_as_subprocesses(statics: str, tmp_path: Path) -> 
     assert "Broadcaster: /static_transform_publisher_" in dot and "Broadcaster: /odometry" in dot
     mermaid = results["mermaid"].stdout.decode()
     assert mermaid.startswith("flowchart TD") and "-->|" in mermaid
+    if shutil.which("dot"):  # Graphviz (apt-get install graphviz): SVG like aiorobo graph
+        svg = await anyio.run_process(
+            [*COMMAND, "tf", "frames", "-o", str(tmp_path / "f.svg"), "--wait", "1"],
+            env=env,
+            check=False,
+        )
+        assert svg.returncode == 0 and b"<svg" in (tmp_path / "f.svg").read_bytes()
     yaml_text = (tmp_path / "f.yaml").read_text()
     assert "laser: \n  parent: 'base_link'\n" in yaml_text
     assert "base_link: \n  parent: 'odom'\n  broadcaster: '/odometry'\n" in yaml_text
