@@ -33,6 +33,7 @@ _NO_TIME = 1 << 126
 #: tf2's tolerance on |q|^2 - 1
 _QUATERNION_TOLERANCE = 10e-3
 DEFAULT_AUTHORITY = "default_authority"
+_STORED = Insert.STORED
 
 
 class BufferCore:
@@ -50,6 +51,7 @@ class BufferCore:
         self._frames: dict[str, TimeCache | StaticCache] = {}
         self._names: dict[str, None] = {}  # every frame seen, as child or parent, in order
         self._authority: dict[str, str] = {}
+        self._parents: dict[str, str] = {}  # each child's parent in its last stored transform
         self._logged: set[tuple[str, ...]] = set()
         self.logger = logger or logging.getLogger("aiorobo.tf")
         #: refused transforms by reason (``"TF_OLD_DATA"``, ``"TF_NAN_INPUT"``...)
@@ -70,13 +72,51 @@ class BufferCore:
     def set_transforms(
         self, transforms: Iterable[Any], authority: str = DEFAULT_AUTHORITY, is_static: bool = False
     ) -> int:
-        """Store several transforms (a ``TFMessage``'s list); how many were stored."""
-        insert = self._insert_message
+        """Store several transforms (a ``TFMessage``'s list); how many were stored.
+
+        The ingest hot path: a transform to an existing frame, with the parent it had, valid
+        and newer than the frame's data, is stored without any other call; anything else
+        takes :meth:`_insert`'s full checks."""
+        frames = self._frames
+        parents = self._parents
+        authorities = self._authority
+        stored_now = 0
         count = 0
-        for transform in transforms:
-            count += insert(transform, authority, is_static)
+        for t in transforms:
+            header = t.header
+            stamp = header.stamp
+            transform = t.transform
+            v = transform.translation
+            q = transform.rotation
+            child = t.child_frame_id
+            parent = header.frame_id
+            x, y, z = v.x, v.y, v.z
+            qx, qy, qz, qw = q.x, q.y, q.z, q.w
+            ns = stamp.sec * _NS + stamp.nanosec
+            cache = frames.get(child)
+            if (
+                cache is None
+                or cache.static is not is_static
+                or parents.get(child) != parent
+                or not ns
+                or not abs(qx * qx + qy * qy + qz * qz + qw * qw - 1.0) < _QUATERNION_TOLERANCE
+                or x != x  # NaN
+                or y != y
+                or z != z
+            ):
+                count += self._insert(
+                    child, parent, ns, (x, y, z, qx, qy, qz, qw), authority, is_static
+                )
+                continue
+            result = cache.insert(ns, parent, (x, y, z, qx, qy, qz, qw))
+            if result is _STORED:
+                authorities[child] = authority
+                stored_now += 1
+            else:
+                self._refused(result, child, parent, ns, authority, cache)
+        self.stored += stored_now
         self._changed()
-        return count
+        return count + stored_now
 
     def set_pose(
         self,
@@ -110,13 +150,14 @@ class BufferCore:
     def _insert(
         self, child: str, parent: str, stamp: int, pose: Pose7, authority: str, is_static: bool
     ) -> bool:
+        """One transform with every check of tf2's ``setTransformImpl``."""
         if child[:1] == "/" or parent[:1] == "/":
             child, parent = self._strip_slashes(child, parent, authority)
         if child == parent or not child or not parent:
             return self._refuse_frames(child, parent, authority)
         x, y, z, qx, qy, qz, qw = pose
         if not abs(qx * qx + qy * qy + qz * qz + qw * qw - 1.0) < _QUATERNION_TOLERANCE or (
-            math.isnan(x + y + z)
+            math.isnan(x) or math.isnan(y) or math.isnan(z)
         ):
             return self._refuse_values(child, pose, authority)
         cache = self._frames.get(child)
@@ -125,26 +166,37 @@ class BufferCore:
             self._frames[child] = cache
             self._names.setdefault(child)
             self._names.setdefault(parent)
-            previous = None
-        else:
-            previous = cache.latest()[1] if len(cache) else None
         result = cache.insert(stamp, parent, pose)
-        if result is Insert.STORED:
-            self._authority[child] = authority
-            self.stored += 1
-            if previous != parent:
-                self._parent_changed(child, previous, parent, authority)
-            if stamp == 0 and not is_static:
-                self._warn_once(
-                    ("TF_ZERO_STAMP", child, authority),
-                    'TF_ZERO_STAMP: transform for frame %s (parent %s) from authority "%s" has '
-                    "a stamp of zero; stored at time 0 as tf2 does (it is older than any "
-                    "timestamped data; did the broadcaster forget header.stamp?)",
-                    child,
-                    parent,
-                    authority,
-                )
-            return True
+        if result is not _STORED:
+            self._refused(result, child, parent, stamp, authority, cache)
+            return False
+        self._authority[child] = authority
+        self.stored += 1
+        previous = self._parents.get(child)
+        if previous != parent:
+            self._parents[child] = parent
+            self._parent_changed(child, previous, parent, authority)
+        if stamp == 0 and not is_static:
+            self._warn_once(
+                ("TF_ZERO_STAMP", child, authority),
+                'TF_ZERO_STAMP: transform for frame %s (parent %s) from authority "%s" has '
+                "a stamp of zero; stored at time 0 as tf2 does (it is older than any "
+                "timestamped data; did the broadcaster forget header.stamp?)",
+                child,
+                parent,
+                authority,
+            )
+        return True
+
+    def _refused(
+        self,
+        result: Insert,
+        child: str,
+        parent: str,
+        stamp: int,
+        authority: str,
+        cache: TimeCache | StaticCache,
+    ) -> None:
         if result is Insert.OLD:
             self.rejected["TF_OLD_DATA"] += 1
             self._warn_once(
@@ -168,7 +220,6 @@ class BufferCore:
                 format_time(stamp),
                 authority,
             )
-        return False
 
     def _strip_slashes(self, child: str, parent: str, authority: str) -> tuple[str, str]:
         self._warn_once(

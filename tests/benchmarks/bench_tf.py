@@ -182,6 +182,29 @@ def tf_messages(count: int) -> list[Any]:
     return out
 
 
+class CountingBuffer(Buffer):
+    """Sets ``done`` once ``total`` transforms were stored."""
+
+    def __init__(self, total: int, done: anyio.Event) -> None:
+        super().__init__(cache_time=1000.0)
+        self.total = total
+        self.done = done
+
+    def set_transforms(self, transforms: Any, authority: str = "", is_static: bool = False) -> int:
+        count = super().set_transforms(transforms, authority, is_static)
+        if self.stored >= self.total:
+            self.done.set()
+        return count
+
+
+def direct_ingest(messages: list[Any]) -> float:
+    buffer = Buffer(cache_time=1000.0)
+    t0 = time.perf_counter()
+    for message in messages:
+        buffer.set_transforms(message.transforms, "direct")
+    return 10 * len(messages) / (time.perf_counter() - t0)
+
+
 async def ingest(messages: list[Any], listener: bool) -> float:
     qos = QoS(depth=100, history=History.KEEP_ALL)
     total = 10 * len(messages)
@@ -192,7 +215,7 @@ async def ingest(messages: list[Any], listener: bool) -> float:
     ):
         pub = source.create_publisher(TFMessage, "/tf", qos)
         done = anyio.Event()
-        buffer = Buffer(cache_time=1000.0)
+        buffer = CountingBuffer(total, done)
         if listener:
             TransformListener(sink, buffer, qos=qos)
         else:
@@ -214,21 +237,18 @@ async def ingest(messages: list[Any], listener: bool) -> float:
             t0 = time.perf_counter()
             for message in messages:
                 await pub.publish(message)
-            if listener:
-                while buffer.stored < total:
-                    await anyio.sleep(0)
-            else:
-                await done.wait()
+            await done.wait()
             elapsed = time.perf_counter() - t0
         return total / elapsed
 
 
 def bench_ingest() -> None:
     messages = tf_messages(INGEST_MESSAGES)
-    ours, floor = [], []
+    ours, floor, direct = [], [], []
     for _ in range(3):
         ours.append(anyio.run(ingest, messages, True))
         floor.append(anyio.run(ingest, messages, False))
+        direct.append(direct_ingest(messages))
     print(
         f"ingest, /tf messages of 10 transforms, memory transport ({10 * len(messages)} "
         "transforms, best of 3):"
@@ -240,6 +260,10 @@ def bench_ingest() -> None:
     print(
         f"  baseline: a subscription counting them {max(floor):>10,.0f} transforms/s "
         f"(ratio {max(ours) / max(floor):.2f})"
+    )
+    print(
+        f"  Buffer.set_transforms alone, no transport {max(direct):>10,.0f} transforms/s "
+        f"(ratio {max(ours) / max(direct):.2f})"
     )
 
 
