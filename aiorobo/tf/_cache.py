@@ -18,7 +18,7 @@ import bisect
 import enum
 import math
 
-from aiorobo.tf._math import Pose7, compose, interpolate
+from aiorobo.tf._math import Pose7, compose
 
 __all__ = ["Insert", "Sample", "StaticCache", "TimeCache", "format_time"]
 
@@ -37,6 +37,31 @@ def format_time(ns: int) -> str:
     return f"{sec}.{nsec:09d}"
 
 
+#: SLERP constants of a segment: ``(theta, 1 / sin(theta), sign / sin(theta))``, with the
+#: sign that takes the shortest path; theta 0 means "the same rotation"
+Arc = tuple[float, float, float]
+_NO_ARC: Arc = (0.0, 0.0, 0.0)
+
+
+def arc(a: Pose7, b: Pose7) -> Arc:
+    """The SLERP constants from ``a``'s rotation to ``b``'s (tf2's ``Quaternion::slerp``: the
+    half angle between them, normalized by their lengths, the shortest way round)."""
+    _, _, _, x0, y0, z0, w0 = a
+    _, _, _, x1, y1, z1, w1 = b
+    d = (x0 * x1 + y0 * y1 + z0 * z1 + w0 * w1) / math.sqrt(
+        (x0 * x0 + y0 * y0 + z0 * z0 + w0 * w0) * (x1 * x1 + y1 * y1 + z1 * z1 + w1 * w1)
+    )
+    sign = 1.0
+    if d < 0.0:
+        d = -d
+        sign = -1.0
+    if d >= 1.0:
+        return _NO_ARC
+    theta = _acos(d)
+    s = _sin(theta)
+    return theta, 1.0 / s, sign / s
+
+
 class Insert(enum.Enum):
     """What an insertion did."""
 
@@ -48,13 +73,15 @@ class Insert(enum.Enum):
 class TimeCache:
     """The time series of one dynamic frame (see the module docstring)."""
 
-    __slots__ = ("_stamps", "_values", "max_ns")
+    __slots__ = ("_arcs", "_stamps", "_values", "max_ns")
     static = False
 
     def __init__(self, max_ns: int) -> None:
         self.max_ns = max_ns
         self._stamps: list[int] = []
         self._values: list[Sample] = []
+        #: per sample, the SLERP constants of the segment from the previous sample to it
+        self._arcs: list[Arc] = []
 
     def __len__(self) -> int:
         return len(self._stamps)
@@ -62,14 +89,17 @@ class TimeCache:
     def insert(self, stamp: int, parent: str, pose: Pose7) -> Insert:
         """Store one sample (tf2's ``insertData`` and ``pruneList``)."""
         stamps = self._stamps
+        values = self._values
         if not stamps or stamp > stamps[-1]:
+            self._arcs.append(arc(values[-1][1], pose) if values else _NO_ARC)
             stamps.append(stamp)
-            self._values.append((parent, pose))
+            values.append((parent, pose))
             limit = stamp - self.max_ns
             if stamps[0] < limit:
                 k = bisect.bisect_left(stamps, limit)
                 del stamps[:k]
-                del self._values[:k]
+                del values[:k]
+                del self._arcs[:k]
             return Insert.STORED
         if stamps[-1] > stamp + self.max_ns:
             return Insert.OLD
@@ -77,28 +107,14 @@ class TimeCache:
         if stamps[i] == stamp:
             return Insert.REPEATED
         stamps.insert(i, stamp)
-        self._values.insert(i, (parent, pose))
+        values.insert(i, (parent, pose))
+        self._arcs.insert(i, arc(values[i - 1][1], pose) if i else _NO_ARC)
+        self._arcs[i + 1] = arc(pose, values[i + 1][1])
         return Insert.STORED
 
     def get(self, time: int) -> Sample | None:
         """The sample at ``time`` (interpolated), the newest for 0, None when out of range."""
-        stamps = self._stamps
-        if time == 0:
-            return self._values[-1] if stamps else None
-        i = bisect.bisect_left(stamps, time)
-        if i == len(stamps):
-            return None
-        t1 = stamps[i]
-        if t1 == time:
-            return self._values[i]
-        if i == 0:
-            return None
-        older = self._values[i - 1]
-        newer = self._values[i]
-        if older[0] != newer[0]:
-            return older
-        t0 = stamps[i - 1]
-        return older[0], interpolate(older[1], newer[1], (time - t0) / (t1 - t0))
+        return self.accumulate(time, None)
 
     def accumulate(self, time: int, inner: Pose7 | None) -> Sample | None:
         """``(parent, pose * inner)`` with the pose at ``time`` (``inner`` None: the pose
@@ -127,17 +143,12 @@ class TimeCache:
         r = (time - t0) / (stamps[i] - t0)
         ax, ay, az, x0, y0, z0, w0 = older
         bx, by, bz, x1, y1, z1, w1 = newer
-        d = x0 * x1 + y0 * y1 + z0 * z1 + w0 * w1
-        if d < 0.0:
-            d = -d
-            x1, y1, z1, w1 = -x1, -y1, -z1, -w1
-        if d >= 1.0:
-            p, q = 1.0, 0.0
+        theta, a, b = self._arcs[i]
+        if theta:
+            p = _sin((1.0 - r) * theta) * a
+            q = _sin(r * theta) * b
         else:
-            theta = _acos(d)
-            s = _sin(theta)
-            p = _sin((1.0 - r) * theta) / s
-            q = _sin(r * theta) / s
+            p, q = 1.0, 0.0
         ax += (bx - ax) * r
         ay += (by - ay) * r
         az += (bz - az) * r
@@ -209,6 +220,7 @@ class TimeCache:
         """Forget every sample."""
         self._stamps.clear()
         self._values.clear()
+        self._arcs.clear()
 
 
 class StaticCache:

@@ -129,3 +129,33 @@ def test_a_chain_in_both_directions_is_inverse() -> None:
 
             product = matrix(forward) @ matrix(backward)
             assert np.allclose(product, np.eye(4), atol=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(5))
+def test_samples_inserted_out_of_order_give_the_same_lookups(seed: int) -> None:
+    rng = random.Random(2000 + seed)
+    tree = random_tree(rng, 15)
+    in_order = fill(tree)
+    shuffled = Buffer(cache_time=100.0)
+    samples = [
+        (frame, parent, stamp, pose)
+        for frame, (parent, stamps, poses) in tree.items()
+        if stamps is not None
+        for stamp, pose in zip(stamps, poses, strict=True)
+    ]
+    rng.shuffle(samples)
+    for frame, (parent, stamps, pose) in tree.items():
+        if stamps is None:
+            shuffled.set_pose(frame, parent, 0, pose, is_static=True)
+    for frame, parent, stamp, pose in samples:
+        assert shuffled.set_pose(frame, parent, stamp, pose)
+    names = ["f0", *tree]
+    for _ in range(40):
+        target, source = rng.choice(names), rng.choice(names)
+        lo, hi = valid_range(tree, target, source)
+        if lo > hi:
+            continue
+        time = rng.randint(lo, hi) if hi != 1 << 62 else 5 * NS
+        assert shuffled.lookup_pose(target, source, time) == in_order.lookup_pose(
+            target, source, time
+        )
