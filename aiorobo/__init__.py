@@ -44,7 +44,6 @@ from aiorobo.qos import QoS as QoS
 from aiorobo.qos import Reliability as Reliability
 
 if TYPE_CHECKING:
-    from aiorobo._args import ArgumentError as ArgumentError
     from aiorobo._context import Context as Context
     from aiorobo._message import Action as Action
     from aiorobo._message import Message as Message
@@ -72,6 +71,7 @@ if TYPE_CHECKING:
     from aiorobo.actions._fsm import GoalState as GoalState
     from aiorobo.actions._fsm import InvalidTransition as InvalidTransition
     from aiorobo.actions._server import ActionServer as ActionServer
+    from aiorobo.args import ArgumentError as ArgumentError
     from aiorobo.clock import Clock as Clock
     from aiorobo.clock import Rate as Rate
     from aiorobo.clock import VirtualClock as VirtualClock
@@ -98,7 +98,7 @@ _LAZY: dict[str, str] = {
     "ClientGoalHandle": "aiorobo.actions._client",
     "ServiceServer": "aiorobo._service",
     "Client": "aiorobo._service",
-    "ArgumentError": "aiorobo._args",
+    "ArgumentError": "aiorobo.args",
     "EncodeError": "aiorobo.codec",
     "VirtualClock": "aiorobo.clock",
     "Context": "aiorobo._context",

@@ -8,7 +8,8 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from aiorobo._node import Node
+    from aiorobo._supervisor import Supervisor
+    from aiorobo.params import ParameterStore
 
 __all__ = ["BuiltinServices"]
 
@@ -16,18 +17,18 @@ __all__ = ["BuiltinServices"]
 class BuiltinServices:
     """Starts a node's built-in services when the node starts (they close with the node)."""
 
-    def __init__(self, node: Node, enabled: bool = True) -> None:
-        self.node = node
+    def __init__(self, supervisor: Supervisor, enabled: bool = True) -> None:
+        self.supervisor = supervisor
         #: False: the node serves nothing it was not asked to
         self.enabled = enabled
 
-    def start(self) -> None:
-        """Create the parameter services, ``/parameter_events``, ``/rosout`` and the
-        logger-level services of the running node."""
+    def start(self, parameters: ParameterStore) -> None:
+        """Create the parameter services (backed by ``parameters``), ``/parameter_events``,
+        ``/rosout`` and the logger-level services of the running node."""
         if not self.enabled:
             return
         from aiorobo._rosout import start_rosout
         from aiorobo.params._services import start_parameter_services
 
-        start_parameter_services(self.node)
-        start_rosout(self.node)
+        start_parameter_services(self.supervisor, parameters)
+        start_rosout(self.supervisor)

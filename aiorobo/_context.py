@@ -10,8 +10,9 @@ Nodes without an explicit context use the default one of their event loop (kept 
 from __future__ import annotations
 
 import importlib
+import logging
 import os
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import anyio
 from anyio.lowlevel import RunVar
@@ -20,10 +21,7 @@ from aiorobo._errors import AioroboError, ClosedError, TransportError
 from aiorobo.clock import Clock, SystemClock
 from aiorobo.transport._base import Transport
 
-if TYPE_CHECKING:
-    from aiorobo._node import Node
-
-__all__ = ["Context", "default_context"]
+__all__ = ["Context", "ContextMember", "default_context"]
 
 _DEFAULT: RunVar[Context] = RunVar("aiorobo_default_context")
 
@@ -54,6 +52,24 @@ def _make_transport(spec: str | Transport, options: dict[str, Any]) -> Transport
     return transport
 
 
+class ContextMember(Protocol):
+    """What a context needs of the nodes bound to it."""
+
+    @property
+    def fqn(self) -> str:
+        """The node's fully qualified name."""
+        ...
+
+    @property
+    def logger(self) -> logging.Logger:
+        """The node's logger."""
+        ...
+
+    async def aclose(self) -> None:
+        """Close the node."""
+        ...
+
+
 class Context:
     """A transport and a clock, shared by nodes.
 
@@ -82,7 +98,7 @@ class Context:
             transport_options.setdefault("domain_id", domain_id)
         self.transport: Transport = _make_transport(name, transport_options)
         self.clock: Clock = clock if clock is not None else SystemClock()
-        self.nodes: list[Node] = []
+        self.nodes: list[ContextMember] = []
         self._started = False
         self._closed = False
         self._is_default = False
@@ -121,7 +137,9 @@ class Context:
     async def __aexit__(self, *exc_info: object) -> None:
         await self.aclose()
 
-    async def _attach(self, node: Node) -> None:
+    async def attach(self, node: ContextMember) -> None:
+        """Bind a starting node (done by the node): start the context if needed, and close
+        an older node of the same name."""
         await self.start()
         # the newcomer joins before the node it replaces leaves, so that replacing the last
         # node of a default context (a re-run notebook cell) keeps the context open
@@ -133,7 +151,9 @@ class Context:
             )
             await other.aclose()
 
-    async def _detach(self, node: Node) -> None:
+    async def detach(self, node: ContextMember) -> None:
+        """Unbind a closed node (done by the node); the default context closes with its last
+        node."""
         if node in self.nodes:
             self.nodes.remove(node)
         if self._is_default and not self.nodes:

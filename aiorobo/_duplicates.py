@@ -4,15 +4,41 @@ this node serves (each request or goal may then reach either server)."""
 
 from __future__ import annotations
 
+import logging
 from collections import Counter
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 from aiorobo.transport._graph import EndpointKind
 
 if TYPE_CHECKING:
-    from aiorobo._node import Node
+    from aiorobo.graph import Graph
 
-__all__ = ["DuplicateWarnings"]
+__all__ = ["DuplicateWarnings", "WatchedNode"]
+
+
+class WatchedNode(Protocol):
+    """What the duplicate check reads of its node."""
+
+    @property
+    def running(self) -> bool:
+        """True while the node runs."""
+        ...
+
+    @property
+    def graph(self) -> Graph:
+        """The graph as the node sees it."""
+        ...
+
+    @property
+    def fqn(self) -> str:
+        """The node's fully qualified name."""
+        ...
+
+    @property
+    def logger(self) -> logging.Logger:
+        """Where the warnings go."""
+        ...
+
 
 _ACTION_MARK = "/_action/"
 _SEND_GOAL = "/_action/send_goal"
@@ -21,7 +47,7 @@ _SEND_GOAL = "/_action/send_goal"
 class DuplicateWarnings:
     """Checks the graph of ``node`` on every change and warns once per duplicated name."""
 
-    def __init__(self, node: Node) -> None:
+    def __init__(self, node: WatchedNode) -> None:
         self.node = node
         self.warned: set[str] = set()
 

@@ -1,17 +1,23 @@
-"""What every endpoint shares: graph identity, QoS events, and their monitors.
+"""What every endpoint shares: its owner, graph identity, QoS events, and their monitors.
 
 :class:`Endpoint` is the base of publishers, subscriptions, service servers and clients: the
 endpoint's graph record (:class:`~aiorobo.transport._graph.EndpointInfo`), its queue of QoS
-events, waiting for matches, and the deadline and liveliness watchers that run on the node's
+events, waiting for matches, and the deadline and liveliness watchers that run on the owner's
 clock.
+
+An endpoint sees its node only through :class:`EndpointOwner` (implemented once, by the
+node's :class:`~aiorobo._supervisor.Supervisor`): the transport to open links on, the clock
+and logger to use, tasks to spawn, and ``register``/``forget`` for its lifetime. It never
+touches the node itself.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import logging
 import time
-from collections.abc import AsyncIterator, Callable
-from typing import TYPE_CHECKING, Any
+from collections.abc import AsyncIterator, Awaitable, Callable, Coroutine
+from typing import TYPE_CHECKING, Any, Protocol
 
 import anyio
 
@@ -31,9 +37,16 @@ from aiorobo.transport._base import (
 from aiorobo.transport._graph import EndpointInfo, EndpointKind
 
 if TYPE_CHECKING:
-    from aiorobo._node import Node
+    from aiorobo.transport._base import Transport
 
-__all__ = ["Endpoint", "now_function", "type_name_of", "wait_until", "watch_period"]
+__all__ = [
+    "Endpoint",
+    "EndpointOwner",
+    "now_function",
+    "type_name_of",
+    "wait_until",
+    "watch_period",
+]
 
 _EVENT_QUEUE_DEPTH = 100
 #: what each kind of endpoint matches with, as log lines name it
@@ -45,13 +58,75 @@ _COUNTERPART = {
 }
 
 
+class EndpointOwner(Protocol):
+    """What an endpoint needs of the node that owns it."""
+
+    @property
+    def node(self) -> Any:
+        """The node itself, opaque to the endpoint (``endpoint.node``, for applications and
+        for subclasses such as lifecycle publishers)."""
+        ...
+
+    @property
+    def node_name(self) -> str:
+        """The owning node's name (for the graph)."""
+        ...
+
+    @property
+    def node_namespace(self) -> str:
+        """The owning node's namespace (for the graph)."""
+        ...
+
+    @property
+    def transport(self) -> Transport:
+        """The transport links are opened on."""
+        ...
+
+    @property
+    def clock(self) -> Clock:
+        """The clock of source stamps and QoS timing (the context's)."""
+        ...
+
+    @property
+    def logger(self) -> logging.Logger:
+        """Where the endpoint logs."""
+        ...
+
+    @property
+    def running(self) -> bool:
+        """True while the owner runs (endpoints are created only then)."""
+        ...
+
+    def resolve(self, name: str) -> str:
+        """Expand and remap a topic or service name as the owner sees it."""
+        ...
+
+    def spawn(self, fn: Callable[[], Awaitable[Any]], name: str) -> None:
+        """Run ``fn()`` as one of the owner's handler tasks, named ``name`` in logs."""
+        ...
+
+    def spawn_monitor(self, coro: Coroutine[Any, Any, None], name: str) -> None:
+        """Run ``coro`` as a handler task (closed unrun if the owner is not running)."""
+        ...
+
+    def register(self, endpoint: Endpoint) -> None:
+        """Own ``endpoint``: it is closed when the owner closes."""
+        ...
+
+    def forget(self, endpoint: Endpoint) -> None:
+        """Stop owning ``endpoint`` (it closed)."""
+        ...
+
+
 class Endpoint:
     """What publishers and subscriptions share: graph identity, events and their monitors."""
 
     kind: EndpointKind
 
-    def __init__(self, node: Node, msg_type: Any, name: str, qos: QoS, type_name: str) -> None:
-        self.node = node
+    def __init__(
+        self, owner: EndpointOwner, msg_type: Any, name: str, qos: QoS, type_name: str
+    ) -> None:
+        self.owner = owner
         self.msg_type = msg_type
         self.qos = qos
         self.gid = new_gid()
@@ -61,8 +136,8 @@ class Endpoint:
             type_name=type_name,
             type_hash=getattr(msg_type, "__ros_hash__", "") if msg_type is not None else "",
             qos=qos,
-            node_name=node.name,
-            node_namespace=node.namespace,
+            node_name=owner.node_name,
+            node_namespace=owner.node_namespace,
             gid=self.gid,
         )
         self._events: Channel[EndpointEvent] = Channel(_EVENT_QUEUE_DEPTH)
@@ -72,6 +147,12 @@ class Endpoint:
         self._change: anyio.Event | None = None  # set on the next event (for waiters)
         #: the exception that stopped this endpoint's handler, if one did (see :meth:`fail`)
         self.failure: BaseException | None = None
+        self._close_callbacks: list[Callable[[], object]] = []
+
+    @property
+    def node(self) -> Any:
+        """The node this endpoint belongs to."""
+        return self.owner.node
 
     @property
     def topic(self) -> str:
@@ -117,7 +198,7 @@ class Endpoint:
             why = f"incompatible QoS ({event.policy.name}: {event.reason})"
         else:
             why = f"another type ({event.remote.type_name})"
-        self.node.logger.warning(
+        self.owner.logger.warning(
             "%s on %s found a %s of node %s with %s; they do not connect",
             self.kind.value,
             self.topic,
@@ -151,6 +232,16 @@ class Endpoint:
         self._closed = True
         self._events.close()
         self._wake_waiters()
+        callbacks, self._close_callbacks = self._close_callbacks, []
+        for callback in callbacks:
+            callback()
+
+    def add_close_callback(self, callback: Callable[[], object]) -> None:
+        """Call ``callback()`` once when the endpoint closes (explicitly or with its node)."""
+        if self._closed:
+            callback()
+        else:
+            self._close_callbacks.append(callback)
 
     def close(self) -> None:
         """Withdraw the endpoint (also done when its node closes)."""
@@ -173,7 +264,7 @@ async def watch_period(
 ) -> None:
     """Emit ``event_type`` each time ``period`` ns pass with no activity (DDS deadline and
     lease semantics: the period restarts at every message)."""
-    clock = endpoint.node.context.clock
+    clock = endpoint.owner.clock
     count = 0
     missed_since = last_activity()
     due = missed_since + period

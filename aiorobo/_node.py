@@ -1,10 +1,20 @@
-"""Node: a thin facade that owns endpoints, handler tasks, parameters, a clock and a logger.
+"""Node: a thin facade over a supervisor of endpoints and tasks, parameters, a clock and a logger.
 
 Declare endpoints with decorators (``@node.publisher``, ``@node.subscription``,
 ``@node.timer``) or create them once the node runs (``node.create_publisher`` ...). A node runs
 inside ``async with node:`` (any backend), after ``await node.start()`` (asyncio, for
 notebooks), or under :func:`aiorobo.run`. It binds to its context when it starts: the one given
-to it, or the default context of the running event loop.
+to it (``Node(..., context=ctx)`` or :meth:`Node.bind`), or the default context of the running
+event loop.
+
+What a node composes:
+
+- a :class:`~aiorobo._supervisor.Supervisor`: the one path by which its endpoints are created,
+  its handler tasks, and closing them all;
+- its :class:`~aiorobo.params.ParameterStore` and its ROS arguments (:meth:`Node.apply_args`);
+- its :class:`~aiorobo._builtin_services.BuiltinServices` (parameter services, ``/rosout``,
+  logger levels);
+- its clock: the context's, or sim time from ``/clock``.
 """
 
 from __future__ import annotations
@@ -13,41 +23,39 @@ import asyncio
 import dataclasses
 import inspect
 import logging
-import os
-import sys
-from collections.abc import AsyncIterator, Awaitable, Callable, Coroutine, Mapping, Sequence
+from collections.abc import AsyncIterator, Callable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any, Literal, TypeVar
 
 import anyio
-import anyio.abc
 import sniffio
 
 from aiorobo import names
-from aiorobo._args import RosArgs, parse_ros_args
 from aiorobo._builtin_services import BuiltinServices
 from aiorobo._console import attach_console
 from aiorobo._context import Context, default_context
 from aiorobo._duplicates import DuplicateWarnings
-from aiorobo._endpoint import Endpoint
-from aiorobo._errors import AioroboError, ClosedError
+from aiorobo._errors import AioroboError, ClosedError, ParameterError
 from aiorobo._handlers import check_handler
 from aiorobo._publisher import Publisher
 from aiorobo._registry import as_message_type
-from aiorobo._service import DEFAULT_CONCURRENCY, Client, ServiceHandler, ServiceServer
-from aiorobo._subscription import GenericSubscription, Subscription
+from aiorobo._service import DEFAULT_CONCURRENCY, ServiceHandler
+from aiorobo._supervisor import EXIT_STUCK, Supervisor
 from aiorobo._timer import Timer, wait_for_activity
+from aiorobo.args import RosArgs, parse_ros_args
 from aiorobo.clock import Clock, ManualClock, Rate
 from aiorobo.graph import Graph
 from aiorobo.params import ParameterStore
-from aiorobo.qos import QoS, as_qos
+from aiorobo.qos import QoS
 from aiorobo.transport._graph import NodeInfo
 
 if TYPE_CHECKING:
+    from aiorobo._service import Client, ServiceServer
+    from aiorobo._subscription import GenericSubscription, Subscription
     from aiorobo.actions._client import ActionClient
     from aiorobo.actions._server import ActionServer
     from aiorobo.params._services import RemoteParameters
 
-__all__ = ["Node", "Timer"]
+__all__ = ["DEFAULT_GRACE_PERIOD", "EXIT_STUCK", "Node", "Timer"]
 
 M = TypeVar("M")
 S = TypeVar("S")
@@ -57,8 +65,6 @@ ErrorPolicy = Literal["log", "raise"]
 
 #: How long closing a node waits for its handlers before naming the ones that did not stop.
 DEFAULT_GRACE_PERIOD = 2.0
-#: The exit status of a script under :func:`aiorobo.run` whose handlers did not stop in time.
-EXIT_STUCK = 3
 
 
 def node_logger(fqn: str) -> logging.Logger:
@@ -118,13 +124,15 @@ class Node:
         self._name, self._namespace = self._ros_args.resolve_node(
             self._base_name, self._base_namespace
         )
-        self._explicit_context = context
+        self._requested_context = context
         self._context: Context | None = None
+        #: ``"log"`` or ``"raise"``: what a handler failure does (see the class)
         self.on_error: ErrorPolicy = on_error
-        #: parameter services, /parameter_events, /rosout and logger-level services
-        self.builtin_services = BuiltinServices(self, parameter_services)
+        #: seconds closing waits for handlers before naming those that did not stop
         self.grace_period = grace_period
-        self._exit_when_stuck = False  # set by aiorobo.run()
+        #: exit the process with :data:`EXIT_STUCK` when handlers outlive the grace period
+        #: (set by :func:`aiorobo.run`, so that a script always ends)
+        self.exit_when_stuck = False
         self.logger = node_logger(self.fqn)
         self._explicit_overrides = dict(parameter_overrides or {})
         overrides = self._ros_args.parameter_overrides(self.fqn)
@@ -136,13 +144,9 @@ class Node:
         self._use_sim_time = bool(sim)
         self._clock: Clock | None = None
         self._declarations: list[_Declaration] = []
-        self._timers: list[Timer] = []
-        self._endpoints: list[Endpoint] = []
-        self._task_group: anyio.abc.TaskGroup | None = None
-        self._running_handlers: dict[int, str] = {}
-        self._handler_scopes: set[anyio.CancelScope] = set()
-        self._cancelling = False
-        self._state: Literal["new", "running", "closing", "closed"] = "new"
+        self._supervisor = Supervisor(self)
+        #: parameter services, /parameter_events, /rosout and logger-level services
+        self.builtin_services = BuiltinServices(self._supervisor, parameter_services)
         self._host_task: asyncio.Task[None] | None = None
         self._stop_event: anyio.Event | None = None
         self._failure: BaseException | None = None
@@ -169,8 +173,20 @@ class Node:
     def context(self) -> Context:
         """The context the node is bound to (only while it runs)."""
         if self._context is None:
-            raise ClosedError(self._not_running_message())
+            raise ClosedError(self._supervisor.not_running_message())
         return self._context
+
+    @property
+    def requested_context(self) -> Context | None:
+        """The context the node will bind to when it starts (None: the default context)."""
+        return self._requested_context
+
+    def bind(self, context: Context) -> None:
+        """Run on ``context`` when the node starts (instead of the one given before, or the
+        default context). Only before the node starts."""
+        if self._supervisor.state != "new":
+            raise AioroboError(f"node {self.fqn} already started; it cannot change context")
+        self._requested_context = context
 
     @property
     def clock(self) -> Clock:
@@ -182,24 +198,44 @@ class Node:
     @property
     def graph(self) -> Graph:
         """What the node can see of the graph (nodes, topics, endpoints, changes)."""
-        return Graph(self.context.transport.graph, self)
+        return Graph(self.context.transport.graph, self.resolve_topic_name)
 
     @property
     def running(self) -> bool:
         """True between start and close."""
-        return self._state == "running"
-
-    def _not_running_message(self) -> str:
-        if self._state == "closed":
-            return f"node {self.fqn} is closed"
-        return (
-            f"node {self.fqn} is not running: use `async with node:` or `await node.start()` "
-            "first, or declare endpoints with decorators such as @node.publisher"
-        )
+        return self._supervisor.state == "running"
 
     def resolve_topic_name(self, topic: str) -> str:
         """Expand and remap a topic or service name as this node sees it."""
         return names.resolve_name(topic, self._name, self._namespace, self._ros_args.remaps)
+
+    def apply_args(self, args: Sequence[str] | RosArgs) -> None:
+        """Apply ROS command-line arguments (before the node starts): remaps,
+        ``__node``/``__ns``, and parameter overrides (which also update parameters already
+        declared). ``args`` is a list such as ``["--ros-args", "-r", "a:=b"]`` or parsed
+        arguments; :func:`aiorobo.run` applies its command line this way."""
+        ros_args = args if isinstance(args, RosArgs) else parse_ros_args(list(args))
+        if self._supervisor.state != "new":
+            raise AioroboError(f"node {self.fqn} already started; arguments come too late")
+        old = self._ros_args
+        combined = dataclasses.replace(
+            old,
+            remaps=old.remaps + ros_args.remaps,
+            parameters=old.parameters + ros_args.parameters,
+            params_files=old.params_files + ros_args.params_files,
+        )
+        self._ros_args = combined
+        self._name, self._namespace = combined.resolve_node(self._base_name, self._base_namespace)
+        self.logger = node_logger(self.fqn)
+        overrides = combined.parameter_overrides(self.fqn)
+        overrides.update(self._explicit_overrides)
+        for name, value in overrides.items():
+            if self.parameters.has(name):
+                self.set_parameter(name, value)
+            else:
+                self.parameters.add_override(name, value)
+        if self.parameters.has("use_sim_time"):
+            self._use_sim_time = bool(self.parameters.get("use_sim_time"))
 
     # -- declarative API ---------------------------------------------------------------------
 
@@ -216,6 +252,23 @@ class Node:
         """Decorate ``async def f(messages)``; ``messages`` is the :class:`Subscription`."""
         return self._declare("subscription", (msg_type, topic, qos))
 
+    def service(
+        self,
+        srv_type: type[S],
+        name: str,
+        *,
+        qos: QoS | int | None = None,
+        concurrency: int = DEFAULT_CONCURRENCY,
+    ) -> Callable[[F], F]:
+        """Decorate ``async def handler(request) -> Response`` to serve ``name`` once the node
+        runs (see :meth:`create_service`). Returns the function unchanged."""
+        return self._declare("service", (srv_type, name, qos, concurrency))
+
+    def action(self, action_type: Any, name: str, **options: Any) -> Callable[[F], F]:
+        """Decorate an async generator ``execute(goal)`` (yields Feedback, then one Result) to
+        serve the action ``name`` (options as for :meth:`create_action_server`)."""
+        return self._declare("action", (action_type, name, options))
+
     def timer(self, period: float) -> Callable[[F], F]:
         """Decorate a function called every ``period`` seconds on the node's clock."""
         return self._declare("timer", (period,))
@@ -229,7 +282,7 @@ class Node:
             check_handler(kind, fn)
             declaration = _Declaration(kind, fn, args)
             self._declarations.append(declaration)
-            if self._state == "running":
+            if self.running:
                 self._realize(declaration)()
             return fn
 
@@ -237,18 +290,18 @@ class Node:
 
     def _realize(self, d: _Declaration) -> Callable[[], None]:
         """Create the endpoint of a declaration; return what starts its handler."""
+        spawn = self._supervisor.spawn
         if d.kind == "publisher":
             msg_type, topic, qos = d.args
             pub = self.create_publisher(msg_type, topic, qos=qos)
-            return lambda: self._spawn_handler(lambda: _publish_from(d.fn, pub), d.name)
+            return lambda: spawn(lambda: _publish_from(d.fn, pub), d.name)
         if d.kind == "subscription":
             msg_type, topic, qos = d.args
             sub = self.create_subscription(msg_type, topic, qos=qos)
-            return lambda: self._spawn_handler(lambda: _consume_with(d.fn, sub), d.name)
+            return lambda: spawn(lambda: _consume_with(d.fn, sub), d.name)
         if d.kind == "timer":
-            timer = Timer(self, d.args[0], d.fn, d.name)
-            self._timers.append(timer)
-            return lambda: self._spawn_handler(timer.run, d.name)
+            timer = self._new_timer(d.args[0], d.fn, d.name)
+            return lambda: spawn(timer.run, d.name)
         if d.kind == "service":
             srv_type, name, qos, concurrency = d.args
             self.create_service(srv_type, name, d.fn, qos=qos, concurrency=concurrency)
@@ -257,7 +310,7 @@ class Node:
             action_type, name, options = d.args
             self.create_action_server(action_type, name, d.fn, **options)
             return lambda: None
-        return lambda: self._spawn_handler(d.fn, d.name)
+        return lambda: spawn(d.fn, d.name)
 
     # -- imperative API ----------------------------------------------------------------------
 
@@ -265,46 +318,23 @@ class Node:
         self, msg_type: type[M], topic: str, qos: QoS | int | None = None
     ) -> Publisher[M]:
         """A publisher of ``msg_type`` on ``topic`` (an int QoS is a KEEP_LAST depth)."""
-        self._require_running()
+        self._supervisor.require_running()
         msg_type = as_message_type(msg_type, f"a publisher on {topic!r}")
-        pub: Publisher[M] = self.publisher_class(
-            self, msg_type, self.resolve_topic_name(topic), as_qos(qos)
-        )
-        self._endpoints.append(pub)
-        return pub
+        return self._supervisor.create_publisher(msg_type, topic, qos, cls=self.publisher_class)
 
     def create_subscription(
         self, msg_type: type[M], topic: str, qos: QoS | int | None = None
     ) -> Subscription[M]:
         """A subscription to ``topic``: an async iterator of ``msg_type`` messages."""
-        self._require_running()
+        self._supervisor.require_running()
         msg_type = as_message_type(msg_type, f"a subscription to {topic!r}")
-        sub: Subscription[M] = Subscription(
-            self, msg_type, self.resolve_topic_name(topic), as_qos(qos)
-        )
-        self._endpoints.append(sub)
-        return sub
+        return self._supervisor.create_subscription(msg_type, topic, qos)
 
     def create_generic_subscription(
         self, topic: str, type_name: str | None = None, qos: QoS | int | None = None
     ) -> GenericSubscription:
         """A subscription yielding raw CDR bytes and the type name, for any type."""
-        self._require_running()
-        sub = GenericSubscription(self, self.resolve_topic_name(topic), as_qos(qos), type_name)
-        self._endpoints.append(sub)
-        return sub
-
-    def service(
-        self,
-        srv_type: type[S],
-        name: str,
-        *,
-        qos: QoS | int | None = None,
-        concurrency: int = DEFAULT_CONCURRENCY,
-    ) -> Callable[[F], F]:
-        """Decorate ``async def handler(request) -> Response`` to serve ``name`` once the node
-        runs (see :meth:`create_service`). Returns the function unchanged."""
-        return self._declare("service", (srv_type, name, qos, concurrency))
+        return self._supervisor.create_generic_subscription(topic, type_name, qos)
 
     def create_service(
         self,
@@ -321,21 +351,33 @@ class Node:
         (default 10) more wait in a queue, and beyond that callers get ServiceUnavailable
         ("busy"). A handler that raises sends the caller a ServiceError; the server goes on.
         """
-        self._require_running()
-        server: ServiceServer[S] = ServiceServer(
-            self, srv_type, self.resolve_topic_name(name), handler, _service_qos(qos), concurrency
+        return self._supervisor.create_service(
+            srv_type, name, handler, qos=qos, concurrency=concurrency
         )
-        self._endpoints.append(server)
-        return server
 
     def create_client(
         self, srv_type: type[S], name: str, *, qos: QoS | int | None = None
     ) -> Client[S]:
         """A client of ``name``: ``await client.call(request, timeout=...)``."""
-        self._require_running()
-        client: Client[S] = Client(self, srv_type, self.resolve_topic_name(name), _service_qos(qos))
-        self._endpoints.append(client)
-        return client
+        return self._supervisor.create_client(srv_type, name, qos=qos)
+
+    def create_action_server(
+        self, action_type: Any, name: str, execute: Callable[..., Any], **options: Any
+    ) -> ActionServer:
+        """Serve an action: ``accept=``, ``cancel=``, ``policy=`` (a ``GoalPolicy`` or
+        ``"parallel"``, ``"queue"``, ``"reject_while_busy"``, ``"preempt"``),
+        ``result_timeout=``, ``cancel_grace=``."""
+        from aiorobo.actions._server import ActionServer
+
+        self._supervisor.require_running()
+        return ActionServer(self._supervisor, action_type, name, execute, **options)
+
+    def create_action_client(self, action_type: Any, name: str) -> ActionClient:
+        """A client of an action: ``async with client.send_goal(goal) as handle: ...``."""
+        from aiorobo.actions._client import ActionClient
+
+        self._supervisor.require_running()
+        return ActionClient(self._supervisor, action_type, name)
 
     def remote_parameters(self, node_name: str) -> RemoteParameters:
         """The parameters of another node (``"/robot1/talker"``) through its parameter
@@ -346,10 +388,14 @@ class Node:
 
     def create_timer(self, period: float, callback: Callable[[], Any]) -> Timer:
         """Call ``callback`` (sync or async) every ``period`` seconds on the node's clock."""
-        self._require_running()
-        timer = Timer(self, period, callback, getattr(callback, "__qualname__", "timer"))
-        self._timers.append(timer)
-        self._spawn_handler(timer.run, timer.name)
+        self._supervisor.require_running()
+        timer = self._new_timer(period, callback, getattr(callback, "__qualname__", "timer"))
+        self._supervisor.spawn(timer.run, timer.name)
+        return timer
+
+    def _new_timer(self, period: float, callback: Callable[[], Any], name: str) -> Timer:
+        timer = Timer(self, period, callback, name)
+        self._supervisor.on_close(timer.cancel)
         return timer
 
     def activity_gate(self) -> anyio.Event | None:
@@ -386,8 +432,6 @@ class Node:
 
     def set_parameter(self, name: str, value: Any) -> None:
         """Set a parameter; raises ParameterError with the reason when it is rejected."""
-        from aiorobo._errors import ParameterError
-
         result = self.parameters.set(name, value)
         if not result.successful:
             reason = result.reason
@@ -398,20 +442,18 @@ class Node:
     # -- lifecycle ---------------------------------------------------------------------------
 
     async def __aenter__(self) -> Node:
-        if self._state != "new":
+        if self._supervisor.state != "new":
             raise AioroboError(f"node {self.fqn} was already started; a node runs once")
-        context = self._explicit_context or default_context()
-        await context._attach(self)
+        context = self._requested_context or default_context()
+        await context.attach(self)
         self._context = context
-        self._task_group = anyio.create_task_group()
-        await self._task_group.__aenter__()
-        self._state = "running"
-        self.context.transport.add_node(self._node_info(), id(self))
+        await self._supervisor.open(context)
+        context.transport.add_node(self._node_info(), id(self))
         try:
             if self._use_sim_time:
                 self._start_sim_time()
             self._stop_duplicate_warnings = self.graph.add_listener(DuplicateWarnings(self).check)
-            self.builtin_services.start()
+            self.builtin_services.start(self.parameters)
             starters = [self._realize(d) for d in self._declarations]
         except BaseException as exc:
             await self._shutdown(type(exc), exc, exc.__traceback__)
@@ -424,120 +466,31 @@ class Node:
         return await self._shutdown(exc_type, exc, tb)
 
     async def _shutdown(self, exc_type: Any, exc: Any, tb: Any) -> bool | None:
-        task_group, self._task_group = self._task_group, None
-        if task_group is None:
+        supervisor = self._supervisor
+        if not supervisor.has_tasks:
             return None
-        released = self._state == "closed"  # closed from outside the block already
-        self._state = "closing" if not released else "closed"
-        self._cancel_handlers()
-        watchdog = self._start_watchdog()
+        released = supervisor.state == "closed"  # closed from outside the block already
+        if not released:
+            supervisor.state = "closing"
         try:
-            await task_group.__aexit__(exc_type, exc, tb)
-        except BaseExceptionGroup as group:
-            failures = [
-                e for e in group.exceptions if not isinstance(e, anyio.get_cancelled_exc_class())
-            ]
-            if len(failures) == 1:
-                raise failures[0] from None
-            raise
+            await supervisor.close(exc_type, exc, tb)
         finally:
-            watchdog.cancel()
             if not released:
-                self._release()
-                if self._context is not None:
-                    await self._context._detach(self)
+                await self._release()
         return None
 
-    def _cancel_handlers(self) -> None:
-        """Cancel every handler task (each runs in a scope of its own, so that the body of
-        ``async with node:`` is never cancelled by closing the node)."""
-        self._cancelling = True
-        for scope in list(self._handler_scopes):
-            scope.cancel()
-
-    def _release(self) -> None:
+    async def _release(self) -> None:
+        """Withdraw every endpoint, leave the graph and the context."""
         self._stop_duplicate_warnings()
-        for endpoint in list(self._endpoints):
-            endpoint.close()
-        for timer in self._timers:
-            timer.cancel()
+        self._supervisor.release()
         if self._context is not None:
             self._context.transport.remove_node(self._node_info(), id(self))
-        self._state = "closed"
-
-    def _start_watchdog(self) -> anyio.CancelScope:
-        """After the grace period, name the handlers that did not stop (a deadline on the
-        event loop, outside the node's task group). Under :func:`aiorobo.run` the process then
-        exits with status :data:`EXIT_STUCK`, so that a script always ends within the grace
-        period; elsewhere (tests, notebooks) the node keeps waiting for them."""
-        scope = anyio.CancelScope()
-        running = self._running_handlers
-        logger = self.logger
-        grace = self.grace_period
-        fqn = self.fqn
-        exit_when_stuck = self._exit_when_stuck
-
-        async def watch() -> None:
-            with scope:
-                await anyio.sleep(grace)
-                if running:
-                    logger.error(
-                        "node %s: handler(s) %s did not stop within the %.1f s grace period",
-                        fqn,
-                        ", ".join(sorted(running.values())),
-                        grace,
-                    )
-                    if exit_when_stuck:
-                        for handler in logging.getLogger().handlers + logger.handlers:
-                            handler.flush()
-                        sys.stderr.flush()
-                        os._exit(EXIT_STUCK)
-
-        backend = sniffio.current_async_library()
-        if backend == "asyncio":
-            asyncio.get_running_loop().create_task(watch())
-        else:  # trio: a system task outlives nothing it should not
-            import trio
-
-            trio.lowlevel.spawn_system_task(watch)
-        return scope
-
-    def _apply_ros_args(self, ros_args: RosArgs) -> None:
-        """Apply command-line arguments given to :func:`aiorobo.run` (before the node starts):
-        remaps, ``__node``/``__ns``, and parameter overrides (which also update parameters
-        already declared)."""
-        if self._state != "new":
-            raise AioroboError(f"node {self.fqn} already started; arguments come too late")
-        old = self._ros_args
-        combined = dataclasses.replace(
-            old,
-            remaps=old.remaps + ros_args.remaps,
-            parameters=old.parameters + ros_args.parameters,
-            params_files=old.params_files + ros_args.params_files,
-        )
-        self._ros_args = combined
-        self._name, self._namespace = combined.resolve_node(self._base_name, self._base_namespace)
-        self.logger = node_logger(self.fqn)
-        overrides = combined.parameter_overrides(self.fqn)
-        overrides.update(self._explicit_overrides)
-        for name, value in overrides.items():
-            if self.parameters.has(name):
-                self.set_parameter(name, value)
-            else:
-                self.parameters._overrides[name] = value
-        if self.parameters.has("use_sim_time"):
-            self._use_sim_time = bool(self.parameters.get("use_sim_time"))
+        self._supervisor.state = "closed"
+        if self._context is not None:
+            await self._context.detach(self)
 
     def _node_info(self) -> NodeInfo:
         return NodeInfo(self._name, self._namespace)
-
-    def _require_running(self) -> None:
-        if self._state != "running":
-            raise ClosedError(self._not_running_message())
-
-    def _forget(self, endpoint: Endpoint) -> None:
-        if endpoint in self._endpoints:
-            self._endpoints.remove(endpoint)
 
     async def start(self) -> Node:
         """Start the node in the background (asyncio only: for notebooks and REPLs).
@@ -577,45 +530,11 @@ class Node:
             task, self._host_task = self._host_task, None
             await asyncio.shield(task) if not task.done() else None
             return
-        if self._state == "running" and self._task_group is not None:
+        if self.running and self._supervisor.has_tasks:
             # closed from outside its `async with` block: cancel the handlers and withdraw
             # everything now; the block's exit waits for the handlers
-            self._cancel_handlers()
-            self._release()
-            if self._context is not None:
-                await self._context._detach(self)
-
-    # -- tasks -------------------------------------------------------------------------------
-
-    def _spawn_handler(self, fn: Callable[[], Awaitable[Any]], name: str) -> None:
-        assert self._task_group is not None
-        self._task_group.start_soon(self._guard, fn, name, name=f"{self.fqn}:{name}")
-
-    def _spawn_monitor(self, coro: Coroutine[Any, Any, None], name: str) -> None:
-        async def run() -> None:
-            await coro
-
-        if self._task_group is None:
-            coro.close()
-            return
-        self._spawn_handler(run, name)
-
-    async def _guard(self, fn: Callable[[], Awaitable[Any]], name: str) -> None:
-        key = id(fn) ^ id(name)
-        self._running_handlers[key] = name
-        with anyio.CancelScope() as scope:
-            if self._cancelling:  # the node closed before this task started: run its cleanup
-                scope.cancel()
-            self._handler_scopes.add(scope)
-            try:
-                await fn()
-            except Exception:
-                if self.on_error == "raise":
-                    raise
-                self.logger.exception("handler %s of node %s failed", name, self.fqn)
-            finally:
-                self._handler_scopes.discard(scope)
-                self._running_handlers.pop(key, None)
+            self._supervisor.cancel_handlers()
+            await self._release()
 
     def _start_sim_time(self) -> None:
         """Follow ``/clock``: the node's clock becomes a ManualClock set by each message."""
@@ -629,39 +548,10 @@ class Node:
             async for msg in sub:
                 clock.set_ns(msg.clock.sec * NS + msg.clock.nanosec, allow_backwards=True)
 
-        self._spawn_handler(follow, "use_sim_time /clock")
+        self._supervisor.spawn(follow, "use_sim_time /clock")
 
     def __repr__(self) -> str:
-        return f"<Node {self.fqn} {self._state}>"
-
-    # -- actions -----------------------------------------------------------------------------
-
-    def action(self, action_type: Any, name: str, **options: Any) -> Callable[[F], F]:
-        """Decorate an async generator ``execute(goal)`` (yields Feedback, then one Result) to
-        serve the action ``name`` (options as for :meth:`create_action_server`)."""
-        return self._declare("action", (action_type, name, options))
-
-    def create_action_server(
-        self, action_type: Any, name: str, execute: Callable[..., Any], **options: Any
-    ) -> ActionServer:
-        """Serve an action: ``accept=``, ``cancel=``, ``policy=`` (a ``GoalPolicy`` or
-        ``"parallel"``, ``"queue"``, ``"reject_while_busy"``, ``"preempt"``),
-        ``result_timeout=``, ``cancel_grace=``."""
-        from aiorobo.actions._server import ActionServer
-
-        self._require_running()
-        return ActionServer(self, action_type, name, execute, **options)
-
-    def create_action_client(self, action_type: Any, name: str) -> ActionClient:
-        """A client of an action: ``async with client.send_goal(goal) as handle: ...``."""
-        from aiorobo.actions._client import ActionClient
-
-        self._require_running()
-        return ActionClient(self, action_type, name)
-
-
-def _service_qos(qos: QoS | int | None) -> QoS:
-    return QoS.services_default() if qos is None else as_qos(qos)
+        return f"<Node {self.fqn} {self._supervisor.state}>"
 
 
 async def _publish_from(fn: Callable[..., Any], pub: Publisher[Any]) -> None:

@@ -6,13 +6,20 @@ copy in process); lifespan, deadline and liveliness QoS are applied on the node'
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Generic, TypeVar
+from typing import Any, Generic, TypeVar
 
 import anyio
 import anyio.lowlevel
 
 from aiorobo._channel import CHECKPOINT_EVERY, Channel, DirectLink
-from aiorobo._endpoint import Endpoint, now_function, type_name_of, wait_until, watch_period
+from aiorobo._endpoint import (
+    Endpoint,
+    EndpointOwner,
+    now_function,
+    type_name_of,
+    wait_until,
+    watch_period,
+)
 from aiorobo._errors import WouldBlock
 from aiorobo._message import _SealedPrivate
 from aiorobo.qos import Liveliness, QoS
@@ -25,9 +32,6 @@ from aiorobo.transport._base import (
 )
 from aiorobo.transport._graph import EndpointKind
 
-if TYPE_CHECKING:
-    from aiorobo._node import Node
-
 __all__ = ["Publisher"]
 
 M = TypeVar("M")
@@ -39,9 +43,9 @@ class Publisher(Endpoint, Generic[M]):
 
     kind = EndpointKind.PUBLISHER
 
-    def __init__(self, node: Node, msg_type: type[M], name: str, qos: QoS) -> None:
-        super().__init__(node, msg_type, name, qos, type_name_of(msg_type))
-        self._now_ns = now_function(node.context.clock)
+    def __init__(self, owner: EndpointOwner, msg_type: type[M], name: str, qos: QoS) -> None:
+        super().__init__(owner, msg_type, name, qos, type_name_of(msg_type))
+        self._now_ns = now_function(owner.clock)
         self._origin = Origin(self.gid, round(qos.lifespan * NS) if qos.lifespan else 0)
         #: the class publish() accepts without further checks; None once closed or while not
         #: alive (MANUAL_BY_TOPIC), so that the hot path needs a single check
@@ -52,16 +56,16 @@ class Publisher(Endpoint, Generic[M]):
         self.last_publish_ns = self._now_ns()
         #: the one channel samples go to unchanged (an in-process link's only peer), else None
         self._direct: Channel[Sample] | None = None
-        self._link: PublisherLink = node.context.transport.create_publisher(self._spec())
+        self._link: PublisherLink = owner.transport.create_publisher(self._spec())
         if isinstance(self._link, DirectLink):
             self._link.on_direct_change = self._direct_changed
             self._direct_changed()
         self._adopt_wire_gid(self._link)
         self._origin = Origin(self.gid, self._origin.lifespan_ns)
         if qos.deadline is not None:
-            node._spawn_monitor(self._watch_deadline(), f"deadline of publisher {name}")
+            owner.spawn_monitor(self._watch_deadline(), f"deadline of publisher {name}")
         if qos.liveliness is Liveliness.MANUAL_BY_TOPIC and qos.liveliness_lease_duration:
-            node._spawn_monitor(self._watch_lease(), f"liveliness of publisher {name}")
+            owner.spawn_monitor(self._watch_lease(), f"liveliness of publisher {name}")
 
     def _direct_changed(self) -> None:
         link = self._link
@@ -178,7 +182,7 @@ class Publisher(Endpoint, Generic[M]):
             self._accepts = None
             self._link.close()
             self._close_events()
-            self.node._forget(self)
+            self.owner.forget(self)
 
     def __repr__(self) -> str:
         return f"<Publisher {self.topic} [{self.info.type_name}] {self.qos!r}>"

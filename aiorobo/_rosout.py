@@ -13,15 +13,13 @@ import logging
 import threading
 from typing import TYPE_CHECKING, Any
 
-from aiorobo._publisher import Publisher
 from aiorobo.qos import Durability, QoS
 
 if TYPE_CHECKING:
-    from collections.abc import Callable
+    from aiorobo._publisher import Publisher
+    from aiorobo._supervisor import Supervisor
 
-    from aiorobo._node import Node
-
-__all__ = ["ROSOUT_QOS", "RosoutHandler", "owned_publisher", "ros_level", "start_rosout"]
+__all__ = ["ROSOUT_QOS", "RosoutHandler", "ros_level", "start_rosout"]
 
 NS = 1_000_000_000
 #: The QoS rcl gives ``/rosout``.
@@ -80,47 +78,22 @@ class RosoutHandler(logging.Handler):
             self._busy = False
 
 
-class _OwnedPublisher(Publisher[Any]):
-    """A publisher that runs a cleanup when it closes (with its node, at the latest)."""
-
-    cleanup: Callable[[], None] | None = None
-
-    def close(self) -> None:
-        if not self.closed:
-            super().close()
-            if self.cleanup is not None:
-                self.cleanup()
-
-
-def owned_publisher(
-    node: Node, msg_type: Any, topic: str, qos: QoS, cleanup: Callable[[], None]
-) -> Publisher[Any]:
-    """A publisher of ``node`` that calls ``cleanup()`` once when it is closed (explicitly or
-    by its node closing), even if the node closes before any of its tasks ran."""
-    node._require_running()
-    publisher = _OwnedPublisher(node, msg_type, node.resolve_topic_name(topic), qos)
-    publisher.cleanup = cleanup
-    node._endpoints.append(publisher)
-    return publisher
-
-
-def start_rosout(node: Node) -> None:
-    """Publish ``node.logger`` on ``/rosout`` while the node runs, and serve its logger-level
-    services."""
+def start_rosout(node: Supervisor) -> None:
+    """Publish the node's logger on ``/rosout`` while the node runs, and serve its
+    logger-level services."""
     from interfaces.rcl_interfaces.msg import Log
 
     logger = node.logger
-    publisher = owned_publisher(
-        node, Log, "/rosout", ROSOUT_QOS, lambda: logger.removeHandler(handler)
-    )
+    publisher = node.create_publisher(Log, "/rosout", ROSOUT_QOS)
     handler = RosoutHandler(publisher)
+    publisher.add_close_callback(lambda: logger.removeHandler(handler))
     if logger.level == logging.NOTSET:
         logger.setLevel(logging.INFO)  # ROS's default severity
     logger.addHandler(handler)
     _serve_logger_levels(node)
 
 
-def _serve_logger_levels(node: Node) -> None:
+def _serve_logger_levels(node: Supervisor) -> None:
     from interfaces.rcl_interfaces.msg import LoggerLevel, SetLoggerLevelsResult
     from interfaces.rcl_interfaces.srv import GetLoggerLevels, SetLoggerLevels
 

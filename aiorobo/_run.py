@@ -12,8 +12,8 @@ from typing import TYPE_CHECKING, Any
 
 import anyio
 
-from aiorobo._args import parse_ros_args
 from aiorobo._errors import LoopRunningError
+from aiorobo.args import parse_ros_args
 
 if TYPE_CHECKING:
     from aiorobo._context import Context
@@ -36,8 +36,8 @@ async def run_async(
         if context is not None:
             await stack.enter_async_context(context)
         for node in nodes:
-            if context is not None and node._explicit_context is None:
-                node._explicit_context = context
+            if context is not None and node.requested_context is None:
+                node.bind(context)
             await stack.enter_async_context(node)
         with anyio.move_on_after(duration):
             if handle_signals:
@@ -109,9 +109,9 @@ def run(
     ros_args = parse_ros_args(argv)
     if ros_args.remaps or ros_args.parameters or ros_args.params_files:
         for node in nodes:
-            node._apply_ros_args(ros_args)
+            node.apply_args(ros_args)
     for node in nodes:
-        node._exit_when_stuck = True
+        node.exit_when_stuck = True
     _log_to_console(ros_args.log_level)
     anyio.run(
         lambda: run_async(*nodes, context=context, duration=duration),

@@ -14,11 +14,11 @@ import contextlib
 import inspect
 from collections import deque
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any, Generic, TypeVar
+from typing import Any, Generic, TypeVar
 
 import anyio
 
-from aiorobo._endpoint import Endpoint, type_name_of
+from aiorobo._endpoint import Endpoint, EndpointOwner, type_name_of
 from aiorobo._errors import ServiceTimeout, ServiceUnavailable
 from aiorobo._message import Message
 from aiorobo.qos import QoS
@@ -32,9 +32,6 @@ from aiorobo.transport._base import (
     ServiceLink,
 )
 from aiorobo.transport._graph import EndpointKind
-
-if TYPE_CHECKING:
-    from aiorobo._node import Node
 
 __all__ = ["DEFAULT_CONCURRENCY", "Client", "ServiceServer"]
 
@@ -89,7 +86,7 @@ class ServiceServer(Endpoint, Generic[S]):
 
     def __init__(
         self,
-        node: Node,
+        owner: EndpointOwner,
         srv_type: type[S],
         name: str,
         handler: ServiceHandler,
@@ -99,7 +96,7 @@ class ServiceServer(Endpoint, Generic[S]):
         _check_service_type(srv_type)
         if isinstance(concurrency, bool) or not isinstance(concurrency, int) or concurrency < 1:
             raise ValueError(f"concurrency must be an int >= 1, not {concurrency!r}")
-        super().__init__(node, srv_type, name, qos, type_name_of(srv_type))
+        super().__init__(owner, srv_type, name, qos, type_name_of(srv_type))
         self.handler = handler
         self.concurrency = concurrency
         self.response_type: type[Message] = srv_type.Response  # type: ignore[attr-defined]
@@ -110,9 +107,7 @@ class ServiceServer(Endpoint, Generic[S]):
         self._idle: list[_Idle] = []
         self._workers = 0
         self._running: dict[IncomingRequest, anyio.CancelScope] = {}
-        self._link: ServiceLink = node.context.transport.create_service(
-            self._spec(), self._on_request
-        )
+        self._link: ServiceLink = owner.transport.create_service(self._spec(), self._on_request)
 
     @property
     def service_name(self) -> str:
@@ -132,7 +127,7 @@ class ServiceServer(Endpoint, Generic[S]):
             idle.event.set()
         elif self._workers < self.concurrency:
             self._workers += 1
-            self.node._spawn_monitor(self._work(request), f"service {self.service_name}")
+            self.owner.spawn_monitor(self._work(request), f"service {self.service_name}")
         elif len(self._queue) < self.qos.depth:
             self._queue.append(request)
         else:
@@ -169,7 +164,7 @@ class ServiceServer(Endpoint, Generic[S]):
             reason = f"the server of {self.service_name} is shutting down"
             if current is not None:
                 current.reject(reason)
-            if self.node._state != "running":
+            if not self.owner.running:
                 while self._queue:
                     self._queue.popleft().reject(reason)
             raise
@@ -189,7 +184,7 @@ class ServiceServer(Endpoint, Generic[S]):
                     result = await result
             except Exception as exc:
                 self.failed += 1
-                self.node.logger.error(
+                self.owner.logger.error(
                     "service %s: handler %s raised %s: %s",
                     self.service_name,
                     getattr(self.handler, "__qualname__", "?"),
@@ -239,7 +234,7 @@ class ServiceServer(Endpoint, Generic[S]):
         self._link.close()
         for idle in self._idle:
             idle.event.set()  # its request is None: the worker ends
-        self.node._forget(self)
+        self.owner.forget(self)
 
     def __repr__(self) -> str:
         return f"<ServiceServer {self.service_name} [{self.info.type_name}]>"
@@ -250,14 +245,14 @@ class Client(Endpoint, Generic[S]):
 
     kind = EndpointKind.CLIENT
 
-    def __init__(self, node: Node, srv_type: type[S], name: str, qos: QoS) -> None:
+    def __init__(self, owner: EndpointOwner, srv_type: type[S], name: str, qos: QoS) -> None:
         _check_service_type(srv_type)
-        super().__init__(node, srv_type, name, qos, type_name_of(srv_type))
+        super().__init__(owner, srv_type, name, qos, type_name_of(srv_type))
         self.request_type: type[Message] = srv_type.Request  # type: ignore[attr-defined]
         self._seq = 0
         self._server_event: anyio.Event | None = None
         self._noticed = False  # "waiting for a server" was logged
-        self._link: ClientLink = node.context.transport.create_client(self._spec())
+        self._link: ClientLink = owner.transport.create_client(self._spec())
 
     @property
     def service_name(self) -> str:
@@ -291,7 +286,7 @@ class Client(Endpoint, Generic[S]):
             return
         if not self._noticed:
             self._noticed = True
-            self.node.logger.info("waiting for a server on %s", self.service_name)
+            self.owner.logger.info("waiting for a server on %s", self.service_name)
         await self._wait_for_server()
 
     def _matched_changed(self, event: EndpointEvent) -> None:
@@ -300,7 +295,7 @@ class Client(Endpoint, Generic[S]):
             self._server_event = None
 
     def _log_incompatible(self, event: IncompatibleQoS | IncompatibleType) -> None:
-        self.node.logger.warning(
+        self.owner.logger.warning(
             "client of %s found a server of node %s with another type (%s); they do not connect",
             self.service_name,
             event.remote.node_fqn,
@@ -356,7 +351,7 @@ class Client(Endpoint, Generic[S]):
             self._close_events()
             if self._server_event is not None:
                 self._server_event.set()
-            self.node._forget(self)
+            self.owner.forget(self)
 
     def __repr__(self) -> str:
         return f"<Client {self.service_name} [{self.info.type_name}]>"

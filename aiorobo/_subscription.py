@@ -9,12 +9,19 @@ from __future__ import annotations
 
 from collections.abc import AsyncIterator
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Generic, TypeVar
+from typing import Any, Generic, TypeVar
 
 import anyio
 
 from aiorobo._channel import Channel
-from aiorobo._endpoint import Endpoint, now_function, type_name_of, wait_until, watch_period
+from aiorobo._endpoint import (
+    Endpoint,
+    EndpointOwner,
+    now_function,
+    type_name_of,
+    wait_until,
+    watch_period,
+)
 from aiorobo._errors import ClosedError, WouldBlock
 from aiorobo.qos import QoS
 from aiorobo.transport._base import (
@@ -29,9 +36,6 @@ from aiorobo.transport._base import (
     SubscriptionLink,
 )
 from aiorobo.transport._graph import EndpointInfo, EndpointKind
-
-if TYPE_CHECKING:
-    from aiorobo._node import Node
 
 __all__ = ["GenericSubscription", "RawMessage", "Subscription", "SubscriptionStatistics"]
 
@@ -72,20 +76,20 @@ class Subscription(Endpoint, Generic[M]):
     kind = EndpointKind.SUBSCRIPTION
     _raw = False
 
-    def __init__(self, node: Node, msg_type: Any, name: str, qos: QoS) -> None:
+    def __init__(self, owner: EndpointOwner, msg_type: Any, name: str, qos: QoS) -> None:
         type_name = "" if msg_type is None else type_name_of(msg_type)
-        super().__init__(node, msg_type, name, qos, type_name)
-        self._now_ns = now_function(node.context.clock)
+        super().__init__(owner, msg_type, name, qos, type_name)
+        self._now_ns = now_function(owner.clock)
         self._channel: Channel[Sample] = Channel(qos.depth, keep_all=qos.keep_all)
         self.expired = 0
         self._alive_gids: set[bytes] = set()
         self._not_alive_gids: set[bytes] = set()
-        self._link: SubscriptionLink = node.context.transport.create_subscription(
+        self._link: SubscriptionLink = owner.transport.create_subscription(
             self._spec(), self._channel, raw=self._raw
         )
         self._adopt_wire_gid(self._link)
         if qos.deadline is not None:
-            node._spawn_monitor(self._watch_deadline(), f"deadline of subscription {name}")
+            owner.spawn_monitor(self._watch_deadline(), f"deadline of subscription {name}")
 
     # -- receiving ---------------------------------------------------------------------------
 
@@ -224,7 +228,7 @@ class Subscription(Endpoint, Generic[M]):
             self._link.close()
             self._channel.close()
             self._close_events()
-            self.node._forget(self)
+            self.owner.forget(self)
 
     async def __aenter__(self) -> Subscription[M]:
         return self
@@ -245,10 +249,12 @@ class GenericSubscription(Subscription[RawMessage]):
 
     _raw = True
 
-    def __init__(self, node: Node, name: str, qos: QoS, type_name: str | None = None) -> None:
+    def __init__(
+        self, owner: EndpointOwner, name: str, qos: QoS, type_name: str | None = None
+    ) -> None:
         self._wanted_type = type_name or ""
         self._types: dict[bytes, str] = {}  # before super(): matching already reports events
-        super().__init__(node, None, name, qos)
+        super().__init__(owner, None, name, qos)
 
     def _spec(self) -> EndpointSpec:
         info = self.info

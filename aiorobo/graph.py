@@ -4,7 +4,6 @@ their QoS, waiting for a match, and a stream of changes."""
 from __future__ import annotations
 
 from collections.abc import AsyncIterator, Callable
-from typing import TYPE_CHECKING
 
 import anyio
 
@@ -19,23 +18,18 @@ from aiorobo.transport._graph import (
     NodeInfo,
 )
 
-if TYPE_CHECKING:
-    from aiorobo._node import Node
-
 __all__ = ["EndpointInfo", "EndpointKind", "Graph", "GraphEvent", "GraphEventKind", "NodeInfo"]
 
 _CHANGES_DEPTH = 1000
 
 
 class Graph:
-    """A read-only view of the graph of a node's context (``node.graph``)."""
+    """A read-only view of the graph of a node's context (``node.graph``): ``cache`` is the
+    transport's graph, ``resolve`` expands names as the node does."""
 
-    def __init__(self, cache: GraphCache, node: Node) -> None:
+    def __init__(self, cache: GraphCache, resolve: Callable[[str], str]) -> None:
         self._cache = cache
-        self._node = node
-
-    def _resolve(self, name: str) -> str:
-        return self._node.resolve_topic_name(name)
+        self._resolve = resolve
 
     # -- nodes -------------------------------------------------------------------------------
 

@@ -40,7 +40,7 @@ from aiorobo.actions._common import (
 from aiorobo.actions._fsm import GoalState
 
 if TYPE_CHECKING:
-    from aiorobo._node import Node
+    from aiorobo._supervisor import Supervisor
 
 __all__ = ["ActionClient", "ClientGoalHandle", "SendGoal"]
 
@@ -65,6 +65,11 @@ class ClientGoalHandle:
         self._ended = anyio.Event()
         self._outcome: tuple[GoalState, Any] | BaseException | None = None
         self._fetch_scope = anyio.CancelScope()
+
+    @property
+    def id_text(self) -> str:
+        """The goal id in the usual 8-4-4-4-12 hex form."""
+        return goal_id_text(self.id)
 
     @property
     def status(self) -> GoalState:
@@ -184,11 +189,11 @@ class SendGoal:
 
 
 class ActionClient:
-    """Sends goals to one action (``node.create_action_client``)."""
+    """Sends goals to one action (``owner.create_action_client``)."""
 
     def __init__(
         self,
-        node: Node,
+        owner: Supervisor,
         action_type: Any,
         name: str,
         *,
@@ -197,21 +202,21 @@ class ActionClient:
         from interfaces.action_msgs.msg import GoalStatusArray
         from interfaces.action_msgs.srv import CancelGoal
 
-        self.node = node
+        self.owner = owner
         self.action_type = action_type
-        self.name = node.resolve_topic_name(name)
+        self.name = owner.resolve(name)
         self.cancel_timeout = cancel_timeout
         self._handles: dict[bytes, ClientGoalHandle] = {}
         names = action_endpoints(self.name)
-        self._send_goal = node.create_client(action_type.SendGoal, names["send_goal"])
-        self._cancel_goal = node.create_client(CancelGoal, names["cancel_goal"])
-        self._get_result = node.create_client(action_type.GetResult, names["get_result"])
-        self._feedback = node.create_subscription(
+        self._send_goal = owner.create_client(action_type.SendGoal, names["send_goal"])
+        self._cancel_goal = owner.create_client(CancelGoal, names["cancel_goal"])
+        self._get_result = owner.create_client(action_type.GetResult, names["get_result"])
+        self._feedback = owner.create_subscription(
             action_type.FeedbackMessage, names["feedback"], qos=FEEDBACK_DEPTH
         )
-        self._status = node.create_subscription(GoalStatusArray, names["status"], qos=STATUS_QOS)
-        node._spawn_handler(self._route_feedback, f"action client {self.name} feedback")
-        node._spawn_handler(self._route_status, f"action client {self.name} status")
+        self._status = owner.create_subscription(GoalStatusArray, names["status"], qos=STATUS_QOS)
+        owner.spawn(self._route_feedback, f"action client {self.name} feedback")
+        owner.spawn(self._route_status, f"action client {self.name} status")
 
     async def _route_feedback(self) -> None:
         async for message in self._feedback:
@@ -279,9 +284,9 @@ class ActionClient:
             response = await self._send_goal.call(request, timeout=timeout)
         except BaseException as exc:
             del self._handles[handle.id]
-            if isinstance(exc, anyio.get_cancelled_exc_class()) and self.node.running:
+            if isinstance(exc, anyio.get_cancelled_exc_class()) and self.owner.running:
                 # the server may have accepted it just now: withdraw it in the background
-                self.node._spawn_handler(
+                self.owner.spawn(
                     lambda: self._cancel_orphan(goal_id), f"action client {self.name} cancel"
                 )
             raise
@@ -296,7 +301,7 @@ class ActionClient:
         handle.stamp = response.stamp
         if handle._status is GoalState.UNKNOWN:
             handle._status = GoalState.ACCEPTED
-        self.node._spawn_handler(
+        self.owner.spawn(
             lambda: self._follow(handle),
             f"action client {self.name} goal {goal_id_text(handle.id)}",
         )

@@ -32,10 +32,11 @@ from aiorobo.actions._common import (
     time_msg,
     time_ns,
 )
-from aiorobo.actions._fsm import GoalEvent, GoalState, GoalStateMachine
+from aiorobo.actions._fsm import GoalEvent, GoalState
+from aiorobo.actions._goals import CancelCode, GoalRecord, GoalTable
 
 if TYPE_CHECKING:
-    from aiorobo._node import Node
+    from aiorobo._supervisor import Supervisor
 
 __all__ = ["DEFAULT_CANCEL_GRACE", "DEFAULT_RESULT_TIMEOUT", "ActionServer", "ServerGoal"]
 
@@ -48,24 +49,17 @@ Execute = Callable[[Any], AsyncIterator[Any]]
 Decide = Callable[[Any], Any]
 
 
-class ServerGoal:
-    """One goal as the server sees it: id, request, state, result."""
+class ServerGoal(GoalRecord):
+    """One goal as the server sees it: its table record (id, stamp, state) with the request,
+    the result, and the scope it executes in."""
 
     def __init__(self, goal_id: Any, request: Any, stamp_ns: int) -> None:
+        super().__init__(goal_id_bytes(goal_id), stamp_ns)
         self.uuid = goal_id
-        self.id = goal_id_bytes(goal_id)
         self.request = request
-        self.stamp_ns = stamp_ns
-        self.fsm = GoalStateMachine(goal_id_text(self.id))
         self.result: Any = None
         self.done = anyio.Event()
         self.scope: anyio.CancelScope | None = None
-        self.cancel_requested = False
-
-    @property
-    def state(self) -> GoalState:
-        """The goal's current state."""
-        return self.fsm.state
 
     def info(self) -> Any:
         """The goal's ``action_msgs/msg/GoalInfo``."""
@@ -78,7 +72,7 @@ class ServerGoal:
 
 
 class ActionServer:
-    """Serves one action (``node.create_action_server`` / ``@node.action``).
+    """Serves one action (``owner.create_action_server`` / ``@node.action``).
 
     - ``accept(goal)``: sync or async, returns ``bool`` or ``(bool, reason)``; default: accept;
     - ``cancel(goal)``: sync or async, returns ``bool``; default: accept every cancel request;
@@ -89,7 +83,7 @@ class ActionServer:
 
     def __init__(
         self,
-        node: Node,
+        owner: Supervisor,
         action_type: Any,
         name: str,
         execute: Execute,
@@ -108,9 +102,9 @@ class ActionServer:
         from interfaces.action_msgs.msg import GoalStatusArray
         from interfaces.action_msgs.srv import CancelGoal
 
-        self.node = node
+        self.owner = owner
         self.action_type = action_type
-        self.name = node.resolve_topic_name(name)
+        self.name = owner.resolve(name)
         self.execute = execute
         self.accept = accept
         self.cancel = cancel
@@ -118,24 +112,24 @@ class ActionServer:
         self.result_timeout = result_timeout
         self.cancel_grace = cancel_grace
         self.feedback_dropped = 0
-        self._goals: dict[bytes, ServerGoal] = {}
+        self._table: GoalTable[ServerGoal] = GoalTable(self.policy, result_timeout)
         self._turn = anyio.Lock()  # QUEUE and PREEMPT run one goal at a time
         self._result_type = action_type.Result
         self._feedback_type = action_type.Feedback
         names = action_endpoints(self.name)
-        self._feedback = node.create_publisher(
+        self._feedback = owner.create_publisher(
             action_type.FeedbackMessage, names["feedback"], qos=FEEDBACK_QOS
         )
-        self._status = node.create_publisher(GoalStatusArray, names["status"], qos=STATUS_QOS)
+        self._status = owner.create_publisher(GoalStatusArray, names["status"], qos=STATUS_QOS)
         self._services = [
-            node.create_service(
+            owner.create_service(
                 action_type.SendGoal,
                 names["send_goal"],
                 self._handle_send_goal,
                 concurrency=SERVICE_CONCURRENCY,
             ),
-            node.create_service(CancelGoal, names["cancel_goal"], self._handle_cancel_goal),
-            node.create_service(
+            owner.create_service(CancelGoal, names["cancel_goal"], self._handle_cancel_goal),
+            owner.create_service(
                 action_type.GetResult,
                 names["get_result"],
                 self._handle_get_result,
@@ -148,12 +142,12 @@ class ActionServer:
     @property
     def goals(self) -> list[ServerGoal]:
         """The goals the server knows (active ones and ended ones not yet expired)."""
-        return list(self._goals.values())
+        return self._table.goals
 
     @property
     def busy(self) -> bool:
         """True while some goal is active."""
-        return any(g.state.active for g in self._goals.values())
+        return self._table.busy
 
     def status_array(self) -> Any:
         """The ``action_msgs/msg/GoalStatusArray`` the status topic carries now."""
@@ -161,7 +155,7 @@ class ActionServer:
 
         return GoalStatusArray(
             status_list=[
-                GoalStatus(goal_info=g.info(), status=int(g.state)) for g in self._goals.values()
+                GoalStatus(goal_info=g.info(), status=int(g.state)) for g in self._table.goals
             ]
         )
 
@@ -189,7 +183,7 @@ class ActionServer:
         }[state]
         if result is None or not isinstance(result, self._result_type):
             if result is not None:
-                self.node.logger.error(
+                self.owner.logger.error(
                     "action %s: goal %s ended with a %s instead of a %s; sending an empty result",
                     self.name,
                     goal.fsm.goal,
@@ -200,16 +194,14 @@ class ActionServer:
         goal.result = result
         self._apply(goal, event)
         goal.done.set()
-        if self.node.running:
-            self.node._spawn_handler(
-                lambda: self._expire(goal), f"action {self.name} result of {goal.fsm.goal}"
-            )
+        self._table.end(goal, anyio.current_time())
+        if self.owner.running:
+            self.owner.spawn(self._expire, f"action {self.name} result of {goal.fsm.goal}")
         return True
 
-    async def _expire(self, goal: ServerGoal) -> None:
+    async def _expire(self) -> None:
         await anyio.sleep(self.result_timeout)
-        if self._goals.get(goal.id) is goal:
-            del self._goals[goal.id]
+        if self._table.expire(anyio.current_time()):
             self._publish_status()
 
     # -- send_goal ---------------------------------------------------------------------------
@@ -220,27 +212,23 @@ class ActionServer:
         accepted, reason = await self._decide(request.goal, goal_id)
         if not accepted:
             note_rejection(goal_id, reason)
-            self.node.logger.info(
+            self.owner.logger.info(
                 "action %s rejected goal %s: %s", self.name, goal_id_text(goal_id), reason
             )
             return response_type(accepted=False)
-        goal = ServerGoal(request.goal_id, request.goal, self.node.clock.now_ns())
-        self._goals[goal_id] = goal
-        if self.policy is GoalPolicy.PREEMPT:
-            for other in list(self._goals.values()):
-                if other is not goal and other.state in (GoalState.ACCEPTED, GoalState.EXECUTING):
-                    self._request_cancel(other)
+        if goal_id in self._table:  # the same id arrived again while accept() ran
+            return response_type(accepted=False)
+        goal = ServerGoal(request.goal_id, request.goal, self.owner.ros_clock.now_ns())
+        for preempted in self._table.admit(goal):
+            self._request_cancel(preempted)
         self._publish_status()
-        self.node._spawn_handler(
-            lambda: self._run(goal), f"action {self.name} goal {goal.fsm.goal}"
-        )
+        self.owner.spawn(lambda: self._run(goal), f"action {self.name} goal {goal.fsm.goal}")
         return response_type(accepted=True, stamp=time_msg(goal.stamp_ns))
 
     async def _decide(self, goal: Any, goal_id: bytes) -> tuple[bool, str]:
-        if goal_id in self._goals:
-            return False, "a goal with this id exists already"
-        if self.policy is GoalPolicy.REJECT_WHILE_BUSY and self.busy:
-            return False, "the server is busy with another goal"
+        refusal = self._table.refusal(goal_id)
+        if refusal is not None:
+            return False, refusal
         if self.accept is None:
             return True, ""
         verdict = self.accept(goal)
@@ -253,7 +241,7 @@ class ActionServer:
     # -- running a goal ----------------------------------------------------------------------
 
     async def _run(self, goal: ServerGoal) -> None:
-        serial = self.policy in (GoalPolicy.QUEUE, GoalPolicy.PREEMPT)
+        serial = self._table.serial
         try:
             with anyio.CancelScope() as goal.scope:
                 if goal.cancel_requested:
@@ -282,7 +270,7 @@ class ActionServer:
         except Canceled as exc:
             outcome, result = GoalState.CANCELED, exc.result
         except Exception:
-            self.node.logger.exception(
+            self.owner.logger.exception(
                 "action %s: execute of goal %s raised; the goal is aborted",
                 self.name,
                 goal.fsm.goal,
@@ -291,7 +279,7 @@ class ActionServer:
             with anyio.CancelScope(shield=True):
                 await generator.aclose()
         if not self._end(goal, outcome, result) and outcome is not GoalState.CANCELED:
-            self.node.logger.warning(
+            self.owner.logger.warning(
                 "action %s: goal %s finished after its cancel grace period; its %s result "
                 "was dropped",
                 self.name,
@@ -316,7 +304,7 @@ class ActionServer:
                 self._feedback.publish_nowait(message_type(goal_id=goal.uuid, feedback=item))
             except WouldBlock:
                 self.feedback_dropped += 1
-        self.node.logger.error(
+        self.owner.logger.error(
             "action %s: execute of goal %s ended without yielding a %s; the goal is aborted",
             self.name,
             goal.fsm.goal,
@@ -334,60 +322,38 @@ class ActionServer:
         self._apply(goal, GoalEvent.CANCEL_GOAL)
         if goal.scope is not None:
             goal.scope.cancel()
-        self.node._spawn_handler(
-            lambda: self._grace(goal), f"action {self.name} cancel of {goal.fsm.goal}"
-        )
+        self.owner.spawn(lambda: self._grace(goal), f"action {self.name} cancel of {goal.fsm.goal}")
 
     async def _grace(self, goal: ServerGoal) -> None:
         with anyio.move_on_after(self.cancel_grace):
             await goal.done.wait()
             return
         if self._end(goal, GoalState.CANCELED, None):
-            self.node.logger.warning(
+            self.owner.logger.warning(
                 "action %s: goal %s ignored its cancellation for %.1f s; it is reported CANCELED",
                 self.name,
                 goal.fsm.goal,
                 self.cancel_grace,
             )
 
-    def _cancel_targets(self, info: Any) -> tuple[list[ServerGoal], bool]:
-        """The goals a CancelGoal request names (rcl_action's rules) and whether a named goal
-        id was unknown."""
-        goal_id = goal_id_bytes(info.goal_id)
-        stamp = time_ns(info.stamp)
-        by_id = goal_id != bytes(16)
-        if not by_id and stamp == 0:
-            return list(self._goals.values()), False
-        targets = [g for g in self._goals.values() if stamp and g.stamp_ns <= stamp]
-        unknown = False
-        if by_id:
-            goal = self._goals.get(goal_id)
-            if goal is None:
-                unknown = True
-            elif goal not in targets:
-                targets.insert(0, goal)
-        return targets, unknown
-
     async def _handle_cancel_goal(self, request: Any) -> Any:
         from interfaces.action_msgs.srv import CancelGoal
 
-        targets, unknown = self._cancel_targets(request.goal_info)
+        info = request.goal_info
+        plan = self._table.plan_cancel(goal_id_bytes(info.goal_id), time_ns(info.stamp))
         response = CancelGoal.Response
-        if unknown and not targets:
-            return response(return_code=CancelGoal.Response.ERROR_UNKNOWN_GOAL_ID)
-        active = [g for g in targets if g.state.active]
-        if targets and not active:
-            return response(return_code=CancelGoal.Response.ERROR_GOAL_TERMINATED)
+        if plan.code is not CancelCode.NONE:
+            return response(return_code=int(plan.code))
         canceling: list[ServerGoal] = []
-        for goal in active:
+        for goal in plan.candidates:
             if goal.cancel_requested or await self._cancel_allowed(goal):
                 canceling.append(goal)
-        if active and not canceling:
-            return response(return_code=CancelGoal.Response.ERROR_REJECTED)
+        if plan.candidates and not canceling:
+            return response(return_code=int(CancelCode.REJECTED))
         for goal in canceling:
             self._request_cancel(goal)
         return response(
-            return_code=CancelGoal.Response.ERROR_NONE,
+            return_code=int(CancelCode.NONE),
             goals_canceling=[g.info() for g in canceling],
         )
 
@@ -403,7 +369,7 @@ class ActionServer:
 
     async def _handle_get_result(self, request: Any) -> Any:
         response_type = self.action_type.GetResult.Response
-        goal = self._goals.get(goal_id_bytes(request.goal_id))
+        goal = self._table.get(goal_id_bytes(request.goal_id))
         if goal is None:
             return response_type(status=int(GoalState.UNKNOWN))
         await goal.done.wait()

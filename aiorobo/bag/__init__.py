@@ -19,6 +19,7 @@ from aiorobo.bag._player import PlaybackStatus as PlaybackStatus
 from aiorobo.bag._player import Player as Player
 from aiorobo.bag._player import PlaySummary as PlaySummary
 from aiorobo.bag._player import play as play
+from aiorobo.bag._qos_yaml import adapt_qos as adapt_qos
 from aiorobo.bag._reader import Bag as Bag
 from aiorobo.bag._reader import BagMessage as BagMessage
 from aiorobo.bag._reader import TopicSchema as TopicSchema
@@ -27,6 +28,7 @@ from aiorobo.bag._reader import read_raw as read_raw
 from aiorobo.bag._recorder import Recorder as Recorder
 from aiorobo.bag._recorder import RecordSummary as RecordSummary
 from aiorobo.bag._recorder import record as record
+from aiorobo.bag._recorder import type_definition as type_definition
 from aiorobo.bag._reindex import ReindexReport as ReindexReport
 from aiorobo.bag._reindex import reindex as reindex
 from aiorobo.bag._writer import BagWriter as BagWriter
@@ -47,6 +49,7 @@ __all__ = [
     "ReindexReport",
     "TopicInfo",
     "TopicSchema",
+    "adapt_qos",
     "format_info",
     "info",
     "play",
@@ -54,4 +57,5 @@ __all__ = [
     "read_raw",
     "record",
     "reindex",
+    "type_definition",
 ]

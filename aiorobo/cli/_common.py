@@ -14,7 +14,7 @@ from typing import Any, NoReturn, TypeVar
 import anyio
 import typer
 
-from aiorobo._errors import AioroboError, TransportError
+from aiorobo import AioroboError, TransportError
 
 __all__ = [
     "EXIT_ERROR",
@@ -136,8 +136,7 @@ def _one_line(error: BaseException) -> str:
 @asynccontextmanager
 async def introspection_node(*, transport: str | None = None) -> AsyncIterator[Any]:
     """The CLI's own hidden node (``/_aiorobo_cli_<pid>``), on the introspection transport."""
-    from aiorobo._context import Context
-    from aiorobo._node import Node
+    from aiorobo import Context, Node
 
     name = transport or choice.for_introspection()
     options = choice.options(name)

@@ -10,7 +10,7 @@ interface_app = typer.Typer(help="Interfaces (.msg/.srv/.action): list, package,
 
 
 def _guard(fn: object) -> None:
-    from aiorobo._errors import AioroboError
+    from aiorobo import AioroboError
 
     try:
         fn()  # type: ignore[operator]

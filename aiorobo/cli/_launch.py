@@ -43,9 +43,8 @@ def run(
 
     Example: aiorobo run my_robot.talker:node --ros-args -r chatter:=talk --log-level debug
     """
-    from aiorobo._args import parse_ros_args
-    from aiorobo._context import Context
-    from aiorobo._run import run_async
+    from aiorobo import Context, run_async
+    from aiorobo.args import parse_ros_args
     from aiorobo.tools.node_loader import load_nodes, ros_argv
 
     extra = list(ctx.args)
@@ -95,7 +94,7 @@ def launch(
         - node: my_robot.listener:node
           process: true        # a separate process (use the zenoh transport)
     """
-    from aiorobo._context import Context
+    from aiorobo import Context
     from aiorobo.tools.launch import parse_launch, run_launch
 
     _setup_logging(None)

@@ -82,14 +82,14 @@ def node_info(
 
 
 async def _remote(node: Any, name: str) -> Any:
-    from aiorobo.params._services import RemoteParameters
+    from aiorobo import RemoteParameters
 
     return RemoteParameters(node, _known_node(node, name))
 
 
 def _param_command(fn: Any) -> Any:
     """Run ``fn(node)`` with the CLI node after discovery, mapping service waits to timeouts."""
-    from aiorobo._errors import ServiceTimeout, ServiceUnavailable
+    from aiorobo import ServiceTimeout, ServiceUnavailable
 
     async def main() -> Any:
         async with introspection_node() as node:
@@ -112,7 +112,7 @@ def param_list(
 
     Example: aiorobo param list /talker
     """
-    from aiorobo._errors import ServiceUnavailable
+    from aiorobo import ServiceUnavailable
     from aiorobo.tools.introspection import node_names
 
     async def body(node: Any) -> None:
@@ -163,8 +163,8 @@ def param_set(
 
     Example: aiorobo param set /talker rate 5.0
     """
-    from aiorobo._args import parse_param_value
-    from aiorobo._errors import ParameterError
+    from aiorobo import ParameterError
+    from aiorobo.args import parse_param_value
 
     async def body(node: Any) -> None:
         parsed = parse_param_value(value, name=parameter)

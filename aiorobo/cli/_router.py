@@ -22,6 +22,6 @@ def register(app: typer.Typer) -> None:
 
         Example: aiorobo router --listen tcp/127.0.0.1:7447
         """
-        from aiorobo.transport.zenoh._router import run_router
+        from aiorobo.transport.zenoh.router import run_router
 
         raise typer.Exit(run_router(listen or None, config_file=config))

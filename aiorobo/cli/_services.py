@@ -17,7 +17,7 @@ _TIMEOUT_HELP = "Give up after this many seconds (exit code 1)."
 
 
 def _kind_check(cls: Any, kind: str, type_name: str) -> None:
-    from aiorobo._message import Action, Service
+    from aiorobo import Action, Service
 
     expected = {"srv": Service, "action": Action}[kind]
     if not (isinstance(cls, type) and issubclass(cls, expected)):
@@ -94,7 +94,7 @@ def service_call(
 
     Example: aiorobo service call /add_two_ints example_interfaces/srv/AddTwoInts '{a: 2, b: 3}'
     """
-    from aiorobo._errors import ServiceTimeout, ServiceUnavailable
+    from aiorobo import ServiceTimeout, ServiceUnavailable
     from aiorobo.tools.yaml_messages import message_from_text, message_to_yaml
 
     async def main() -> None:
@@ -205,8 +205,7 @@ def action_send_goal(
 
 async def _send_goal(client: Any, goal: Any, show_feedback: bool, full: bool) -> int:
     """Send, follow and print one goal; a signal cancels it (exit code 1)."""
-    from aiorobo._errors import GoalAborted, GoalCanceled, GoalRejected
-    from aiorobo.actions._common import goal_id_text
+    from aiorobo import GoalAborted, GoalCanceled, GoalRejected
     from aiorobo.cli._common import until_interrupted
     from aiorobo.tools.yaml_messages import message_to_yaml
 
@@ -219,7 +218,7 @@ async def _send_goal(client: Any, goal: Any, show_feedback: bool, full: bool) ->
 
     async def follow() -> None:
         async with client.send_goal(goal) as handle:
-            outcome["id"] = goal_id_text(handle.id)
+            outcome["id"] = handle.id_text
             print(f"Goal accepted with ID: {outcome['id']}\n", flush=True)
             async for message in handle:
                 if show_feedback:

@@ -7,7 +7,7 @@ from typing import Any
 
 import anyio
 
-from aiorobo._errors import InterfaceError
+from aiorobo import InterfaceError
 from aiorobo.cli._common import CliError, CliTimeout, say
 from aiorobo.graph import EndpointInfo
 from aiorobo.qos import Durability, QoS, Reliability
@@ -44,7 +44,7 @@ def resolve(node: Any, name: str) -> str:
 
 def interface(type_name: str) -> Any:
     """The interface class of ``type_name``; one clear CliError when it is unknown."""
-    from aiorobo._registry import get_interface
+    from aiorobo import get_interface
 
     try:
         return get_interface(type_name)

@@ -63,8 +63,7 @@ async def run_stats(
 
 def _local_type(type_name: str) -> Any:
     """The class of ``type_name`` when it is known here (else None: raw bytes are read)."""
-    from aiorobo._errors import InterfaceError
-    from aiorobo._registry import get_interface
+    from aiorobo import InterfaceError, get_interface
 
     try:
         return get_interface(type_name)

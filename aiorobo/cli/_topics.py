@@ -310,7 +310,7 @@ def _run_or_fail(fn: Any) -> Any:
     except CliError as error:
         fail(str(error))
     except Exception as error:
-        from aiorobo._errors import AioroboError
+        from aiorobo import AioroboError
 
         if isinstance(error, AioroboError):
             fail(" ".join(str(error).split()))

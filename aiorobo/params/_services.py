@@ -10,17 +10,17 @@ reads and changes another node's parameters through those services.
 from __future__ import annotations
 
 import builtins
-from collections.abc import Callable, Iterable, Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from collections.abc import Iterable, Mapping, Sequence
+from typing import TYPE_CHECKING, Any, Protocol, TypeVar
 
 from aiorobo._errors import ParameterError, ServiceError
-from aiorobo._rosout import owned_publisher
 from aiorobo.params import (
     FloatingPointRange,
     IntegerRange,
     ParameterDescriptor,
     ParameterEvent,
     ParameterList,
+    ParameterStore,
     ParameterType,
     SetResult,
     normalize_value,
@@ -28,10 +28,11 @@ from aiorobo.params import (
 from aiorobo.qos import QoS
 
 if TYPE_CHECKING:
-    from aiorobo._node import Node
     from aiorobo._service import Client
+    from aiorobo._supervisor import Supervisor
 
 __all__ = [
+    "ClientFactory",
     "RemoteParameters",
     "descriptor_from_msg",
     "descriptor_to_msg",
@@ -39,6 +40,19 @@ __all__ = [
     "start_parameter_services",
     "to_parameter_value",
 ]
+
+S = TypeVar("S")
+
+
+class ClientFactory(Protocol):
+    """What :class:`RemoteParameters` needs: a node (or its supervisor) that creates clients."""
+
+    def create_client(
+        self, srv_type: type[S], name: str, *, qos: QoS | int | None = None
+    ) -> Client[S]:
+        """A client of the service ``name``."""
+        ...
+
 
 #: ParameterType -> the ParameterValue field that holds such a value
 _FIELD = {
@@ -146,13 +160,13 @@ def _set_result(result: SetResult) -> Any:
 # -- the server side ---------------------------------------------------------------------------
 
 
-def start_parameter_services(node: Node) -> None:
-    """Serve the six parameter services of ``node`` and publish its ``/parameter_events``."""
+def start_parameter_services(node: Supervisor, store: ParameterStore) -> None:
+    """Serve the six parameter services of the node of ``node`` (its supervisor) backed by
+    ``store``, and publish its ``/parameter_events``."""
     from interfaces.rcl_interfaces import srv
     from interfaces.rcl_interfaces.msg import ListParametersResult
     from interfaces.rcl_interfaces.msg import ParameterEvent as EventMsg
 
-    store = node.parameters
     base = node.fqn
     qos = QoS.parameters()
 
@@ -207,16 +221,13 @@ def start_parameter_services(node: Node) -> None:
     for name, (srv_type, handler) in handlers.items():
         node.create_service(srv_type, f"{base}/{name}", handler, qos=qos)
 
-    unsubscribe: list[Callable[[], None]] = []
-    events = owned_publisher(
-        node, EventMsg, "/parameter_events", QoS.parameter_events(), lambda: unsubscribe[0]()
-    )
+    events = node.create_publisher(EventMsg, "/parameter_events", QoS.parameter_events())
 
     def publish(event: ParameterEvent) -> None:
         if events.closed:
             return
         msg = EventMsg(
-            stamp=node.clock.now(),
+            stamp=node.ros_clock.now(),
             node=event.node,
             new_parameters=_parameters(event.new),
             changed_parameters=_parameters(event.changed),
@@ -227,7 +238,7 @@ def start_parameter_services(node: Node) -> None:
         except Exception:
             node.logger.debug("could not publish a parameter event", exc_info=True)
 
-    unsubscribe.append(store.subscribe(publish))
+    events.add_close_callback(store.subscribe(publish))
 
 
 # -- the client side ---------------------------------------------------------------------------
@@ -241,7 +252,7 @@ class RemoteParameters:
     (ServiceTimeout, ServiceUnavailable, ServiceError).
     """
 
-    def __init__(self, node: Node, target: str) -> None:
+    def __init__(self, node: ClientFactory, target: str) -> None:
         self.node = node
         self.target = target if target.startswith("/") else f"/{target}"
         self._clients: dict[str, Client[Any]] = {}

@@ -94,6 +94,11 @@ class ParameterStore:
         """The override values this store was given (read-only view)."""
         return dict(self._overrides)
 
+    def add_override(self, name: str, value: object) -> None:
+        """An override for a parameter not declared yet: it wins over the default when the
+        parameter is declared."""
+        self._overrides[name] = value
+
     def declare(
         self,
         name: str,

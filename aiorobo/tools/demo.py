@@ -9,8 +9,7 @@ from collections.abc import Callable
 
 import anyio
 
-from aiorobo._context import Context
-from aiorobo._node import Node
+from aiorobo import Context, Node
 
 __all__ = ["run_demo"]
 

@@ -9,7 +9,7 @@ import json
 from dataclasses import dataclass
 from typing import Any, Literal
 
-from aiorobo._message import Message
+from aiorobo import Message
 from aiorobo.tools.yaml_messages import field_value, message_to_data, to_yaml
 
 __all__ = ["EchoFormat", "EchoFormatter", "flatten"]

@@ -22,15 +22,13 @@ from typing import TYPE_CHECKING, Any
 import anyio
 import anyio.abc
 
-from aiorobo._errors import AioroboError, ClosedError
-from aiorobo.graph import GraphEventKind
-from aiorobo.transport._graph import EndpointKind
+from aiorobo import AioroboError, ClosedError
+from aiorobo.graph import EndpointKind, GraphEventKind
 
 if TYPE_CHECKING:
     from websockets.asyncio.server import Server, ServerConnection
 
-    from aiorobo._node import Node
-    from aiorobo._subscription import GenericSubscription
+    from aiorobo import GenericSubscription, Node
 
 __all__ = ["SUBPROTOCOLS", "FoxgloveBridge", "serve_foxglove"]
 
@@ -150,7 +148,7 @@ class FoxgloveBridge:
                 self._unadvertise(endpoint.name)
 
     def _advertise(self, topic: str) -> None:
-        from aiorobo.bag._recorder import type_definition
+        from aiorobo.bag import type_definition
 
         if topic in self._channels:
             return
@@ -188,7 +186,7 @@ class FoxgloveBridge:
         return next((c for c in self._channels.values() if c.id == channel_id), None)
 
     def _ensure_subscription(self, channel: _Channel) -> None:
-        from aiorobo.bag._qos_yaml import adapt_qos
+        from aiorobo.bag import adapt_qos
 
         if channel.id in self._subscriptions:
             return

@@ -12,10 +12,10 @@ import subprocess
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-from aiorobo._errors import AioroboError
+from aiorobo import AioroboError
 
 if TYPE_CHECKING:
-    from aiorobo._node import Node
+    from aiorobo import Node
 
 __all__ = [
     "FORMATS",

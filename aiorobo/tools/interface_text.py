@@ -6,8 +6,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from aiorobo._errors import InterfaceError
-from aiorobo._registry import get_interface
+from aiorobo import InterfaceError, get_interface
 from aiorobo.codegen import shipped_root
 
 __all__ = ["KINDS", "interface_names", "package_names", "show"]

@@ -16,7 +16,7 @@ from aiorobo.graph import EndpointInfo, EndpointKind
 from aiorobo.tools.graph_render import hidden_name
 
 if TYPE_CHECKING:
-    from aiorobo._node import Node
+    from aiorobo import Node
 
 __all__ = [
     "ACTION_MARK",

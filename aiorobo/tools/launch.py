@@ -45,8 +45,7 @@ import anyio
 import anyio.abc
 import yaml
 
-from aiorobo._context import Context
-from aiorobo._errors import AioroboError
+from aiorobo import AioroboError, Context
 from aiorobo.tools.node_loader import load_nodes, ros_argv
 
 __all__ = [
@@ -269,7 +268,7 @@ async def _run_in_process(
             async with anyio.create_task_group() as group:
                 for node in nodes:
                     node.on_error = entry.on_error  # type: ignore[assignment]
-                    node._explicit_context = context
+                    node.bind(context)
                     group.start_soon(_hold, node)
         except Exception as error:  # a node failed: report it with its name
             reason = _reason(error)

@@ -21,9 +21,8 @@ from typing import Any
 
 import yaml
 
-from aiorobo._args import parse_ros_args
-from aiorobo._errors import AioroboError, LoopRunningError
-from aiorobo._node import Node
+from aiorobo import AioroboError, LoopRunningError, Node
+from aiorobo.args import parse_ros_args
 
 __all__ = ["TargetError", "load_nodes", "ros_argv"]
 
@@ -136,7 +135,7 @@ def load_nodes(target: str, argv: Sequence[str] = (), *, base: Path | None = Non
         raise TargetError(f"{target} gives {len(nodes)} nodes: a node name cannot apply to all")
     for node in nodes:
         _used.add(id(node))
-        node._apply_ros_args(ros_args)
+        node.apply_args(ros_args)
     return nodes
 
 

@@ -5,11 +5,11 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from aiorobo._args import PARAMETERS_KEY, load_parameter_file
+from aiorobo.args import PARAMETERS_KEY, load_parameter_file
 from aiorobo.params import ParameterDescriptor, ParameterType, SetResult
 
 if TYPE_CHECKING:
-    from aiorobo.params._services import RemoteParameters
+    from aiorobo import RemoteParameters
 
 __all__ = ["describe_lines", "dump", "load", "value_line"]
 

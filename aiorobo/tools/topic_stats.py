@@ -20,7 +20,7 @@ import anyio
 from aiorobo.qos import QoS, Reliability
 
 if TYPE_CHECKING:
-    from aiorobo._node import Node
+    from aiorobo import Node
 
 __all__ = [
     "BandwidthMeter",

@@ -18,8 +18,7 @@ import numpy as np
 import pydantic
 import yaml
 
-from aiorobo._errors import AioroboError
-from aiorobo._message import Message
+from aiorobo import AioroboError, Message
 
 __all__ = [
     "ARRAY_LIMIT",

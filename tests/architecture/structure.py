@@ -7,9 +7,9 @@
 - import cycles: strongly connected components of the module import graph, counting every
   import (module level, inside functions, and under ``if TYPE_CHECKING:``);
 - private cross-module accesses: ``obj._name`` where ``obj`` is not ``self``/``cls``/
-  ``super()`` and the accessing module does not define ``_name`` itself (as ``def _name``, a
-  class or module attribute, or ``self._name = ...``), plus ``from aiorobo.x import _name``
-  of a private name from another module;
+  ``super()`` nor a module from outside the package, and the accessing module does not
+  define ``_name`` itself (as ``def _name``, a class or module attribute, or
+  ``self._name = ...``), plus ``from aiorobo.x import _name`` of another module's private name;
 - private-module imports from ``aiorobo.cli`` and ``aiorobo.tools``: imports of an
   ``aiorobo._x`` module (or one below it) outside their own package;
 - the test-to-source line ratio: lines of ``tests/**/*.py`` over lines of the hand-written
@@ -168,16 +168,29 @@ def _is_self(node: ast.expr) -> bool:
     )
 
 
+def _outside_modules(tree: ast.Module) -> set[str]:
+    """Names bound by ``import x`` of modules outside the package (``os._exit`` is theirs)."""
+    return {
+        (alias.asname or alias.name).split(".")[0]
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Import)
+        for alias in node.names
+        if not alias.name.startswith("aiorobo")
+    }
+
+
 def private_accesses(modules: dict[str, Module]) -> list[str]:
     """``module:line name`` for each private access across modules."""
     found: list[str] = []
     for module in modules.values():
         own = _defined_private_names(module.tree)
+        outside = _outside_modules(module.tree)
         for node in ast.walk(module.tree):
             if (
                 isinstance(node, ast.Attribute)
                 and _private(node.attr)
                 and not _is_self(node.value)
+                and not (isinstance(node.value, ast.Name) and node.value.id in outside)
                 and node.attr not in own
             ):
                 found.append(f"{module.name}:{node.lineno} .{node.attr}")

@@ -1,4 +1,4 @@
-"""ROS 2 command-line arguments and YAML parameter files (aiorobo._args)."""
+"""ROS 2 command-line arguments and YAML parameter files (aiorobo.args)."""
 
 from __future__ import annotations
 
@@ -6,7 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from aiorobo._args import (
+from aiorobo._errors import AioroboError, InvalidNameError, ParameterError
+from aiorobo.args import (
     ArgumentError,
     ParameterEntry,
     load_parameter_file,
@@ -18,7 +19,6 @@ from aiorobo._args import (
     parse_ros_args,
     remove_ros_args,
 )
-from aiorobo._errors import AioroboError, InvalidNameError, ParameterError
 from aiorobo.names import RemapRule
 
 

@@ -33,7 +33,7 @@ async def graph_node() -> AsyncIterator[Node]:
     async with Context(transport="memory") as ctx:
         nodes = [sample_nodes.talker(), sample_nodes.listener(), sample_nodes.servers()]
         for node in nodes:
-            node._explicit_context = ctx
+            node.bind(ctx)
         cli_node = Node("_cli", context=ctx, parameter_services=False)
         async with nodes[0], nodes[1], nodes[2], cli_node as cli:
             yield cli

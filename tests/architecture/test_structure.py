@@ -1,0 +1,82 @@
+"""The runtime's structure, checked from its source (see structure.py beside this file): no
+import cycles, no reaching into another module's private names, and a CLI and tools that use
+the public API only."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+import structure  # beside this file (pytest puts the test's folder on the path)
+
+ROOT = Path(__file__).resolve().parents[2]
+#: what the hot paths read of the channel (aiorobo._channel documents these inlined copies)
+#: and of a message's seal; owned by the transport and message layers
+HOT_PATH_NAMES = {"_items", "_limit", "_evicting", "_checkpoint_at", "_last_taken", "_seal"}
+#: the runtime above the transport: endpoints, actions, node, context, tools and CLI
+RUNTIME = (
+    "aiorobo._endpoint",
+    "aiorobo._publisher",
+    "aiorobo._subscription",
+    "aiorobo._service",
+    "aiorobo._supervisor",
+    "aiorobo._node",
+    "aiorobo._timer",
+    "aiorobo._context",
+    "aiorobo._run",
+    "aiorobo._rosout",
+    "aiorobo._builtin_services",
+    "aiorobo.actions",
+    "aiorobo.params",
+    "aiorobo.graph",
+    "aiorobo.blocking",
+    "aiorobo.cli",
+    "aiorobo.tools",
+)
+
+
+@pytest.fixture(scope="module")
+def modules() -> dict[str, structure.Module]:
+    return structure.load(ROOT)
+
+
+def _in(name: str, prefixes: tuple[str, ...]) -> bool:
+    return any(name == p or name.startswith(p + ".") for p in prefixes)
+
+
+def test_no_import_cycle_outside_the_transports(modules: dict[str, structure.Module]) -> None:
+    cycles = structure.cycles(modules)
+    assert [c for c in cycles if not all(m.startswith("aiorobo.transport.") for m in c)] == []
+
+
+def test_the_runtime_touches_no_private_name_of_another_module(
+    modules: dict[str, structure.Module],
+) -> None:
+    found = [
+        access
+        for access in structure.private_accesses(modules)
+        if _in(access.split(":")[0], RUNTIME)
+        and not _in(access.split(":")[0], ("aiorobo.tools.reliability",))
+        and access.rsplit(" ", 1)[-1].lstrip(".") not in HOT_PATH_NAMES
+        and not access.endswith("import _SealedPrivate")
+        and not access.endswith("._aiorobo_flags_bare")  # the CLI's own marker on typer's class
+    ]
+    assert found == []
+
+
+def test_cli_and_tools_import_no_private_module(modules: dict[str, structure.Module]) -> None:
+    found = structure.private_module_imports(modules, ("aiorobo.cli", "aiorobo.tools"))
+    assert [f for f in found if not f.startswith("aiorobo.tools.reliability")] == []
+
+
+def test_the_counter_sees_a_cycle_and_a_private_access(tmp_path: Path) -> None:
+    package = tmp_path / "aiorobo"
+    package.mkdir()
+    (package / "__init__.py").write_text("")
+    (package / "a.py").write_text("from aiorobo import b\n\ndef f(x):\n    return x._hidden\n")
+    (package / "b.py").write_text(
+        "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    from aiorobo import a\n"
+    )
+    modules = structure.load(tmp_path)
+    assert structure.cycles(modules) == [["aiorobo.a", "aiorobo.b"]]
+    assert structure.private_accesses(modules) == ["aiorobo.a:4 ._hidden"]
