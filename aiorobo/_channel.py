@@ -253,12 +253,13 @@ class Channel(Generic[T]):
     # -- consumer side ------------------------------------------------------------------------
 
     def get_nowait(self) -> T:
-        """Take the oldest item; raise ``anyio.WouldBlock`` when empty (ClosedError if closed)."""
+        """Take the oldest item; raise :class:`~aiorobo.WouldBlock` when empty (ClosedError if
+        closed)."""
         items = self._items
         if not items:
             if self._closed:
                 raise ClosedError("the subscription is closed")
-            raise anyio.WouldBlock
+            raise WouldBlock("nothing is waiting in the queue")
         self.taken += 1
         item = self._last_taken = items.popleft()
         if self._room_waiters:

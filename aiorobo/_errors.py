@@ -1,30 +1,87 @@
-"""The aiorobo exception tree: every error the framework raises is an :class:`AioroboError`."""
+"""Every public exception of aiorobo, in one tree rooted at :class:`AioroboError`.
+
+::
+
+    AioroboError
+    ├── InterfaceError (ValueError)        a .msg/.srv/.action text or type name is invalid
+    ├── DecodeError (ValueError)           bytes are not a valid message of the type
+    ├── EncodeError (ValueError)           a message cannot be written as CDR
+    ├── SealedMessageError (AttributeError) a published (read-only) message was mutated
+    ├── InvalidNameError (ValueError)      a name breaks ROS 2's rules
+    ├── QoSError (ValueError)              an invalid profile, or not allowed under it
+    │   └── WouldBlock                     a non-blocking call found no room / no message
+    ├── ParameterError (ValueError)        a parameter cannot be declared, read or set
+    ├── ArgumentError (ValueError)         a ROS command-line argument is malformed
+    ├── TransportError                     the transport failed
+    ├── ClosedError                        the node, endpoint or context is closed
+    ├── LoopRunningError (RuntimeError)    aiorobo.run() called where a loop already runs
+    ├── WaitTimeout (TimeoutError)         a wait ran out (aiorobo.blocking)
+    │   └── ServiceTimeout                 a service call did not finish in time
+    ├── ServiceUnavailable                 no server answers
+    ├── ServiceError                       the remote service handler raised
+    ├── GoalRejected                       the action server rejected the goal
+    ├── GoalAborted                        the goal ended ABORTED (``result``)
+    ├── GoalCanceled                       the goal ended CANCELED (``result``)
+    ├── InvalidTransition (ValueError)     an event the goal state machine does not allow
+    ├── Abort                              raised in an action's execute: end ABORTED
+    ├── Canceled                           raised in an action's execute: end CANCELED
+    ├── BagError                           a bag cannot be written, opened or read
+    ├── LifecycleError                     a managed node could not take a transition
+    │   ├── TransitionFailed               a transition did not succeed (or raise it in a hook)
+    │   ├── InvalidLifecycleTransition (ValueError) not valid from the current state
+    │   └── TransitionInProgress           another transition is still running
+    └── ToolError                          errors of the command-line tools only
+        ├── CliError                       a command fails (one line, exit code 2)
+        ├── CliTimeout                     a command's --timeout ran out (exit code 1)
+        ├── TargetError (ValueError)       a ``module:node`` target gives no nodes
+        ├── LaunchError (ValueError)       a launch file is malformed
+        ├── MessageInputError (ValueError) text does not fit a message type
+        └── GraphvizMissing                SVG/PNG output needs Graphviz's ``dot``
+
+The modules that raise them re-export them under their old names (``aiorobo.codec.
+EncodeError``, ``aiorobo.bag.BagError``, ``aiorobo.args.ArgumentError`` ...).
+"""
 
 from __future__ import annotations
+
+import enum
+from collections.abc import Sequence
 
 __all__ = [
     "Abort",
     "AioroboError",
+    "ArgumentError",
+    "BagError",
     "Canceled",
+    "CliError",
+    "CliTimeout",
     "ClosedError",
     "DecodeError",
+    "EncodeError",
     "GoalAborted",
     "GoalCanceled",
     "GoalRejected",
+    "GraphvizMissing",
     "InterfaceError",
     "InvalidLifecycleTransition",
     "InvalidNameError",
+    "InvalidTransition",
+    "LaunchError",
     "LifecycleError",
     "LoopRunningError",
+    "MessageInputError",
     "ParameterError",
     "QoSError",
     "SealedMessageError",
     "ServiceError",
     "ServiceTimeout",
     "ServiceUnavailable",
+    "TargetError",
+    "ToolError",
     "TransitionFailed",
     "TransitionInProgress",
     "TransportError",
+    "WaitTimeout",
     "WouldBlock",
 ]
 
@@ -59,6 +116,20 @@ class InterfaceError(AioroboError, ValueError):
         super().__init__(f"{where}: {message}" if (path or line is not None) else message)
 
 
+class EncodeError(AioroboError, ValueError):
+    """A message holds a value that cannot be written as CDR (wrong type, out of range, too long).
+
+    Validation on construction normally prevents this; it happens when validation was bypassed.
+    ``field_path`` names the field (``"points[3].x"``).
+    """
+
+    def __init__(self, message: str, *, field_path: str = "") -> None:
+        self.reason = message
+        self.field_path = field_path
+        where = f" field {field_path!r}" if field_path else ""
+        super().__init__(f"cannot serialize{where}: {message}")
+
+
 class DecodeError(AioroboError, ValueError):
     """Bytes could not be decoded as the expected message type.
 
@@ -87,11 +158,16 @@ class QoSError(AioroboError, ValueError):
 
 
 class WouldBlock(QoSError):
-    """A non-blocking operation (``publish_nowait`` under KEEP_ALL) found no room."""
+    """A non-blocking operation found no room (``publish_nowait`` under KEEP_ALL) or nothing
+    to take (``receive_nowait``)."""
 
 
 class ParameterError(AioroboError, ValueError):
     """A parameter could not be declared, read or set; ``reason`` says why."""
+
+
+class ArgumentError(AioroboError, ValueError):
+    """A ROS command-line argument is malformed or unknown."""
 
 
 class TransportError(AioroboError):
@@ -102,7 +178,12 @@ class ClosedError(AioroboError):
     """The node, endpoint or context was already closed."""
 
 
-class ServiceTimeout(AioroboError, TimeoutError):
+class WaitTimeout(AioroboError, TimeoutError):
+    """A wait did not finish within its timeout (a message, feedback or a result in
+    :mod:`aiorobo.blocking`)."""
+
+
+class ServiceTimeout(WaitTimeout):
     """A service call (or a wait for a service) did not finish within its timeout."""
 
 
@@ -165,6 +246,60 @@ class Canceled(AioroboError):
 class LoopRunningError(AioroboError, RuntimeError):
     """:func:`aiorobo.run` was called where an event loop already runs (a Jupyter cell, an
     ``async def``, or a module imported by ``aiorobo run``)."""
+
+
+class InvalidTransition(AioroboError, ValueError):
+    """An event that the goal state machine does not allow in the goal's current state;
+    ``state`` and ``event`` say which, ``allowed`` names the events it would take."""
+
+    def __init__(
+        self, state: enum.Enum, event: enum.Enum, goal: str = "", allowed: Sequence[str] = ()
+    ) -> None:
+        self.state = state
+        self.event = event
+        self.allowed = tuple(allowed)
+        which = f"goal {goal} " if goal else "a goal "
+        hint = f"allowed: {', '.join(allowed)}" if allowed else "it has ended; nothing is allowed"
+        super().__init__(f"{which}in state {state.name} cannot take event {event.name} ({hint})")
+
+
+class BagError(AioroboError):
+    """A bag cannot be written, opened or read (the message says why and what to do)."""
+
+
+class ToolError(AioroboError):
+    """Root of the errors only the command-line tools raise."""
+
+
+class CliError(ToolError):
+    """An error a command reports as one line, exiting with code 2."""
+
+
+class CliTimeout(ToolError):
+    """A wait ran out (``--timeout``): one line, exit code 1."""
+
+
+class TargetError(ToolError, ValueError):
+    """A ``module:node`` target cannot be found or does not give nodes."""
+
+
+class LaunchError(ToolError, ValueError):
+    """A launch file is malformed; the message names the entry and the key."""
+
+
+class MessageInputError(ToolError, ValueError):
+    """Text given for a message does not fit its type; ``field`` and ``reason`` say why."""
+
+    def __init__(self, type_name: str, field: str, reason: str) -> None:
+        self.type_name = type_name
+        self.field = field
+        self.reason = reason
+        where = f"field {field!r}" if field else "the message"
+        super().__init__(f"{type_name}: {where}: {reason}")
+
+
+class GraphvizMissing(ToolError):
+    """SVG/PNG output needs Graphviz's ``dot`` binary, which is not installed."""
 
 
 class LifecycleError(AioroboError):

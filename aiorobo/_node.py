@@ -59,6 +59,7 @@ __all__ = ["DEFAULT_GRACE_PERIOD", "EXIT_STUCK", "Node", "Timer"]
 
 M = TypeVar("M")
 S = TypeVar("S")
+A = TypeVar("A")
 F = TypeVar("F", bound=Callable[..., Any])
 NS = 1_000_000_000
 ErrorPolicy = Literal["log", "raise"]
@@ -372,7 +373,7 @@ class Node:
         self._supervisor.require_running()
         return ActionServer(self._supervisor, action_type, name, execute, **options)
 
-    def create_action_client(self, action_type: Any, name: str) -> ActionClient:
+    def create_action_client(self, action_type: type[A], name: str) -> ActionClient[A]:
         """A client of an action: ``async with client.send_goal(goal) as handle: ...``."""
         from aiorobo.actions._client import ActionClient
 

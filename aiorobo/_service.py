@@ -14,7 +14,7 @@ import contextlib
 import inspect
 from collections import deque
 from collections.abc import Callable
-from typing import Any, Generic, TypeVar
+from typing import Any, Generic, Protocol, TypeVar
 
 import anyio
 
@@ -33,11 +33,32 @@ from aiorobo.transport._base import (
 )
 from aiorobo.transport._graph import EndpointKind
 
-__all__ = ["DEFAULT_CONCURRENCY", "Client", "ServiceServer"]
+__all__ = ["DEFAULT_CONCURRENCY", "Client", "ServiceServer", "ServiceType"]
 
 S = TypeVar("S")
 #: how long a call without a timeout waits for a server before it says so in the log
 WAIT_NOTICE_S = 3.0
+S_co = TypeVar("S_co", covariant=True)
+Rq_co = TypeVar("Rq_co", covariant=True)
+Rs_co = TypeVar("Rs_co", covariant=True)
+Rq = TypeVar("Rq")
+Rs = TypeVar("Rs")
+
+
+class ServiceType(Protocol[Rq_co, Rs_co]):
+    """What the typing of a client reads from a service type (every generated one, such as
+    ``AddTwoInts``): its Request and Response classes."""
+
+    @property
+    def Request(self) -> type[Rq_co]:
+        """The request message class."""
+        ...
+
+    @property
+    def Response(self) -> type[Rs_co]:
+        """The response message class."""
+        ...
+
 
 #: Requests a server handles at once unless ``concurrency=`` says otherwise.
 DEFAULT_CONCURRENCY = 16
@@ -240,12 +261,15 @@ class ServiceServer(Endpoint, Generic[S]):
         return f"<ServiceServer {self.service_name} [{self.info.type_name}]>"
 
 
-class Client(Endpoint, Generic[S]):
-    """Calls one service (``node.create_client``); safe to use from many tasks at once."""
+class Client(Endpoint, Generic[S_co]):
+    """Calls one service (``node.create_client``); safe to use from many tasks at once.
+
+    ``Client[AddTwoInts]`` sends ``AddTwoInts.Request`` and returns ``AddTwoInts.Response``.
+    """
 
     kind = EndpointKind.CLIENT
 
-    def __init__(self, owner: EndpointOwner, srv_type: type[S], name: str, qos: QoS) -> None:
+    def __init__(self, owner: EndpointOwner, srv_type: type[S_co], name: str, qos: QoS) -> None:
         _check_service_type(srv_type)
         super().__init__(owner, srv_type, name, qos, type_name_of(srv_type))
         self.request_type: type[Message] = srv_type.Request  # type: ignore[attr-defined]
@@ -302,7 +326,9 @@ class Client(Endpoint, Generic[S]):
             event.remote.type_name,
         )
 
-    async def call(self, request: Any, timeout: float | None = None) -> Any:
+    async def call(
+        self: Client[ServiceType[Rq, Rs]], request: Rq, timeout: float | None = None
+    ) -> Rs:
         """Send ``request`` and return the server's response.
 
         Waits for a server to appear first (within ``timeout``). Raises
@@ -320,20 +346,22 @@ class Client(Endpoint, Generic[S]):
                 f"not {type(request).__name__}"
             )
         self._check_open()
-        request._seal()
+        request._seal()  # type: ignore[attr-defined]
         self._seq += 1
         seq = self._seq
         link = self._link
         if timeout is None:
             if link.server_count() == 0:
                 await self._wait_for_server_with_notice()
-            return await link.request(request, seq)
+            response: Rs = await link.request(request, seq)
+            return response
         sent = False
         with anyio.move_on_after(timeout):
             if link.server_count() == 0:
                 await self._wait_for_server()
             sent = True
-            return await link.request(request, seq)
+            answer: Rs = await link.request(request, seq)
+            return answer
         if not sent:
             raise ServiceUnavailable(
                 f"no server for service {self.service_name} appeared within {timeout} s"

@@ -11,8 +11,6 @@ from collections.abc import AsyncIterator
 from dataclasses import dataclass
 from typing import Any, Generic, TypeVar
 
-import anyio
-
 from aiorobo._channel import Channel
 from aiorobo._endpoint import (
     Endpoint,
@@ -114,7 +112,7 @@ class Subscription(Endpoint, Generic[M]):
         while True:
             try:
                 sample = self._channel.get_nowait()
-            except anyio.WouldBlock:
+            except WouldBlock:
                 raise WouldBlock(f"no message is waiting on {self.topic}") from None
             if sample[3].lifespan_ns and self._expired(sample):
                 continue

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import yaml
 
-from aiorobo._errors import AioroboError, InvalidNameError, ParameterError
+from aiorobo._errors import ArgumentError, InvalidNameError, ParameterError
 from aiorobo.names import RemapRule, parse_remap, resolve_node, validate_namespace
 from aiorobo.params._values import normalize_value, public_value, validate_parameter_name
 
@@ -70,10 +70,6 @@ _SWITCHES = {
     for what in ("stdout", "rosout", "external-lib")
 }
 _PATTERN_TOKEN = re.compile(r"\*\*?|[A-Za-z_][A-Za-z0-9_]*")
-
-
-class ArgumentError(AioroboError, ValueError):
-    """A ROS command-line argument is malformed or unknown."""
 
 
 class _RosYamlLoader(yaml.SafeLoader):

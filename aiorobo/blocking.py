@@ -8,7 +8,7 @@
         pub = node.create_publisher(String, "chatter")
         pub.publish(String(data="hi"))
         sub = node.create_subscription(String, "chatter")
-        msg = sub.receive(timeout=1.0)                     # TimeoutError if none came
+        msg = sub.receive(timeout=1.0)                     # WaitTimeout if none came
         add = node.create_client(AddTwoInts, "add_two_ints")
         print(add.call(AddTwoInts.Request(a=2, b=3), timeout=1.0).sum)
         fib = node.create_action_client(Fibonacci, "fibonacci")
@@ -35,7 +35,7 @@ from typing import Any, Generic, TypeVar
 import anyio
 from anyio.from_thread import BlockingPortal, start_blocking_portal
 
-from aiorobo._errors import AioroboError, ClosedError
+from aiorobo._errors import AioroboError, ClosedError, WaitTimeout
 from aiorobo._node import Node
 from aiorobo._publisher import Publisher
 from aiorobo._service import Client
@@ -120,7 +120,7 @@ async def _within(timeout: float | None, what: Callable[[], str], fn: Callable[[
         with anyio.fail_after(timeout):
             return await fn()
     except TimeoutError:
-        raise TimeoutError(what()) from None
+        raise WaitTimeout(what()) from None
 
 
 def _seconds(timeout: float | None) -> str:
@@ -250,8 +250,8 @@ class BlockingSubscription(Generic[M]):
         return self.subscription.topic
 
     def receive(self, timeout: float | None = None) -> M:
-        """The next message; TimeoutError ("no message on /chatter within 1.0 s;
-        publishers: 0") if none came within ``timeout`` seconds."""
+        """The next message; :class:`~aiorobo.WaitTimeout` (a TimeoutError: "no message on
+        /chatter within 1.0 s; publishers: 0") if none came within ``timeout`` seconds."""
         sub = self.subscription
 
         def what() -> str:
@@ -302,7 +302,7 @@ class BlockingClient:
 class BlockingGoal:
     """An accepted goal followed from synchronous code."""
 
-    def __init__(self, handle: ClientGoalHandle, runtime: _Runtime) -> None:
+    def __init__(self, handle: ClientGoalHandle[Any, Any], runtime: _Runtime) -> None:
         self.handle = handle
         self._runtime = runtime
 
@@ -350,7 +350,7 @@ _END = object()
 class BlockingActionClient:
     """Sends action goals from synchronous code."""
 
-    def __init__(self, client: ActionClient, runtime: _Runtime) -> None:
+    def __init__(self, client: ActionClient[Any], runtime: _Runtime) -> None:
         self.client = client
         self._runtime = runtime
 
@@ -361,8 +361,8 @@ class BlockingActionClient:
     def send_goal_async(self, goal: Any, timeout: float | None = None) -> BlockingGoal:
         """Send ``goal`` and return its :class:`BlockingGoal` once accepted (GoalRejected)."""
 
-        async def send() -> ClientGoalHandle:
-            handle: ClientGoalHandle = await self.client.send_goal(goal, timeout=timeout)
+        async def send() -> ClientGoalHandle[Any, Any]:
+            handle: ClientGoalHandle[Any, Any] = await self.client.send_goal(goal, timeout=timeout)
             return handle
 
         return BlockingGoal(self._runtime.run(send), self._runtime)

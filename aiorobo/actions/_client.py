@@ -14,7 +14,7 @@ from __future__ import annotations
 import os
 from collections.abc import Generator
 from types import TracebackType
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Generic, Protocol, TypeVar
 
 import anyio
 
@@ -42,7 +42,15 @@ from aiorobo.actions._fsm import GoalState
 if TYPE_CHECKING:
     from aiorobo._supervisor import Supervisor
 
-__all__ = ["ActionClient", "ClientGoalHandle", "SendGoal"]
+__all__ = ["ActionClient", "ActionType", "ClientGoalHandle", "SendGoal"]
+
+A = TypeVar("A", covariant=True)
+G_co = TypeVar("G_co", covariant=True)
+F_co = TypeVar("F_co", covariant=True)
+R_co = TypeVar("R_co", covariant=True)
+G = TypeVar("G")
+F = TypeVar("F")
+R = TypeVar("R")
 
 #: feedback messages kept per goal for a reader that falls behind (older ones are dropped)
 FEEDBACK_DEPTH = 100
@@ -50,20 +58,41 @@ FEEDBACK_DEPTH = 100
 DEFAULT_CANCEL_TIMEOUT = 5.0
 
 
-class ClientGoalHandle:
-    """An accepted goal: ``async for feedback in handle``, ``await handle.result()``,
-    ``handle.status``, ``await handle.cancel()``."""
+class ActionType(Protocol[G_co, F_co, R_co]):
+    """What the typing of an action client reads from an action type (every generated one,
+    such as ``Fibonacci``): its Goal, Feedback and Result classes."""
 
-    def __init__(self, client: ActionClient, goal_id: Any, goal: Any) -> None:
+    @property
+    def Goal(self) -> type[G_co]:
+        """The goal message class."""
+        ...
+
+    @property
+    def Feedback(self) -> type[F_co]:
+        """The feedback message class."""
+        ...
+
+    @property
+    def Result(self) -> type[R_co]:
+        """The result message class."""
+        ...
+
+
+class ClientGoalHandle(Generic[F, R]):
+    """An accepted goal: ``async for feedback in handle``, ``await handle.result()``,
+    ``handle.status``, ``await handle.cancel()`` (typed by the action's Feedback and Result:
+    ``ClientGoalHandle[Fibonacci.Feedback, Fibonacci.Result]``)."""
+
+    def __init__(self, client: ActionClient[Any], goal_id: Any, goal: Any) -> None:
         self.client = client
         self.goal_id = goal_id
         self.id = goal_id_bytes(goal_id)
         self.goal = goal
         self.stamp: Any = None
         self._status = GoalState.UNKNOWN
-        self._feedback: Channel[Any] = Channel(FEEDBACK_DEPTH)
+        self._feedback: Channel[F] = Channel(FEEDBACK_DEPTH)
         self._ended = anyio.Event()
-        self._outcome: tuple[GoalState, Any] | BaseException | None = None
+        self._outcome: tuple[GoalState, R] | BaseException | None = None
         self._fetch_scope = anyio.CancelScope()
 
     @property
@@ -89,7 +118,7 @@ class ClientGoalHandle:
             self.client._drain_feedback()
             self._feedback.close()
 
-    def _finish(self, outcome: tuple[GoalState, Any] | BaseException) -> None:
+    def _finish(self, outcome: tuple[GoalState, R] | BaseException) -> None:
         if self._outcome is None:
             self._outcome = outcome
             if isinstance(outcome, tuple):
@@ -113,10 +142,10 @@ class ClientGoalHandle:
 
     # -- feedback ----------------------------------------------------------------------------
 
-    def __aiter__(self) -> ClientGoalHandle:
+    def __aiter__(self) -> ClientGoalHandle[F, R]:
         return self
 
-    async def __anext__(self) -> Any:
+    async def __anext__(self) -> F:
         try:
             return await self._feedback.get()
         except ClosedError:
@@ -124,7 +153,7 @@ class ClientGoalHandle:
 
     # -- result and cancel -------------------------------------------------------------------
 
-    async def result(self) -> Any:
+    async def result(self) -> R:
         """The goal's Result once it SUCCEEDED; raises GoalAborted or GoalCanceled (their
         ``.result`` holds the result sent), or ServiceUnavailable if the server went away."""
         await self._ended.wait()
@@ -156,20 +185,20 @@ class ClientGoalHandle:
         return f"<ClientGoalHandle {goal_id_text(self.id)} {self._status.name}>"
 
 
-class SendGoal:
+class SendGoal(Generic[F, R]):
     """What ``client.send_goal(goal)`` returns: awaitable, or an ``async with`` block that
     cancels the goal if it has not ended when the block is left."""
 
-    def __init__(self, client: ActionClient, goal: Any, timeout: float | None) -> None:
+    def __init__(self, client: ActionClient[Any], goal: Any, timeout: float | None) -> None:
         self._client = client
         self._goal = goal
         self._timeout = timeout
-        self._handle: ClientGoalHandle | None = None
+        self._handle: ClientGoalHandle[F, R] | None = None
 
-    def __await__(self) -> Generator[Any, None, ClientGoalHandle]:
+    def __await__(self) -> Generator[Any, None, ClientGoalHandle[F, R]]:
         return self._client._send(self._goal, self._timeout).__await__()
 
-    async def __aenter__(self) -> ClientGoalHandle:
+    async def __aenter__(self) -> ClientGoalHandle[F, R]:
         self._handle = await self._client._send(self._goal, self._timeout)
         return self._handle
 
@@ -188,8 +217,10 @@ class SendGoal:
                 await handle._ended.wait()
 
 
-class ActionClient:
-    """Sends goals to one action (``owner.create_action_client``)."""
+class ActionClient(Generic[A]):
+    """Sends goals to one action (``node.create_action_client``); ``ActionClient[Fibonacci]``
+    sends ``Fibonacci.Goal`` and its handles yield ``Fibonacci.Feedback`` and return a
+    ``Fibonacci.Result``."""
 
     def __init__(
         self,
@@ -206,7 +237,7 @@ class ActionClient:
         self.action_type = action_type
         self.name = owner.resolve(name)
         self.cancel_timeout = cancel_timeout
-        self._handles: dict[bytes, ClientGoalHandle] = {}
+        self._handles: dict[bytes, ClientGoalHandle[Any, Any]] = {}
         names = action_endpoints(self.name)
         self._send_goal = owner.create_client(action_type.SendGoal, names["send_goal"])
         self._cancel_goal = owner.create_client(CancelGoal, names["cancel_goal"])
@@ -262,7 +293,9 @@ class ActionClient:
             return True
         return False
 
-    def send_goal(self, goal: Any, *, timeout: float | None = None) -> SendGoal:
+    def send_goal(
+        self: ActionClient[ActionType[G, F, R]], goal: G, *, timeout: float | None = None
+    ) -> SendGoal[F, R]:
         """Send ``goal``: ``async with client.send_goal(goal) as handle`` or
         ``handle = await client.send_goal(goal)``. Raises GoalRejected if the server rejects
         it; ``timeout`` bounds the wait for the server's answer."""
@@ -273,11 +306,11 @@ class ActionClient:
             )
         return SendGoal(self, goal, timeout)
 
-    async def _send(self, goal: Any, timeout: float | None) -> ClientGoalHandle:
+    async def _send(self, goal: Any, timeout: float | None) -> ClientGoalHandle[Any, Any]:
         from interfaces.unique_identifier_msgs.msg import UUID
 
         goal_id = UUID(uuid=os.urandom(16))
-        handle = ClientGoalHandle(self, goal_id, goal)
+        handle: ClientGoalHandle[Any, Any] = ClientGoalHandle(self, goal_id, goal)
         self._handles[handle.id] = handle  # before sending: feedback may come before the reply
         request = self.action_type.SendGoal.Request(goal_id=goal_id, goal=goal)
         try:
@@ -307,7 +340,7 @@ class ActionClient:
         )
         return handle
 
-    async def _follow(self, handle: ClientGoalHandle) -> None:
+    async def _follow(self, handle: ClientGoalHandle[Any, Any]) -> None:
         try:
             await handle._fetch_result()
         finally:

@@ -21,7 +21,7 @@ from __future__ import annotations
 import enum
 from types import MappingProxyType
 
-from aiorobo._errors import AioroboError
+from aiorobo._errors import InvalidTransition
 
 __all__ = [
     "TERMINAL_STATES",
@@ -66,18 +66,6 @@ class GoalEvent(enum.Enum):
     CANCELED = "canceled"
 
 
-class InvalidTransition(AioroboError, ValueError):
-    """An event that the goal state machine does not allow in the goal's current state."""
-
-    def __init__(self, state: GoalState, event: GoalEvent, goal: str = "") -> None:
-        self.state = state
-        self.event = event
-        allowed = sorted(e.name for (s, e) in TRANSITIONS if s is state)
-        which = f"goal {goal} " if goal else "a goal "
-        hint = f"allowed: {', '.join(allowed)}" if allowed else "it has ended; nothing is allowed"
-        super().__init__(f"{which}in state {state.name} cannot take event {event.name} ({hint})")
-
-
 S, E = GoalState, GoalEvent
 
 #: The whole state machine: (state, event) -> next state. Pairs not listed are invalid.
@@ -109,7 +97,8 @@ def transition(state: GoalState, event: GoalEvent, goal: str = "") -> GoalState:
     try:
         return TRANSITIONS[(state, event)]
     except KeyError:
-        raise InvalidTransition(state, event, goal) from None
+        allowed = sorted(e.name for (s, e) in TRANSITIONS if s is state)
+        raise InvalidTransition(state, event, goal, allowed) from None
 
 
 class GoalStateMachine:

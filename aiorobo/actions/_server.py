@@ -72,7 +72,7 @@ class ServerGoal(GoalRecord):
 
 
 class ActionServer:
-    """Serves one action (``owner.create_action_server`` / ``@node.action``).
+    """Serves one action (``node.create_action_server`` / ``@node.action``).
 
     - ``accept(goal)``: sync or async, returns ``bool`` or ``(bool, reason)``; default: accept;
     - ``cancel(goal)``: sync or async, returns ``bool``; default: accept every cancel request;

@@ -1,11 +1,8 @@
-"""Errors of the bag package."""
+"""The bag package's error, :class:`~aiorobo.BagError` (defined with every public error in
+``aiorobo._errors``)."""
 
 from __future__ import annotations
 
-from aiorobo._errors import AioroboError
+from aiorobo._errors import BagError
 
 __all__ = ["BagError"]
-
-
-class BagError(AioroboError):
-    """A bag cannot be written, opened or read (the message says why and what to do)."""

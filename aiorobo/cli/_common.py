@@ -14,7 +14,7 @@ from typing import Any, NoReturn, TypeVar
 import anyio
 import typer
 
-from aiorobo import AioroboError, TransportError
+from aiorobo import AioroboError, CliError, CliTimeout, TransportError
 
 __all__ = [
     "EXIT_ERROR",
@@ -40,14 +40,6 @@ EXIT_TIMEOUT = 1
 _INTROSPECTION_DEFAULT = "zenoh"
 #: how long an introspection command tries to reach the Zenoh router
 ROUTER_TIMEOUT_MS = 2000
-
-
-class CliError(AioroboError):
-    """An error a command reports as one line, exiting with code 2."""
-
-
-class CliTimeout(AioroboError):
-    """A wait ran out (``--timeout``): one line, exit code 1."""
 
 
 @dataclass(slots=True)

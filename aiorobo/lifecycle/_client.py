@@ -99,12 +99,14 @@ class LifecycleClient:
 
     async def state(self, *, timeout: float | None = 5.0) -> State:
         """The node's current state (``~/get_state``)."""
-        response = await self._get.call(self._get.request_type(), timeout=timeout)
+        request: Any = self._get.request_type()
+        response = await self._get.call(request, timeout=timeout)
         return State(response.current_state.id)
 
     async def available_states(self, *, timeout: float | None = 5.0) -> list[State]:
         """Every state the node knows (``~/get_available_states``)."""
-        response = await self._states.call(self._states.request_type(), timeout=timeout)
+        request: Any = self._states.request_type()
+        response = await self._states.call(request, timeout=timeout)
         return [State(s.id) for s in response.available_states]
 
     async def available_transitions(self, *, timeout: float | None = 5.0) -> list[Edge]:

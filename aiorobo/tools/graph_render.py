@@ -12,7 +12,7 @@ import subprocess
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-from aiorobo import AioroboError
+from aiorobo import AioroboError, GraphvizMissing
 
 if TYPE_CHECKING:
     from aiorobo import Node
@@ -31,10 +31,6 @@ __all__ = [
 FORMATS = ("dot", "mermaid", "svg", "png")
 #: topics every node has; left out of the picture unless asked for (as rqt_graph does)
 DEBUG_TOPICS = frozenset({"/rosout", "/parameter_events"})
-
-
-class GraphvizMissing(AioroboError):
-    """SVG/PNG output needs Graphviz's ``dot`` binary, which is not installed."""
 
 
 def hidden_name(name: str) -> bool:

@@ -45,7 +45,7 @@ import anyio
 import anyio.abc
 import yaml
 
-from aiorobo import AioroboError, Context
+from aiorobo import AioroboError, Context, LaunchError
 from aiorobo.tools.node_loader import load_nodes, ros_argv
 
 __all__ = [
@@ -73,10 +73,6 @@ _KEYS = {
 }
 #: how long stopping waits for a child process after SIGINT before killing it
 STOP_GRACE = 5.0
-
-
-class LaunchError(AioroboError, ValueError):
-    """A launch file is malformed; the message names the entry and the key."""
 
 
 @dataclass(frozen=True, slots=True)

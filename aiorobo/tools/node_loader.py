@@ -21,17 +21,13 @@ from typing import Any
 
 import yaml
 
-from aiorobo import AioroboError, LoopRunningError, Node
+from aiorobo import LoopRunningError, Node, TargetError
 from aiorobo.args import parse_ros_args
 
 __all__ = ["TargetError", "load_nodes", "ros_argv"]
 
 _fresh_ids = itertools.count(1)
 _used: set[int] = set()
-
-
-class TargetError(AioroboError, ValueError):
-    """A ``module:node`` target cannot be found or does not give nodes."""
 
 
 def _split(target: str) -> tuple[str, str]:

@@ -18,7 +18,7 @@ import numpy as np
 import pydantic
 import yaml
 
-from aiorobo import AioroboError, Message
+from aiorobo import Message, MessageInputError
 
 __all__ = [
     "ARRAY_LIMIT",
@@ -37,17 +37,6 @@ __all__ = [
 #: arrays longer than this are shortened when printed (unless ``full``)
 ARRAY_LIMIT = 16
 _EDGE = 3
-
-
-class MessageInputError(AioroboError, ValueError):
-    """Text given for a message does not fit its type; ``field`` and ``reason`` say why."""
-
-    def __init__(self, type_name: str, field: str, reason: str) -> None:
-        self.type_name = type_name
-        self.field = field
-        self.reason = reason
-        where = f"field {field!r}" if field else "the message"
-        super().__init__(f"{type_name}: {where}: {reason}")
 
 
 def parse_text(text: str, type_name: str = "message") -> Any:
