@@ -330,6 +330,7 @@ def _service_class(
 ) -> str:
     request, response, event = classes
     cv = _S("ClassVar")
+    alias = _S("TypeAlias")  # type checkers see AddTwoInts.Request as the class itself
     return (
         f"class {name}({_S('Service')}):\n"
         f'    """The ROS 2 service type ``{spec.name}`` (generated)."""\n\n'
@@ -342,15 +343,16 @@ def _service_class(
         f"        {event}.__ros_spec__,\n"
         f"        source={_text_block(spec.source, '        ')},\n"
         f"    )\n\n"
-        f"    Request = {request}\n"
-        f"    Response = {response}\n"
-        f"    Event = {event}\n"
+        f"    Request: {alias} = {request}\n"
+        f"    Response: {alias} = {response}\n"
+        f"    Event: {alias} = {event}\n"
     )
 
 
 def _action_class(name: str, spec: ActionSpec, type_hash: str) -> str:
     n = name
     cv = _S("ClassVar")
+    alias = _S("TypeAlias")
     return (
         f"class {n}({_S('Action')}):\n"
         f'    """The ROS 2 action type ``{spec.name}`` (generated)."""\n\n'
@@ -366,12 +368,12 @@ def _action_class(name: str, spec: ActionSpec, type_hash: str) -> str:
         f"        {n}_FeedbackMessage.__ros_spec__,\n"
         f"        source={_text_block(spec.source, '        ')},\n"
         f"    )\n\n"
-        f"    Goal = {n}_Goal\n"
-        f"    Result = {n}_Result\n"
-        f"    Feedback = {n}_Feedback\n"
-        f"    SendGoal = {n}_SendGoal\n"
-        f"    GetResult = {n}_GetResult\n"
-        f"    FeedbackMessage = {n}_FeedbackMessage\n"
+        f"    Goal: {alias} = {n}_Goal\n"
+        f"    Result: {alias} = {n}_Result\n"
+        f"    Feedback: {alias} = {n}_Feedback\n"
+        f"    SendGoal: {alias} = {n}_SendGoal\n"
+        f"    GetResult: {alias} = {n}_GetResult\n"
+        f"    FeedbackMessage: {alias} = {n}_FeedbackMessage\n"
     )
 
 
@@ -442,6 +444,8 @@ def _header(spec: Spec, r: _Renderer, import_prefix: Callable[[str], str] | None
     if "Annotated" in r.used:
         typing_names.append("Annotated")
     typing_names.append("ClassVar")
+    if isinstance(spec, ServiceSpec | ActionSpec):
+        typing_names.append("TypeAlias")
     lines.append(f"from typing import {', '.join(_imported(n) for n in typing_names)}")
     lines.append("")
     if r.uses_numpy:
