@@ -12,7 +12,7 @@ import shutil
 import subprocess
 from dataclasses import dataclass, field
 
-from aiorobo._errors import AioroboError
+from aiorobo import AioroboError
 from aiorobo.tf import BufferCore
 from aiorobo.tools.graph_render import FORMATS, GraphvizMissing
 
