@@ -75,14 +75,24 @@ class Buffer(BufferCore):
     # -- waiting -----------------------------------------------------------------------------
 
     async def _wait(
-        self, attempt: Callable[[], tuple[Pose7, int]], timeout: float, what: str
+        self,
+        attempt: Callable[[], tuple[Pose7, int]],
+        timeout: float,
+        what: str,
+        first: TransformError | None = None,
     ) -> tuple[Pose7, int]:
-        try:
-            return attempt()
-        except _WAITABLE as error:
-            last: TransformError = error
-        except _Hopeless as hopeless:
-            raise hopeless.error from None
+        """Try ``attempt`` (unless ``first`` is the error it just raised), then again after
+        each insertion until it succeeds or ``timeout`` seconds pass."""
+        last: TransformError
+        if first is not None:
+            last = first
+        else:
+            try:
+                return attempt()
+            except _WAITABLE as error:
+                last = error
+            except _Hopeless as hopeless:
+                raise hopeless.error from None
         if timeout <= 0:
             raise last
         with anyio.move_on_after(timeout):
@@ -106,13 +116,21 @@ class Buffer(BufferCore):
             try:
                 return self.lookup_pose(target, source, time_ns)
             except ExtrapolationError as error:
-                if time_ns and "into the past" in str(error):
-                    latest = self.latest_common_time(target, source)
-                    if latest and time_ns + self.cache_ns < latest:
-                        raise _Hopeless(error) from None
+                if self._hopeless(error, target, source, time_ns):
+                    raise _Hopeless(error) from None
                 raise
 
         return attempt
+
+    def _hopeless(self, error: TransformError, target: str, source: str, time_ns: int) -> bool:
+        """True when no future data can cure ``error``: ``time_ns`` is older than the latest
+        common time minus cache_time (tf2's test)."""
+        if not time_ns or not isinstance(error, ExtrapolationError):
+            return False
+        if "into the past" not in str(error):
+            return False
+        latest = self.latest_common_time(target, source)
+        return bool(latest) and time_ns + self.cache_ns < latest
 
     async def lookup_transform(
         self, target_frame: str, source_frame: str, time: Any = None, timeout: Any = 1.0
@@ -121,11 +139,18 @@ class Buffer(BufferCore):
         ``TransformStamped`` with ``header.frame_id = target_frame``), waiting up to
         ``timeout`` seconds for the data that completes the chain."""
         time_ns = to_ns(time)
-        pose, stamp = await self._wait(
-            self._too_old(target_frame, source_frame, time_ns),
-            timeout_seconds(timeout),
-            f"from [{source_frame}] to [{target_frame}]",
-        )
+        seconds = timeout_seconds(timeout)
+        try:  # the data is usually there: no closure, no wait machinery
+            pose, stamp = self.lookup_pose(target_frame, source_frame, time_ns)
+        except _WAITABLE as error:
+            if self._hopeless(error, target_frame, source_frame, time_ns):
+                raise
+            pose, stamp = await self._wait(
+                self._too_old(target_frame, source_frame, time_ns),
+                seconds,
+                f"from [{source_frame}] to [{target_frame}]",
+                first=error,
+            )
         return transform_stamped(pose, stamp, target_frame, source_frame)
 
     def lookup_transform_core(self, target_frame: str, source_frame: str, time: Any = None) -> Any:

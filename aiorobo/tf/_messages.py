@@ -20,9 +20,7 @@ __all__ = ["pose_of", "stamp_ns", "timeout_seconds", "to_ns", "transform_stamped
 
 _NS = 1_000_000_000
 _HEADER = b"\x00\x01\x00\x00"
-_STAMP = struct.Struct("<iI")
-_POSE = struct.Struct("<7d")
-_frames_cache: dict[tuple[str, str], bytes] = {}
+_layouts: dict[tuple[str, str], tuple[struct.Struct, bytes]] = {}
 
 
 def to_ns(time: Any) -> int:
@@ -32,7 +30,8 @@ def to_ns(time: Any) -> int:
         return 0
     sec = getattr(time, "sec", None)
     if sec is not None:
-        return int(sec) * _NS + int(time.nanosec)
+        ns = sec * _NS + time.nanosec
+        return ns if type(ns) is int else int(ns)
     nanoseconds = getattr(time, "nanoseconds", None)
     if nanoseconds is not None:
         return int(nanoseconds)
@@ -73,31 +72,28 @@ def _string(text: str, offset: int) -> bytes:
     return out + b"\x00" * (-end % 4)
 
 
-def _frames_bytes(frame_id: str, child: str) -> bytes:
-    """The CDR bytes between the stamp and the transform (cached per frame pair)."""
-    key = (frame_id, child)
-    data = _frames_cache.get(key)
-    if data is None:
-        first = _string(frame_id, 8)
-        second = _string(child, 8 + len(first))
-        data = first + second
-        data += b"\x00" * (-(8 + len(data)) % 8)  # doubles align to 8 from the body's start
-        if len(_frames_cache) > 4096:
-            _frames_cache.clear()
-        _frames_cache[key] = data
-    return data
+def _frames_layout(frame_id: str, child: str) -> tuple[struct.Struct, bytes]:
+    """The packer of a whole TransformStamped for one frame pair, and the CDR bytes of the
+    two frame ids (cached per pair): header, stamp, frame ids, then 7 doubles aligned to 8."""
+    first = _string(frame_id, 8)
+    second = _string(child, 8 + len(first))
+    middle = first + second
+    middle += b"\x00" * (-(8 + len(middle)) % 8)  # doubles align to 8 from the body's start
+    layout = struct.Struct(f"<4siI{len(middle)}s7d"), middle
+    if len(_layouts) > 4096:
+        _layouts.clear()
+    _layouts[frame_id, child] = layout
+    return layout
 
 
 def transform_stamped(pose: Pose7, time_ns: int, frame_id: str, child_frame_id: str) -> Any:
     """A sealed ``geometry_msgs/TransformStamped`` of ``pose`` (child in frame) at a time."""
-    sec, nanosec = divmod(time_ns, _NS)
-    data = (
-        _HEADER
-        + _STAMP.pack(sec, nanosec)
-        + (_frames_cache.get((frame_id, child_frame_id)) or _frames_bytes(frame_id, child_frame_id))
-        + _POSE.pack(*pose)
+    packer, middle = _layouts.get((frame_id, child_frame_id)) or _frames_layout(
+        frame_id, child_frame_id
     )
-    return _decode(data, _transform_stamped_class())
+    sec, nanosec = divmod(time_ns, _NS)
+    cls = _TRANSFORM_STAMPED or _transform_stamped_class()
+    return _decode(packer.pack(_HEADER, sec, nanosec, middle, *pose), cls)
 
 
 def _transform_stamped_class() -> Any:

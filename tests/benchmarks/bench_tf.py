@@ -125,10 +125,11 @@ def bench_lookups() -> None:
     def core(q: int) -> None:
         buffer.lookup_pose(target, source, q)
 
-    def message(q: int) -> None:
-        buffer.lookup_transform_core(target, source, Time(sec=q // NS, nanosec=q % NS))
-
     stamps = [Time(sec=q // NS, nanosec=q % NS) for q in queries]
+    by_query = dict(zip(queries, stamps, strict=True))
+
+    def message(q: int) -> None:
+        buffer.lookup_transform_core(target, source, by_query[q])
 
     async def awaited() -> list[int]:
         out = []

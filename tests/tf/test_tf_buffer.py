@@ -271,3 +271,21 @@ def test_lookup_transform_full_travels_through_a_fixed_frame() -> None:
     assert t("base", "laser").transform.translation.x == 0.5
     assert buffer.can_transform_full("base", 2.0, "laser", 1.0, "odom")
     assert not buffer.can_transform_full("base", 2.0, "laser", 0.5, "odom")
+
+
+def test_lookup_results_are_the_same_message_as_a_constructed_one() -> None:
+    """The fast builder (packed CDR, decoded) equals a validated TransformStamped, for frame
+    ids of every length modulo the CDR alignments; the result is sealed."""
+    from aiorobo.tf import transform_stamped
+
+    pose = (1.5, -2.0, 3.25, 0.0, 0.0, math.sqrt(0.5), math.sqrt(0.5))
+    for n in range(10):
+        for m in range(0, 10, 3):
+            parent, child = "p" * n, "c" * m + "é"
+            fast = transform_stamped(pose, 12 * NS + 345, parent, child)
+            slow = stamped(parent, child, 12 * NS + 345, x=1.5, q=pose[3:])
+            slow.transform.translation.y, slow.transform.translation.z = -2.0, 3.25
+            assert fast == slow
+            assert aiorobo.serialize(fast) == aiorobo.serialize(slow)
+    with pytest.raises(aiorobo.SealedMessageError):
+        fast.child_frame_id = "other"
