@@ -181,9 +181,10 @@ class _Renderer:
         if not t.is_primitive:
             return self.class_ref(t.base)
         if t.string_bound is not None:
-            self.helpers.add("bounded_str")
+            helper = "bounded_wstr" if t.base == "wstring" else "bounded_str"
+            self.helpers.add(helper)
             self.used.add("Annotated")
-            return f"{_S('Annotated')}[str, {_S('bounded_str')}({t.string_bound})]"
+            return f"{_S('Annotated')}[str, {_S(helper)}({t.string_bound})]"
         alias = _SCALAR_ALIAS[t.base]
         self.aliases.add(alias)
         return _S(alias)
@@ -197,8 +198,8 @@ class _Renderer:
         if _is_numpy_array(t):
             self.helpers.add("array_default")
             if f.default is not None:
-                values = ", ".join(_literal(v, t.base) for v in f.default)  # type: ignore[attr-defined]
-                factory = f'{_S("array_default")}("{t.base}", ({values},))'
+                values = _value_repr(f.default, t.base)
+                factory = f'{_S("array_default")}("{t.base}", {values})'
             elif t.array is ArrayKind.FIXED:
                 factory = f'{_S("array_default")}("{t.base}", fixed={t.array_size})'
             else:
@@ -319,6 +320,7 @@ class _Renderer:
 
 
 def _value_repr(value: object, base: str) -> str:
+    """A literal of a default or constant: a tuple for arrays (``()`` when empty)."""
     if isinstance(value, tuple):
         inner = ", ".join(_literal(v, base) for v in value)
         return f"({inner},)" if len(value) == 1 else f"({inner})"

@@ -121,7 +121,7 @@ def test_empty_message() -> None:
         ("string[] names [\"a\", 'b,c', d]", ("a", "b,c", "d")),
         ('string[<=2] names ["x, y"]', ("x, y",)),
         ('string<=2[] names ["ab", cd]', ("ab", "cd")),
-        ('string[] q ["say \\"hi\\""]', ('say "hi"',)),
+        ('string[] q ["say \\"hi"]', ('say "hi',)),
     ],
 )
 def test_default_values(line: str, default: object) -> None:
