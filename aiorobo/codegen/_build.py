@@ -8,9 +8,11 @@ import sys
 import types
 from collections.abc import Callable, Iterable, Mapping
 
+from aiorobo import idl
 from aiorobo._errors import InterfaceError
-from aiorobo.codegen._render import RenderedModule, module_name_of, render_module
-from aiorobo.codegen._specs import Spec, hasher, top_level_specs, with_derived
+from aiorobo.codegen._render import RenderedModule, module_name_of, render_module, snake_case
+from aiorobo.codegen._specs import Spec, hasher, parent_name, top_level_specs, with_derived
+from aiorobo.idl._spec import MessageSpec
 
 __all__ = ["build_classes"]
 
@@ -38,6 +40,7 @@ def build_classes(
     """
     given = interfaces if isinstance(interfaces, Mapping) else {s.name: s for s in interfaces}
     specs = with_derived(given)
+    idl.check_acyclic(specs)
     find = resolve or _import_shipped
     lookup = _Lookup(specs, find)
     type_hash = hasher(lookup)
@@ -105,7 +108,7 @@ def _dependency_order(rendered: Mapping[str, tuple[Spec, RenderedModule]]) -> li
             raise InterfaceError(f"recursive message definition involving {name}")
         state[name] = 1
         for dep in sorted(rendered[name][1].external.values()):
-            owner = module_of.get(module_name_of(dep))
+            owner = dep if dep in rendered else module_of.get(module_name_of(dep))
             if owner is not None and owner != name:
                 visit(owner)
         state[name] = 2
@@ -120,6 +123,10 @@ def _exec_module(
     spec: Spec, module: RenderedModule, built: Mapping[str, type], find: Callable[[str], type]
 ) -> dict[str, object]:
     module_name = module_name_of(spec.name, f"{_DYNAMIC_ROOT}.")
+    if isinstance(spec, MessageSpec) and parent_name(spec.name) is not None:
+        # a derived type given alone: its own module, not its service's or action's
+        package, kind, short = spec.name.split("/")
+        module_name = f"{_DYNAMIC_ROOT}.{package}.{kind}._{snake_case(short)}"
     mod = types.ModuleType(module_name, f"runtime classes of {spec.name}")
     namespace = mod.__dict__
     namespace["__builtins__"] = builtins

@@ -7,7 +7,7 @@ from collections.abc import Callable, Mapping
 from aiorobo import idl
 from aiorobo.idl._spec import ActionSpec, MessageSpec, ServiceSpec
 
-__all__ = ["Spec", "hasher", "top_level_specs", "with_derived"]
+__all__ = ["Spec", "hasher", "parent_name", "top_level_specs", "with_derived"]
 
 Spec = MessageSpec | ServiceSpec | ActionSpec
 
@@ -25,13 +25,43 @@ def with_derived(specs: Mapping[str, Spec]) -> dict[str, Spec]:
     return out
 
 
+#: Suffixes of derived type names, outermost first (``_SendGoal`` is the parent of
+#: ``_SendGoal_Request``).
+_DERIVED = (
+    "_Request",
+    "_Response",
+    "_Event",
+    "_FeedbackMessage",
+    "_Goal",
+    "_Result",
+    "_Feedback",
+    "_SendGoal",
+    "_GetResult",
+)
+
+
+def parent_name(name: str) -> str | None:
+    """The service or action a derived type belongs to (``pkg/srv/X_Request`` -> ``pkg/srv/X``,
+    ``pkg/action/F_SendGoal_Request`` -> ``pkg/action/F_SendGoal``); None for .msg types."""
+    package, kind, short = name.split("/")
+    if kind == "msg":
+        return None
+    for suffix in _DERIVED:
+        if short.endswith(suffix):
+            return f"{package}/{kind}/{short[: -len(suffix)]}"
+    return None
+
+
 def top_level_specs(specs: Mapping[str, Spec]) -> list[Spec]:
-    """The specs that have a file of their own (not derived types), sorted by name."""
+    """The specs that get a module of their own, sorted by name: every spec except the types
+    derived from a service or action that is itself in ``specs`` (its module holds them).
+
+    A derived type given alone (``pkg/srv/X_Request`` from a message definition) is top-level.
+    """
     seen: dict[str, Spec] = {}
     for spec in specs.values():
-        derived = isinstance(spec, MessageSpec) and spec.name.split("/")[1] != "msg"
-        derived_service = isinstance(spec, ServiceSpec) and spec.name.split("/")[1] == "action"
-        if not (derived or derived_service):
+        parent = parent_name(spec.name)
+        if parent is None or parent not in specs:
             seen[spec.name] = spec
     return [seen[name] for name in sorted(seen)]
 

@@ -20,12 +20,14 @@ if TYPE_CHECKING:
     from ._hashing import Lookup as Lookup
     from ._hashing import Spec as Spec
     from ._interface_set import InterfaceSet as InterfaceSet
+    from ._interface_set import check_acyclic as check_acyclic
     from ._interface_set import type_description_json as type_description_json
     from ._interface_set import type_hash as type_hash
     from ._loader import load_package as load_package
     from ._loader import load_tree as load_tree
     from ._loader import parse_file as parse_file
     from ._msg_parser import parse_message as parse_message
+    from ._names import reserved_field_name as reserved_field_name
     from ._spec import PRIMITIVE_TYPES as PRIMITIVE_TYPES
     from ._spec import ActionSpec as ActionSpec
     from ._spec import ArrayKind as ArrayKind
@@ -46,12 +48,14 @@ _LAZY: dict[str, str] = {
     "Lookup": "_hashing",
     "Spec": "_hashing",
     "InterfaceSet": "_interface_set",
+    "check_acyclic": "_interface_set",
     "type_description_json": "_interface_set",
     "type_hash": "_interface_set",
     "load_package": "_loader",
     "load_tree": "_loader",
     "parse_file": "_loader",
     "parse_message": "_msg_parser",
+    "reserved_field_name": "_names",
     "PRIMITIVE_TYPES": "_spec",
     "ActionSpec": "_spec",
     "ArrayKind": "_spec",
@@ -84,6 +88,7 @@ __all__ = [
     "MessageSpec",
     "ServiceSpec",
     "Spec",
+    "check_acyclic",
     "concatenate_definition",
     "load_package",
     "load_tree",
@@ -93,6 +98,7 @@ __all__ = [
     "parse_file",
     "parse_message",
     "parse_service",
+    "reserved_field_name",
     "type_description_json",
     "type_hash",
 ]

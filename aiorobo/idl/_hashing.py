@@ -123,13 +123,15 @@ class TypeHasher:
         try:
             spec = self._get(name)
         except InterfaceError:
-            raise
-        except (KeyError, LookupError):
+            if owner is None:
+                raise
+            spec = None
+        except LookupError:
             spec = None
         if spec is None:
             where = ""
             if owner is not None and via is not None:
-                where = f" (field {via.name!r} of {owner.name})"
+                where = f": field {via.name!r} of {owner.name} (no definition given or known)"
             raise InterfaceError(
                 f"unknown type {name}{where}",
                 path=owner.path if owner is not None else None,

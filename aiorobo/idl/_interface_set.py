@@ -10,7 +10,7 @@ from ._hashing import Lookup, Spec, TypeHasher
 from ._names import display_name
 from ._spec import ActionSpec, Field, MessageSpec, ServiceSpec
 
-__all__ = ["InterfaceSet", "type_description_json", "type_hash"]
+__all__ = ["InterfaceSet", "check_acyclic", "type_description_json", "type_hash"]
 
 
 def _parts(spec: Spec) -> Iterator[Spec]:
@@ -136,38 +136,8 @@ class InterfaceSet(Mapping[str, Spec]):
             for f in spec.fields:
                 if not f.type.is_primitive:
                     self._check_field(spec, f)
-        done: set[str] = set()
-        for spec in messages:
-            self._check_cycles(spec, done)
+        check_acyclic(self._specs)
         return self
-
-    def _check_cycles(self, root: MessageSpec, done: set[str]) -> None:
-        if root.name in done:
-            return
-        path: list[tuple[MessageSpec, Iterator[Field]]] = [(root, iter(root.fields))]
-        active = {root.name}
-        while path:
-            spec, fields = path[-1]
-            for f in fields:
-                base = f.type.base
-                if f.type.is_primitive or base in done:
-                    continue
-                if base in active:
-                    raise InterfaceError(
-                        f"{base} contains itself (through field {f.name!r} of {spec.name})",
-                        path=spec.path,
-                        line=f.line or None,
-                        column=f.column or None,
-                    )
-                child = self._specs[base]
-                assert isinstance(child, MessageSpec)
-                path.append((child, iter(child.fields)))
-                active.add(base)
-                break
-            else:
-                path.pop()
-                active.discard(spec.name)
-                done.add(spec.name)
 
     def type_hash(self, name: str) -> str:
         """The RIHS01 hash of a message, service or action name (cached)."""
@@ -176,6 +146,50 @@ class InterfaceSet(Mapping[str, Spec]):
     def type_description_json(self, name: str) -> str:
         """The JSON text the RIHS01 hash of ``name`` is computed from."""
         return self._hasher.description_json(name)
+
+
+def check_acyclic(specs: Mapping[str, Spec]) -> None:
+    """Refuse a message that contains itself, directly or through other messages of ``specs``.
+
+    ROS 2's parser accepts such definitions (``Tree[] children`` inside ``Tree``), but its C
+    and C++ generators cannot build them (a struct cannot hold a sequence of a type still
+    being defined), so no ROS 2 program can exchange one; aiorobo refuses them too, with an
+    InterfaceError at the field that closes the cycle. References to types outside ``specs``
+    are not followed (known types cannot refer back to new ones).
+    """
+    done: set[str] = set()
+    for root in specs.values():
+        if isinstance(root, MessageSpec) and root.name not in done:
+            _check_from(root, specs, done)
+
+
+def _check_from(root: MessageSpec, specs: Mapping[str, Spec], done: set[str]) -> None:
+    path: list[tuple[MessageSpec, Iterator[Field]]] = [(root, iter(root.fields))]
+    active = [root.name]
+    while path:
+        spec, fields = path[-1]
+        for f in fields:
+            base = f.type.base
+            child = specs.get(base)
+            if f.type.is_primitive or base in done or not isinstance(child, MessageSpec):
+                continue
+            if base in active:
+                cycle = " -> ".join(display_name(n) for n in [*active[active.index(base) :], base])
+                raise InterfaceError(
+                    f"recursive message: {cycle} (field {f.name!r} of {display_name(spec.name)});"
+                    " ROS 2's C and C++ generators cannot build a type that contains itself, "
+                    "so no ROS 2 program can exchange it",
+                    path=spec.path,
+                    line=f.line or None,
+                    column=f.column or None,
+                )
+            path.append((child, iter(child.fields)))
+            active.append(base)
+            break
+        else:
+            path.pop()
+            active.pop()
+            done.add(spec.name)
 
 
 def _hasher(lookup: Lookup) -> TypeHasher:

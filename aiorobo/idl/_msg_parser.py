@@ -6,7 +6,12 @@ from collections.abc import Sequence
 
 from aiorobo._errors import InterfaceError
 
-from ._names import is_valid_constant_name, is_valid_field_name, split_canonical
+from ._names import (
+    is_valid_constant_name,
+    is_valid_field_name,
+    reserved_field_name,
+    split_canonical,
+)
 from ._spec import PRIMITIVE_TYPES, Constant, Field, FieldType, MessageSpec
 from ._types import parse_type
 from ._values import ValueTextError, parse_default, parse_primitive
@@ -78,6 +83,9 @@ class _LineParser:
             raise self.error(str(exc), line, type_col + exc.offset) from None
         if not is_valid_field_name(name):
             raise self.error(f"invalid field name {name!r}: {_FIELD_NAME_RULE}", line, name_col)
+        reserved = reserved_field_name(name)
+        if reserved is not None:
+            raise self.error(f"invalid field name: {reserved}", line, name_col)
         self.check_unique(name, "field", line, name_col)
         default: object | None = None
         if default_text:

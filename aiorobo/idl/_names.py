@@ -2,17 +2,20 @@
 
 from __future__ import annotations
 
+import keyword
 import re
 
 from aiorobo._errors import InterfaceError
 
 __all__ = [
     "INTERFACE_KINDS",
+    "PYDANTIC_NAMES",
     "display_name",
     "is_valid_constant_name",
     "is_valid_field_name",
     "is_valid_package_name",
     "is_valid_type_name",
+    "reserved_field_name",
     "split_canonical",
 ]
 
@@ -40,6 +43,45 @@ def is_valid_package_name(name: str) -> bool:
 def is_valid_field_name(name: str) -> bool:
     """True for a valid field name: lowercase, digits, single inner underscores."""
     return _PACKAGE_OR_FIELD.fullmatch(name) is not None
+
+
+#: Public attributes of pydantic's BaseModel that are valid field names (pydantic 2's
+#: deprecated v1 methods); a field of that name would shadow them. ``model_*`` is refused too.
+#: (A test checks that this covers every such attribute of the installed pydantic.)
+PYDANTIC_NAMES = frozenset(
+    {
+        "construct",
+        "copy",
+        "dict",
+        "from_orm",
+        "json",
+        "parse_file",
+        "parse_obj",
+        "parse_raw",
+        "schema",
+        "schema_json",
+        "update_forward_refs",
+        "validate",
+    }
+)
+
+
+def reserved_field_name(name: str) -> str | None:
+    """Why a valid field name cannot be a Python message attribute, or None when it can.
+
+    Python keywords and ``self`` cannot be attributes or arguments (Jazzy's Python generator
+    cannot use them either). Messages are pydantic models: ``model_*`` is the namespace
+    pydantic reserves for its own methods and settings (``model_config``, ``model_dump``...),
+    and the names in :data:`PYDANTIC_NAMES` are methods a field would shadow.
+    """
+    if keyword.iskeyword(name) or name == "self":
+        return f"{name!r} is reserved in Python (a keyword or 'self'); rename the field"
+    if name.startswith("model_") or name in PYDANTIC_NAMES:
+        return (
+            f"{name!r} is reserved by pydantic, which aiorobo messages are built on "
+            "(its 'model_' namespace and BaseModel's methods); rename the field"
+        )
+    return None
 
 
 def is_valid_constant_name(name: str) -> bool:

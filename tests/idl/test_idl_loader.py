@@ -30,16 +30,16 @@ def write(root: Path, relative: str, text: str) -> Path:
 
 def test_shipped_tree_counts(shipped: InterfaceSet) -> None:
     files = [p for p in INTERFACES.rglob("*") if p.suffix in (".msg", ".srv", ".action")]
-    assert len(files) == 215
-    assert len(shipped.messages(derived=False)) == 183
-    assert len(shipped.services(derived=False)) == 29
+    assert len(files) == 221
+    assert len(shipped.messages(derived=False)) == 186
+    assert len(shipped.services(derived=False)) == 32
     assert len(shipped.actions()) == 3
     # every service adds 3 messages, every action 10 messages and 2 services
-    assert len(shipped.messages()) == 183 + 3 * 29 + 10 * 3
-    assert len(shipped.services()) == 29 + 2 * 3
+    assert len(shipped.messages()) == 186 + 3 * 32 + 10 * 3
+    assert len(shipped.services()) == 32 + 2 * 3
     assert len(shipped) == len(shipped.messages()) + len(shipped.services()) + 3
     packages = {name.split("/")[0] for name in shipped}
-    assert len(packages) == 22
+    assert len(packages) == 24
 
 
 def test_lookup_by_every_canonical_name(shipped: InterfaceSet) -> None:
@@ -156,10 +156,10 @@ def test_resolve_rejects_services_used_as_fields_and_cycles() -> None:
     interfaces = InterfaceSet(
         [parse_message("p/Self me\n", "p/msg/Self"), parse_message("int8 x\n", "p/msg/Ok")]
     )
-    with pytest.raises(InterfaceError, match="p/msg/Self contains itself"):
+    with pytest.raises(InterfaceError, match="recursive message: p/Self -> p/Self"):
         interfaces.resolve()
     loop = InterfaceSet([parse_message("B[] b\n", "p/msg/A"), parse_message("A a\n", "p/msg/B")])
-    with pytest.raises(InterfaceError, match="contains itself"):
+    with pytest.raises(InterfaceError, match="recursive message: p/A -> p/B -> p/A"):
         loop.resolve()
 
 
