@@ -1,9 +1,10 @@
 """Field types of generated messages: range-checked scalars, bounded strings and numpy arrays.
 
 Each public name here is either an ``Annotated`` alias (``Int32``, ``Float32``, ``Byte``...) or a
-factory of ``Annotated`` metadata (:func:`array_of`, :func:`bounded_str`). The metadata objects
-carry their own pydantic core schema, so validation stays in pydantic-core wherever it can:
-Python code runs only for numpy input, ``byte`` scalars and float32 values outside the fast path.
+factory of ``Annotated`` metadata (:func:`array_of`, :func:`bounded_str`, :func:`bounded_wstr`).
+The metadata objects carry their own pydantic core schema, so validation stays in pydantic-core
+wherever it can: Python code runs only for numpy input, ``byte`` scalars, float32 values outside
+the fast path and non-ASCII text in bounded strings.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ __all__ = [
     "INT_RANGES",
     "ArrayOf",
     "Bool",
+    "BoundedText",
     "Byte",
     "Char",
     "Float32",
@@ -45,6 +47,7 @@ __all__ = [
     "array_default",
     "array_of",
     "bounded_str",
+    "bounded_wstr",
 ]
 
 #: Largest finite float32 value.
@@ -184,9 +187,55 @@ Float64 = Annotated[float, ScalarOf("float64")]
 Str = Annotated[str, StringConstraints(strict=True)]
 
 
-def bounded_str(bound: int) -> StringConstraints:
-    """Metadata for ``string<=N``: a str of at most ``bound`` characters."""
-    return StringConstraints(strict=True, max_length=bound)
+@dataclass(frozen=True, slots=True)
+class BoundedText:
+    """``Annotated`` metadata for ``string<=N`` / ``wstring<=N``: a str whose size *on the
+    wire* is at most ``bound``, counted as ROS 2's C and C++ code counts it: UTF-8 bytes for
+    ``string`` (``"é"`` is 2), UTF-16 code units for ``wstring`` (``"😀"`` is 2).
+
+    (rclpy counts characters; a C++ node would refuse what that lets through.)
+    """
+
+    bound: int
+    wide: bool = False
+
+    def __get_pydantic_core_schema__(
+        self, source: Any, handler: GetCoreSchemaHandler
+    ) -> core_schema.CoreSchema:
+        # Characters never outnumber bytes or code units: the char bound is a cheap first check.
+        inner = core_schema.str_schema(strict=True, max_length=self.bound)
+        return core_schema.no_info_after_validator_function(_text_bound(self), inner)
+
+
+def _text_bound(meta: BoundedText) -> Callable[[str], str]:
+    bound, wide = meta.bound, meta.wide
+    unit = "UTF-16 code units" if wide else "UTF-8 bytes"
+
+    def validate(value: str) -> str:
+        if value.isascii():
+            return value
+        if wide:
+            size = len(value.encode("utf-16-le", "surrogatepass")) // 2
+        else:
+            size = len(value.encode("utf-8", "surrogatepass"))
+        if size > bound:
+            raise _error(
+                "ros_bound",
+                f"the string is {size} {unit} on the wire; the bound is {bound}",
+            )
+        return value
+
+    return validate
+
+
+def bounded_str(bound: int) -> BoundedText:
+    """Metadata for ``string<=N``: at most ``bound`` UTF-8 bytes."""
+    return BoundedText(bound)
+
+
+def bounded_wstr(bound: int) -> BoundedText:
+    """Metadata for ``wstring<=N``: at most ``bound`` UTF-16 code units."""
+    return BoundedText(bound, wide=True)
 
 
 @dataclass(frozen=True, slots=True)
@@ -293,7 +342,23 @@ def _convert_sequence(
         raise _error("ros_array", f"expected a flat sequence of {dtype} values") from None
     if raw.size == 0:
         return np.empty(0, dtype=dtype)
+    if dtype.kind in "iu" and raw.dtype.kind in "fO" and raw.ndim == 1:
+        # numpy guesses float64 (or object) for ints that no one integer dtype holds, such
+        # as uint64 values on both sides of 2**63: build the array with the field's dtype.
+        return _ints_as(value, dtype, lo, hi)
     return _checked_cast(raw, dtype, lo, hi)
+
+
+def _ints_as(
+    value: list[Any] | tuple[Any, ...], dtype: np.dtype[Any], lo: int, hi: int
+) -> np.ndarray[Any, Any]:
+    if not all(
+        (type(v) is int or isinstance(v, np.integer)) and not isinstance(v, bool) for v in value
+    ):
+        raise _error("ros_array", f"expected integers for a {dtype} array")
+    if not (lo <= min(value) and max(value) <= hi):
+        raise _error("ros_array", f"a value is out of range [{lo}, {hi}] for {dtype}")
+    return np.array(value, dtype=dtype)
 
 
 def _checked_cast(

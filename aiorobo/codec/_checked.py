@@ -16,6 +16,7 @@ from aiorobo._errors import DecodeError
 from aiorobo.idl._spec import ArrayKind
 
 from ._errors import EncodeError
+from ._float32 import float32_bits, float32_from_bits
 from ._plan import FieldPlan, Kind, MessagePlan, Primitive
 
 __all__ = ["CheckedReader", "encode_checked"]
@@ -116,6 +117,8 @@ class CheckedReader:
             return raw == 1
         if prim.name == "byte":
             return bytes(self.buf[at : at + 1])
+        if prim.name == "float32":
+            return float32_from_bits(struct.unpack_from(self.order + "I", self.buf, at)[0])
         value: object = struct.unpack_from(self.order + prim.code, self.buf, at)[0]
         return value
 
@@ -153,8 +156,12 @@ class CheckedReader:
             text = bytes(self.buf[at : at + n - 1]).decode()
         except UnicodeDecodeError as exc:
             raise DecodeError(f"invalid UTF-8: {exc.reason}", field_path=path, offset=at) from None
-        if bound is not None and len(text) > bound:
-            raise DecodeError(f"string exceeds its bound {bound}", field_path=path, offset=at)
+        if bound is not None and n - 1 > bound:
+            raise DecodeError(
+                f"string of {n - 1} UTF-8 bytes exceeds its bound {bound}",
+                field_path=path,
+                offset=at,
+            )
         return text
 
     def wstring(self, bound: int | None, path: str) -> str:
@@ -168,8 +175,12 @@ class CheckedReader:
             text = units.astype("<u2").tobytes().decode("utf-16-le")
         except UnicodeDecodeError as exc:
             raise DecodeError(f"invalid UTF-16: {exc.reason}", field_path=path, offset=at) from None
-        if bound is not None and len(text) > bound:
-            raise DecodeError(f"wstring exceeds its bound {bound}", field_path=path, offset=at)
+        if bound is not None and n > bound:
+            raise DecodeError(
+                f"wstring of {n} UTF-16 code units exceeds its bound {bound}",
+                field_path=path,
+                offset=at,
+            )
         return text
 
     def finish(self) -> None:
@@ -250,17 +261,22 @@ class _Writer:
         elif fld.kind in (Kind.STRING, Kind.WSTRING):
             if not isinstance(value, str):
                 raise EncodeError(f"expected str, got {type(value).__name__}", field_path=path)
-            if fld.string_bound is not None and len(value) > fld.string_bound:
-                raise EncodeError(
-                    f"{len(value)} characters exceed the bound {fld.string_bound}", field_path=path
-                )
+            bound = fld.string_bound
             if fld.kind is Kind.STRING:
                 data = _encode_text(value, "utf-8", path)
+                if bound is not None and len(data) > bound:
+                    raise EncodeError(
+                        f"{len(data)} UTF-8 bytes exceed the bound {bound}", field_path=path
+                    )
                 self.count(len(data) + 1)
                 self.out += data
                 self.out.append(0)
             else:
                 units = np.frombuffer(_encode_text(value, "utf-16-le", path), "<u2")
+                if bound is not None and len(units) > bound:
+                    raise EncodeError(
+                        f"{len(units)} UTF-16 code units exceed the bound {bound}", field_path=path
+                    )
                 self.count(len(units))
                 self.out += units.astype("<u4").tobytes()
         else:
@@ -297,6 +313,8 @@ def _pack_prim(prim: Primitive, value: object, path: str) -> bytes:
     if not ok or isinstance(value, (bool, np.bool_)):
         raise EncodeError(f"expected a number for {prim.name}, got {value!r:.40}", field_path=path)
     number: Any = value
+    if prim.name == "float32" and number != number:
+        return struct.pack("<I", float32_bits(float(number)))
     try:
         return struct.pack("<" + prim.code, float(number) if is_float else int(number))
     except (struct.error, OverflowError):

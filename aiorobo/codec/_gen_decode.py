@@ -55,6 +55,7 @@ class _Dec(Emitter):
         self.view = view  # the input is a memoryview (no .decode on slices)
         self.fmt: list[str] = []
         self.vars: list[str] = []
+        self.float32_vars: list[str] = []
         self.run_k = 0
 
     def off(self, k: int | None = None) -> str:
@@ -93,6 +94,8 @@ class _Dec(Emitter):
         var = self.fresh("v")
         self.fmt.append(code)
         self.vars.append(var)
+        if code == "f":
+            self.float32_vars.append(var)
         self._advance(size)
         return var
 
@@ -101,7 +104,12 @@ class _Dec(Emitter):
             s = self.struct("<" + "".join(self.fmt))
             targets = ", ".join(self.vars)
             self.line(f"{targets}, = {s}.unpack_from(buf, {self.off(self.run_k)})")
-        self.fmt, self.vars = [], []
+        if self.float32_vars:
+            # float -> double conversion quiets a signalling NaN: let the checking reader,
+            # which keeps a float32 NaN's bits, decode such a message.
+            nan = " or ".join(f"{v} != {v}" for v in self.float32_vars)
+            self.line(f"if {nan}: raise Bad")
+        self.fmt, self.vars, self.float32_vars = [], [], []
 
     def sync(self, expr: str | None = None) -> None:
         """Set ``pos`` to the current offset (or to ``expr``)."""
@@ -140,7 +148,8 @@ class _Dec(Emitter):
             w = self.fresh("w")
             self.line(f"{w}, pos = _wstr(buf, {self.off()})")
             self.pos_defined, self.k, self.know = True, 0, Know(4, 0)
-            self._bound(w, fld.string_bound)
+            if fld.string_bound is not None:  # in UTF-16 code units, as the wire counts
+                self.line(f"if len({w}.encode('utf-16-le')) > {2 * fld.string_bound}: raise Bad")
             return w
         assert fld.nested is not None
         return self.message(fld.nested)
@@ -156,11 +165,12 @@ class _Dec(Emitter):
         self.line(f"{p} = {self.off()}")
         self.line(f"{e} = {p} + {n} - 1")
         self.line(f"if buf[{e}]: raise Bad")
+        if bound is not None:  # in UTF-8 bytes (the count includes the NUL)
+            self.line(f"if {n} > {bound + 1}: raise Bad")
         if self.view:
             self.line(f"{s} = _u8(buf[{p}:{e}], None, True)[0]")
         else:
             self.line(f"{s} = buf[{p}:{e}].decode()")
-        self._bound(s, bound)
         self.sync(f"{e} + 1")
         self.know = Know(1, 0)
         return s

@@ -106,6 +106,10 @@ class _Enc(Emitter):
         self.know = Know(size, 0)
 
     def value(self, code: str, size: int, expr: str) -> None:
+        if code == "f":
+            # packing a NaN as float32 quiets a signalling one: the checking encoder keeps
+            # its bits
+            self.line(f"if {expr} != {expr}: raise Slow")
         self.align(size)
         self.fmt.append(code)
         self.args.append(expr)
@@ -187,11 +191,11 @@ class _Enc(Emitter):
         elif fld.kind is Kind.STRING:
             self.string(fld.string_bound, expr)
         elif fld.kind is Kind.WSTRING:
-            if fld.string_bound is not None:
-                self.line(f"if len({expr}) > {fld.string_bound}: raise Slow")
             self.align(4)
             w = self.fresh("w")
             self.line(f"{w} = _wstr({expr})")
+            if fld.string_bound is not None:  # the count of UTF-16 code units
+                self.line(f"if len({w}) > {4 + 4 * fld.string_bound}: raise Slow")
             self.part(w, f"len({w})")
             self.know = Know(4, 0)
         else:
@@ -203,13 +207,10 @@ class _Enc(Emitter):
 
     def string(self, bound: int | None, expr: str) -> None:
         b, n = self.fresh("b"), self.fresh("n")
-        if bound is not None:
-            s = self.fresh("s")
-            self.line(f"{s} = {expr}")
-            self.line(f"if len({s}) > {bound}: raise Slow")
-            expr = s
         self.line(f"{b} = {expr}.encode()")
         self.line(f"{n} = len({b})")
+        if bound is not None:  # in UTF-8 bytes, as the wire counts
+            self.line(f"if {n} > {bound}: raise Slow")
         self.value("I", 4, f"{n} + 1")
         self.part(b, n)
         self.know = Know(1, 0)

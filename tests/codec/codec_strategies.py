@@ -42,7 +42,12 @@ def _scalar(base: str, string_bound: int | None) -> st.SearchStrategy[Any]:
     if base == "float64":
         return st.floats()
     assert base in ("string", "wstring"), base
-    return st.text(max_size=string_bound if string_bound is not None else 12)
+    text = st.text(max_size=string_bound if string_bound is not None else 12)
+    if string_bound is None:
+        return text
+    # bounds count what the wire counts: UTF-8 bytes (string), UTF-16 code units (wstring)
+    encoding, unit = ("utf-8", 1) if base == "string" else ("utf-16-le", 2)
+    return text.filter(lambda s: len(s.encode(encoding, "surrogatepass")) <= unit * string_bound)
 
 
 def _sizes(ftype: FieldType, longest: int = MAX_SEQUENCE) -> tuple[int, int]:
