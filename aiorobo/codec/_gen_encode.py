@@ -54,6 +54,7 @@ class _Enc(Emitter):
         self.dyn_at = 0  # where that pad goes: before ``fmt[dyn_at]``
         self.fmt: list[str] = []
         self.args: list[str] = []
+        self.float32_args: list[str] = []
         #: Names of the parts so far while the code is straight (no loop yet); None after that:
         #: parts then go to the ``parts`` list through ``ap``.
         self.named: list[str] | None = None
@@ -106,16 +107,23 @@ class _Enc(Emitter):
         self.know = Know(size, 0)
 
     def value(self, code: str, size: int, expr: str) -> None:
-        if code == "f":
-            # packing a NaN as float32 quiets a signalling one: the checking encoder keeps
-            # its bits
-            self.line(f"if {expr} != {expr}: raise Slow")
         self.align(size)
+        if code == "f":
+            # Packing a NaN as float32 quiets a signalling one: flush() sends a run holding a
+            # NaN to the checking encoder, which keeps its bits.
+            var = self.fresh("f")
+            self.line(f"{var} = {expr}")
+            self.float32_args.append(var)
+            expr = var
         self.fmt.append(code)
         self.args.append(expr)
         self._advance(size)
 
     def flush(self) -> None:
+        if self.float32_args:
+            nan = " or ".join(f"{v} != {v}" for v in self.float32_args)
+            self.line(f"if {nan}: raise Slow")
+            self.float32_args = []
         fmt = "".join(self.fmt)
         args = ", ".join(self.args)
         head = "xBxx" if self.header else ""
