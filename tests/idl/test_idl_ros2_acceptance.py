@@ -200,3 +200,10 @@ def test_recursive_definition_text_is_refused_with_a_location() -> None:
         aiorobo.interface_from_definition("probe/msg/Tree", "int32 v\nTree[] children\n")
     assert (info.value.line, info.value.column) == (2, 1)
     assert "recursive message" in info.value.reason
+
+
+def test_soft_keywords_and_builtin_names_are_ordinary_fields() -> None:
+    text = "int32 match\nint32 case\nint32 type\nint32 print\nint32 cls\nint32 np\n"
+    cls = build_classes([idl.parse_message(text, "probe/msg/Soft")])["probe/msg/Soft"]
+    msg = cls(match=1, case=2, type=3, print=4, cls=5, np=6)
+    assert aiorobo.deserialize(aiorobo.serialize(msg), cls) == msg and msg.np == 6
