@@ -8,12 +8,17 @@ Every waiting helper waits on the real (wall) clock with a timeout and fails wit
 - :func:`next_message`: the next message of a subscription;
 - :func:`collect_messages`: the next ``count`` messages;
 - :func:`assert_service_answers`: call a service and return its response;
-- :func:`wait_for_publishers` / :func:`wait_for_subscribers`: matching, with a readable failure.
+- :func:`wait_for_publishers` / :func:`wait_for_subscribers`: matching, with a readable failure;
+- :func:`expect`: expectations on a topic (``message``, ``no_message``) or a client
+  (``to_fail_with``) that say what was seen instead;
+- :func:`replay`: a bag played into the test on a :class:`VirtualClock`, deterministically.
 """
 
 from __future__ import annotations
 
 from aiorobo.clock import VirtualClock
+from aiorobo.testing._expect import ClientExpectation, TopicExpectation, expect
+from aiorobo.testing._replay import ReplaySummary, replay
 from aiorobo.testing._waiting import (
     assert_service_answers,
     collect_messages,
@@ -23,10 +28,15 @@ from aiorobo.testing._waiting import (
 )
 
 __all__ = [
+    "ClientExpectation",
+    "ReplaySummary",
+    "TopicExpectation",
     "VirtualClock",
     "assert_service_answers",
     "collect_messages",
+    "expect",
     "next_message",
+    "replay",
     "wait_for_publishers",
     "wait_for_subscribers",
 ]

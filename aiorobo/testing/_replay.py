@@ -1,0 +1,103 @@
+"""Replaying a bag into a test on virtual time.
+
+``await replay(bag, node_or_context, clock=virtual_clock)`` publishes a recorded bag's messages
+at their recorded times on a :class:`~aiorobo.testing.VirtualClock`, and ``/clock`` with the
+bag's time (for nodes with ``use_sim_time``). Between two messages the clock jumps to the next
+recorded time and the tasks woken on the way run (``VirtualClock.advance``), so a 60 s bag goes
+through a pipeline as fast as the pipeline consumes it, and the same bag gives the same outputs
+in the same order on every run.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from aiorobo._context import Context
+from aiorobo.clock import VirtualClock
+from aiorobo.qos import QoS
+
+if TYPE_CHECKING:
+    from aiorobo._node import Node
+
+__all__ = ["ReplaySummary", "replay"]
+
+NS = 1_000_000_000
+
+
+@dataclass
+class ReplaySummary:
+    """What a replay published: messages per topic, and the bag time it covered (ns)."""
+
+    published: dict[str, int] = field(default_factory=dict)
+    start_ns: int = 0
+    end_ns: int = 0
+
+    @property
+    def duration(self) -> float:
+        """Seconds of bag time replayed."""
+        return (self.end_ns - self.start_ns) / NS
+
+
+async def replay(
+    bag: str | Path,
+    target: Node | Context,
+    *,
+    clock: VirtualClock,
+    topics: Iterable[str] | None = None,
+    rate: float = 1.0,
+    publish_clock: bool = True,
+) -> ReplaySummary:
+    """Publish the messages of ``bag`` (a directory or ``.mcap``) at their recorded times on
+    ``clock``, from ``target`` (a running node, or a context in which a ``/bag_replay`` node
+    is started for the replay). ``rate`` > 1 replays faster in virtual time; ``topics`` keeps
+    some topics only. The virtual clock is first moved forward to the bag's start time."""
+    from aiorobo._node import Node
+    from aiorobo.bag import read
+
+    if not rate > 0:
+        raise ValueError(f"rate must be positive, not {rate!r}")
+    if isinstance(target, Context):
+        async with Node("bag_replay", context=target) as node:
+            return await _replay(read(bag, topics), node, clock, rate, publish_clock)
+    return await _replay(read(bag, topics), target, clock, rate, publish_clock)
+
+
+async def _replay(
+    messages: Iterable[tuple[str, Any, int]],
+    node: Node,
+    clock: VirtualClock,
+    rate: float,
+    publish_clock: bool,
+) -> ReplaySummary:
+    from interfaces.builtin_interfaces.msg import Time
+    from interfaces.rosgraph_msgs.msg import Clock as ClockMessage
+
+    summary = ReplaySummary()
+    publishers: dict[str, Any] = {}
+    clock_pub = None
+    if publish_clock:
+        clock_pub = node.create_publisher(ClockMessage, "/clock", QoS.clock())
+    start_virtual = 0
+    for topic, msg, log_time in messages:
+        if not summary.published:
+            summary.start_ns = log_time
+            if clock.now_ns() < log_time:
+                clock.set_ns(log_time)
+            start_virtual = clock.now_ns()
+        due = start_virtual + round((log_time - summary.start_ns) / rate)
+        if due > clock.now_ns():
+            await clock.advance((due - clock.now_ns()) / NS)
+        if clock_pub is not None:
+            sec, nanosec = divmod(log_time, NS)
+            await clock_pub.publish(ClockMessage(clock=Time(sec=sec, nanosec=nanosec)))
+        pub = publishers.get(topic)
+        if pub is None:
+            pub = publishers[topic] = node.create_publisher(type(msg), topic, QoS(depth=1000))
+        await pub.publish(msg)
+        summary.published[topic] = summary.published.get(topic, 0) + 1
+        summary.end_ns = log_time
+    await clock.advance(0)  # let the last messages through
+    return summary

@@ -1,0 +1,100 @@
+"""Replay of a bag on virtual time: every message at its recorded time, /clock driven, and the
+same outputs in the same order on every run, in milliseconds of wall time."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+import aiorobo
+from aiorobo import Context, Node, QoS, Reliability
+from aiorobo.bag import BagWriter
+from aiorobo.testing import VirtualClock, replay
+from interfaces.rosgraph_msgs.msg import Clock as ClockMessage
+from interfaces.sensor_msgs.msg import Imu
+from interfaces.std_msgs.msg import Float64
+
+pytestmark = pytest.mark.anyio
+NS = 1_000_000_000
+START = 1_700_000_100 * NS
+#: /clock as publishers send it (best effort), deep enough to keep every tick
+BEST_EFFORT_1000 = QoS(depth=1000, reliability=Reliability.BEST_EFFORT)
+
+
+def _bag(path: Path, seconds: float = 10.0, hz: float = 100.0) -> Path:
+    writer = BagWriter(path, compression="none")
+    key = writer.add_topic(
+        "/imu",
+        "sensor_msgs/msg/Imu",
+        aiorobo.message_definition(Imu),
+        type_hash=aiorobo.type_hash(Imu),
+    )
+    for n in range(int(seconds * hz)):
+        msg = Imu()
+        msg.linear_acceleration.x = float(n)
+        stamp = START + round(n * NS / hz)
+        msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(stamp, NS)
+        writer.write(key, aiorobo.serialize(msg), stamp)
+    writer.close()
+    return path
+
+
+async def _pipeline_outputs(bag: Path) -> tuple[list[tuple[int, float]], Any, list[int]]:
+    """A two-node pipeline (filter -> monitor) fed by the replay; returns the monitor's
+    (clock time, value) pairs and the replay summary."""
+    clock = VirtualClock()
+    outputs: list[tuple[int, float]] = []
+    clock_stamps: list[int] = []
+    async with (
+        Context(clock=clock) as ctx,
+        Node("filter", context=ctx) as stage,
+        Node("monitor", context=ctx) as monitor,
+    ):
+        imu = stage.create_subscription(Imu, "/imu", qos=1000)
+        out = stage.create_publisher(Float64, "/accel", qos=1000)
+        accel = monitor.create_subscription(Float64, "/accel", qos=1000)
+        sim = monitor.create_subscription(ClockMessage, "/clock", qos=BEST_EFFORT_1000)
+
+        @stage.task()
+        async def filtering() -> None:
+            async for msg in imu:
+                await out.publish(Float64(data=msg.linear_acceleration.x * 2))
+
+        @monitor.task()
+        async def watching() -> None:
+            async for msg in accel:
+                outputs.append((monitor.clock.now_ns(), msg.data))
+
+        @monitor.task()
+        async def following() -> None:
+            async for tick in sim:
+                clock_stamps.append(tick.clock.sec * NS + tick.clock.nanosec)
+
+        summary = await replay(bag, ctx, clock=clock)
+    return outputs, summary, clock_stamps
+
+
+async def test_replay_on_virtual_time_is_complete_timed_and_deterministic(tmp_path: Path) -> None:
+    bag = _bag(tmp_path / "imu")
+    first, summary, stamps = await _pipeline_outputs(bag)
+    second, _, _ = await _pipeline_outputs(bag)
+    assert summary.published == {"/imu": 1000}
+    assert summary.duration == pytest.approx(9.99)
+    assert [v for _, v in first] == [2.0 * n for n in range(1000)]  # all, in order
+    assert first == second  # the same outputs at the same virtual times
+    assert first[0][0] == START and first[-1][0] == START + 999 * NS // 100  # at recorded times
+    assert stamps[:3] == [START, START + NS // 100, START + 2 * NS // 100]
+
+
+async def test_replay_from_a_node_faster_than_recorded(tmp_path: Path) -> None:
+    bag = _bag(tmp_path / "imu", seconds=1.0, hz=10.0)
+    clock = VirtualClock()
+    async with Context(clock=clock) as ctx, Node("player", context=ctx) as node:
+        sub = node.create_subscription(Imu, "/imu", qos=100)
+        before = clock.now_ns()
+        summary = await replay(bag, node, clock=clock, rate=10.0)
+        assert sub.statistics().received == 10
+        assert (clock.now_ns() - max(before, START)) == pytest.approx(0.09 * NS, abs=1000)
+    assert summary.published == {"/imu": 10}
