@@ -290,7 +290,7 @@ async def test_queue_runs_goals_one_at_a_time_in_order() -> None:
         # a queued goal canceled before its turn never runs
         await handles[3].cancel()
         go.set()
-        with anyio.fail_after(2):
+        with anyio.fail_after(30):  # a bound for a loaded machine, not a timing
             for k, h in enumerate(handles):
                 if k == 3:
                     with pytest.raises(GoalCanceled):

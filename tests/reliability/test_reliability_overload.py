@@ -33,8 +33,9 @@ async def test_keep_all_backpressure_reaches_the_publisher(options: dict[str, An
     assert result.problems() == []
     assert result.received == result.sent and result.dropped == 0
     assert result.max_queued <= DEPTH
-    # the publisher went at the reader's pace, far below its speed with a fast reader
-    assert result.slow_reader_rate < result.fast_reader_rate / 4
+    # the publisher went at the reader's pace (plus what the queue absorbed), whatever the
+    # machine's load (a ratio against the fast-reader run fails when both runs are slowed)
+    assert result.slow_reader_rate <= 1.5 * result.reader_rate + DEPTH / 0.6
     assert result.rss_growth < 1 << 20
 
 
