@@ -9,9 +9,14 @@ back on other threads hand items in through a bridge). Items are opaque to the c
 
 Waiting uses one one-shot signal per wait (a bare future on asyncio, an anyio event
 elsewhere), created only when a side must block, so a busy stream costs a deque operation per
-item. Receivers yield to the scheduler every
-:data:`CHECKPOINT_EVERY` items even when data is always ready, so that a hot stream never
-starves other tasks.
+item. Receivers yield to the scheduler (a checkpoint, where a pending cancellation is raised)
+even when data is always ready, so that a hot stream never starves other tasks and a
+cancelled reader stops at its next item instead of draining its queue: the first item after a
+wait goes through a checkpoint, and the number of items between checkpoints adapts to the
+reader's pace, doubling up to :data:`CHECKPOINT_EVERY` while a run of items takes under
+:data:`CHECKPOINT_INTERVAL` seconds and falling back to one when the reader is slow (a slow
+handler, where Ctrl-C must take effect at once). The clock is read once per checkpoint, never
+per item.
 
 The producer counts only evictions; the consumer counts ``taken`` and keeps the newest taken
 item, and ``received`` and ``last`` are derived from those, the queue and ``evicted``.
@@ -31,6 +36,7 @@ the whole body here); keep them in step when changing the fields they touch:
 from __future__ import annotations
 
 import asyncio
+import time
 from collections import deque
 from collections.abc import Callable, Generator
 from typing import Any, Generic, TypeVar
@@ -46,6 +52,8 @@ T = TypeVar("T")
 
 #: A receiver or a publisher that never has to wait yields to the scheduler this often.
 CHECKPOINT_EVERY = 256
+#: a reader whose run of items between checkpoints took longer than this checkpoints sooner
+CHECKPOINT_INTERVAL = 0.005
 
 
 class _EventSignal:
@@ -89,7 +97,9 @@ class Channel(Generic[T]):
     """A bounded FIFO of ``depth`` items with KEEP_LAST or KEEP_ALL semantics."""
 
     __slots__ = (
+        "_budget",
         "_budget_end",
+        "_budget_started",
         "_checkpoint_at",
         "_closed",
         "_depth",
@@ -119,11 +129,15 @@ class Channel(Generic[T]):
         self._reader: _Signal | None = None
         self._room_waiters: deque[_Signal] = deque()
         self._closed = False
-        #: a reader that never waits checkpoints once ``taken`` reaches this
-        self._budget_end = CHECKPOINT_EVERY
+        #: items a reader takes between checkpoints (adapts to its pace, see the docstring)
+        self._budget = 1
+        self._budget_started = 0.0
+        #: a reader that never waits checkpoints once ``taken`` reaches this (its first item
+        #: included, so that a reader in a cancelled scope stops at once)
+        self._budget_end = 0
         #: the reader takes items without calling :meth:`get` while ``taken`` is below this:
         #: ``_budget_end``, or 0 while a producer waits for room
-        self._checkpoint_at = CHECKPOINT_EVERY
+        self._checkpoint_at = 0
         self._last_taken: T | None = None
         #: items taken out by the consumer
         self.taken = 0
@@ -267,6 +281,17 @@ class Channel(Generic[T]):
             self._waiters_changed()
         return item
 
+    def _renew_budget(self) -> None:
+        """The items until the next checkpoint: twice as many after a quick run (up to
+        :data:`CHECKPOINT_EVERY`), one after a slow one."""
+        now = time.perf_counter()
+        if now - self._budget_started < CHECKPOINT_INTERVAL:
+            self._budget = min(self._budget * 2, CHECKPOINT_EVERY)
+        else:
+            self._budget = 1
+        self._budget_started = now
+        self._budget_end = self.taken + self._budget
+
     def _waiters_changed(self) -> None:
         """Let the reader's ready path run again once no producer waits for room."""
         self._checkpoint_at = 0 if self._room_waiters else self._budget_end
@@ -280,9 +305,10 @@ class Channel(Generic[T]):
                     raise ClosedError("the subscription is closed")
                 await self._wait_for_items()
             # we suspended: the fairness budget starts again
-            self._budget_end = self.taken + CHECKPOINT_EVERY
+            self._budget_end = self.taken + self._budget
+            self._budget_started = time.perf_counter()
         elif self.taken >= self._budget_end:
-            self._budget_end = self.taken + CHECKPOINT_EVERY
+            self._renew_budget()
             await anyio.lowlevel.checkpoint()
             if not items:
                 return await self.get()
