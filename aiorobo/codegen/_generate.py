@@ -206,6 +206,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"stale generated file: {out / relative}", file=sys.stderr)
         if changed:
             print("run `python -m aiorobo.codegen` to regenerate", file=sys.stderr)
-        return 1 if changed else 0
+            return 1
+        print(f"up to date: {len(files)} generated files under {out}")
+        return 0
     print(f"generated {len(files)} files under {out} ({len(changed)} changed)")
     return 0

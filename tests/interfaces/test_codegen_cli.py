@@ -18,6 +18,7 @@ EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "my_robot_interface
 
 def test_committed_interfaces_are_up_to_date(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["--check"]) == 0, capsys.readouterr().err
+    assert capsys.readouterr().out.startswith("up to date: ")
 
 
 def test_generated_files_are_marked() -> None:
