@@ -38,6 +38,7 @@ from aiorobo._errors import LaunchError as LaunchError
 from aiorobo._errors import LifecycleError as LifecycleError
 from aiorobo._errors import LoopRunningError as LoopRunningError
 from aiorobo._errors import MessageInputError as MessageInputError
+from aiorobo._errors import NotStartedError as NotStartedError
 from aiorobo._errors import ParameterError as ParameterError
 from aiorobo._errors import QoSError as QoSError
 from aiorobo._errors import SealedMessageError as SealedMessageError
@@ -60,6 +61,12 @@ from aiorobo.qos import Reliability as Reliability
 
 if TYPE_CHECKING:
     from aiorobo._context import Context as Context
+    from aiorobo._handlers import action as action
+    from aiorobo._handlers import publisher as publisher
+    from aiorobo._handlers import service as service
+    from aiorobo._handlers import subscription as subscription
+    from aiorobo._handlers import task as task
+    from aiorobo._handlers import timer as timer
     from aiorobo._message import Action as Action
     from aiorobo._message import Message as Message
     from aiorobo._message import Service as Service
@@ -149,6 +156,7 @@ __all__ = (
     "MessageInfo",
     "MessageInputError",
     "Node",
+    "NotStartedError",
     "ParameterError",
     "Policy",
     "Publisher",
@@ -176,19 +184,31 @@ __all__ = (
     "VirtualClock",
     "WaitTimeout",
     "WouldBlock",
+    "action",
     "deserialize",
     "get_interface",
     "interface_from_definition",
     "load_interfaces",
     "message_definition",
+    "publisher",
     "run",
     "run_async",
     "serialize",
+    "service",
+    "subscription",
+    "task",
+    "timer",
     "type_hash",
     "type_name",
 )
 
 _LAZY: dict[str, str] = {
+    "action": "aiorobo._handlers",
+    "publisher": "aiorobo._handlers",
+    "service": "aiorobo._handlers",
+    "subscription": "aiorobo._handlers",
+    "task": "aiorobo._handlers",
+    "timer": "aiorobo._handlers",
     "Context": "aiorobo._context",
     "Action": "aiorobo._message",
     "Message": "aiorobo._message",

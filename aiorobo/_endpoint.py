@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 import anyio
 
 from aiorobo._channel import Channel
+from aiorobo._declared import BuiltWhenNodeStarts
 from aiorobo._errors import ClosedError
 from aiorobo.clock import Clock, SystemClock
 from aiorobo.qos import QoS
@@ -118,7 +119,7 @@ class EndpointOwner(Protocol):
         ...
 
 
-class Endpoint:
+class Endpoint(BuiltWhenNodeStarts):
     """What publishers and subscriptions share: graph identity, events and their monitors."""
 
     kind: EndpointKind

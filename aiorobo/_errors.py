@@ -14,6 +14,7 @@
     ├── ArgumentError (ValueError)         a ROS command-line argument is malformed
     ├── TransportError                     the transport failed
     ├── ClosedError                        the node, endpoint or context is closed
+    ├── NotStartedError                    the node has not started yet
     ├── LoopRunningError (RuntimeError)    aiorobo.run() called where a loop already runs
     ├── WaitTimeout (TimeoutError)         a wait ran out (aiorobo.blocking)
     │   └── ServiceTimeout                 a service call did not finish in time
@@ -70,6 +71,7 @@ __all__ = [
     "LifecycleError",
     "LoopRunningError",
     "MessageInputError",
+    "NotStartedError",
     "ParameterError",
     "QoSError",
     "SealedMessageError",
@@ -176,6 +178,11 @@ class TransportError(AioroboError):
 
 class ClosedError(AioroboError):
     """The node, endpoint or context was already closed."""
+
+
+class NotStartedError(AioroboError):
+    """The node has not started yet (an endpoint created before it starts works once it
+    runs)."""
 
 
 class WaitTimeout(AioroboError, TimeoutError):

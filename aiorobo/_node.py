@@ -34,8 +34,8 @@ from aiorobo._builtin_services import BuiltinServices
 from aiorobo._console import attach_console
 from aiorobo._context import Context, default_context
 from aiorobo._duplicates import DuplicateWarnings
-from aiorobo._errors import AioroboError, ClosedError, ParameterError
-from aiorobo._handlers import check_handler
+from aiorobo._errors import AioroboError, ClosedError, NotStartedError, ParameterError
+from aiorobo._handlers import check_handler, declared_methods
 from aiorobo._publisher import Publisher
 from aiorobo._registry import as_message_type
 from aiorobo._service import DEFAULT_CONCURRENCY, ServiceHandler
@@ -152,6 +152,8 @@ class Node:
         self._stop_event: anyio.Event | None = None
         self._failure: BaseException | None = None
         self._stop_duplicate_warnings: Callable[[], None] = lambda: None
+        for kind, arguments, method in declared_methods(self):  # a node class's decorated methods
+            self._declare(kind, arguments)(method)
 
     # -- identity ----------------------------------------------------------------------------
 
@@ -174,7 +176,8 @@ class Node:
     def context(self) -> Context:
         """The context the node is bound to (only while it runs)."""
         if self._context is None:
-            raise ClosedError(self._supervisor.not_running_message())
+            error = NotStartedError if self._supervisor.state == "new" else ClosedError
+            raise error(self._supervisor.not_running_message())
         return self._context
 
     @property
@@ -319,7 +322,6 @@ class Node:
         self, msg_type: type[M], topic: str, qos: QoS | int | None = None
     ) -> Publisher[M]:
         """A publisher of ``msg_type`` on ``topic`` (an int QoS is a KEEP_LAST depth)."""
-        self._supervisor.require_running()
         msg_type = as_message_type(msg_type, f"a publisher on {topic!r}")
         return self._supervisor.create_publisher(msg_type, topic, qos, cls=self.publisher_class)
 
@@ -327,7 +329,6 @@ class Node:
         self, msg_type: type[M], topic: str, qos: QoS | int | None = None
     ) -> Subscription[M]:
         """A subscription to ``topic``: an async iterator of ``msg_type`` messages."""
-        self._supervisor.require_running()
         msg_type = as_message_type(msg_type, f"a subscription to {topic!r}")
         return self._supervisor.create_subscription(msg_type, topic, qos)
 
@@ -370,15 +371,18 @@ class Node:
         ``result_timeout=``, ``cancel_grace=``."""
         from aiorobo.actions._server import ActionServer
 
-        self._supervisor.require_running()
-        return ActionServer(self._supervisor, action_type, name, execute, **options)
+        return self._supervisor.make(
+            ActionServer, lambda: (action_type, name, execute), owned=False, **options
+        )
 
     def create_action_client(self, action_type: type[A], name: str) -> ActionClient[A]:
         """A client of an action: ``async with client.send_goal(goal) as handle: ...``."""
         from aiorobo.actions._client import ActionClient
 
-        self._supervisor.require_running()
-        return ActionClient(self._supervisor, action_type, name)
+        client: ActionClient[A] = self._supervisor.make(
+            ActionClient, lambda: (action_type, name), owned=False
+        )
+        return client
 
     def remote_parameters(self, node_name: str) -> RemoteParameters:
         """The parameters of another node (``"/robot1/talker"``) through its parameter
@@ -389,9 +393,10 @@ class Node:
 
     def create_timer(self, period: float, callback: Callable[[], Any]) -> Timer:
         """Call ``callback`` (sync or async) every ``period`` seconds on the node's clock."""
-        self._supervisor.require_running()
+        if self._supervisor.state != "new":
+            self._supervisor.require_running()
         timer = self._new_timer(period, callback, getattr(callback, "__qualname__", "timer"))
-        self._supervisor.spawn(timer.run, timer.name)
+        self._supervisor.when_running(lambda: self._supervisor.spawn(timer.run, timer.name))
         return timer
 
     def _new_timer(self, period: float, callback: Callable[[], Any], name: str) -> Timer:
@@ -455,6 +460,7 @@ class Node:
                 self._start_sim_time()
             self._stop_duplicate_warnings = self.graph.add_listener(DuplicateWarnings(self).check)
             self.builtin_services.start(self.parameters)
+            self._supervisor.build_declared()  # endpoints created before the node started
             starters = [self._realize(d) for d in self._declarations]
         except BaseException as exc:
             await self._shutdown(type(exc), exc, exc.__traceback__)

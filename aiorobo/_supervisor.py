@@ -30,7 +30,8 @@ import anyio
 import anyio.abc
 import sniffio
 
-from aiorobo._errors import ClosedError
+from aiorobo._declared import mark_built, mark_unbuilt
+from aiorobo._errors import ClosedError, NotStartedError
 from aiorobo._publisher import Publisher
 from aiorobo._service import DEFAULT_CONCURRENCY, Client, ServiceHandler, ServiceServer
 from aiorobo._subscription import GenericSubscription, Subscription
@@ -47,6 +48,7 @@ __all__ = ["EXIT_STUCK", "SupervisedNode", "Supervisor"]
 M = TypeVar("M")
 S = TypeVar("S")
 E = TypeVar("E", bound="Endpoint")
+T = TypeVar("T")
 
 #: The exit status of a script under :func:`aiorobo.run` whose handlers did not stop in time.
 EXIT_STUCK = 3
@@ -104,6 +106,8 @@ class Supervisor:
         self.endpoints: list[Endpoint] = []
         self.running_handlers: dict[int, str] = {}
         self._closers: list[Callable[[], None]] = []
+        #: what was created before the node started, built when it starts
+        self._declared: list[Callable[[], None]] = []
         self._task_group: anyio.abc.TaskGroup | None = None
         self._handler_scopes: set[anyio.CancelScope] = set()
         self._cancelling = False
@@ -160,18 +164,20 @@ class Supervisor:
         return self.node.resolve_topic_name(name)
 
     def require_running(self) -> None:
-        """Raise ClosedError unless the node runs."""
+        """Raise NotStartedError before the node starts, ClosedError once it closes."""
+        if self.state == "new":
+            raise NotStartedError(self.not_running_message())
         if self.state != "running":
             raise ClosedError(self.not_running_message())
 
     def not_running_message(self) -> str:
-        """Why the node cannot create endpoints now."""
-        if self.state == "closed":
+        """Why the node cannot do this now."""
+        if self.state in ("closing", "closed"):
             return f"node {self.node.fqn} is closed"
         return (
-            f"node {self.node.fqn} is not running: use `async with node:` or "
-            "`await node.start()` first, or declare endpoints with decorators such as "
-            "@node.publisher"
+            f"node {self.node.fqn} has not started: use `async with node:`, "
+            "`await node.start()` or `aiorobo.run(node)` first (endpoints created before it "
+            "starts work once it runs)"
         )
 
     def register(self, endpoint: Endpoint) -> None:
@@ -215,25 +221,22 @@ class Supervisor:
     ) -> Publisher[M]:
         """A publisher of ``msg_type`` on ``topic`` (an int QoS is a KEEP_LAST depth);
         ``cls`` is the Publisher class to make (a subclass taking the same arguments)."""
-        self.require_running()
-        publisher: Publisher[M] = cls(self, msg_type, self.resolve(topic), as_qos(qos))
-        return self._registered(publisher)
+        profile = as_qos(qos)
+        return self.make(cls, lambda: (msg_type, self.resolve(topic), profile))
 
     def create_subscription(
         self, msg_type: type[M], topic: str, qos: QoS | int | None = None
     ) -> Subscription[M]:
         """A subscription to ``topic``: an async iterator of ``msg_type`` messages."""
-        self.require_running()
-        return self._registered(Subscription(self, msg_type, self.resolve(topic), as_qos(qos)))
+        profile = as_qos(qos)
+        return self.make(Subscription, lambda: (msg_type, self.resolve(topic), profile))
 
     def create_generic_subscription(
         self, topic: str, type_name: str | None = None, qos: QoS | int | None = None
     ) -> GenericSubscription:
         """A subscription yielding raw CDR bytes and the type name, for any type."""
-        self.require_running()
-        return self._registered(
-            GenericSubscription(self, self.resolve(topic), as_qos(qos), type_name)
-        )
+        profile = as_qos(qos)
+        return self.make(GenericSubscription, lambda: (self.resolve(topic), profile, type_name))
 
     def create_service(
         self,
@@ -245,23 +248,66 @@ class Supervisor:
         concurrency: int = DEFAULT_CONCURRENCY,
     ) -> ServiceServer[S]:
         """A server of ``name`` answering with ``handler``."""
-        self.require_running()
-        return self._registered(
-            ServiceServer(
-                self, srv_type, self.resolve(name), handler, _service_qos(qos), concurrency
-            )
+        profile = _service_qos(qos)
+        return self.make(
+            ServiceServer, lambda: (srv_type, self.resolve(name), handler, profile, concurrency)
         )
 
     def create_client(
         self, srv_type: type[S], name: str, *, qos: QoS | int | None = None
     ) -> Client[S]:
         """A client of ``name``."""
-        self.require_running()
-        return self._registered(Client(self, srv_type, self.resolve(name), _service_qos(qos)))
+        profile = _service_qos(qos)
+        return self.make(Client, lambda: (srv_type, self.resolve(name), profile))
 
-    def _registered(self, endpoint: E) -> E:
-        self.register(endpoint)
-        return endpoint
+    def make(
+        self,
+        cls: Callable[..., T],
+        arguments: Callable[[], tuple[Any, ...]],
+        *,
+        owned: bool = True,
+        **options: Any,
+    ) -> T:
+        """An endpoint ``cls(self, *arguments(), **options)``, registered if ``owned``
+        (actions own the endpoints they create instead). While the node runs it is built now;
+        created before the node starts (the rclpy habit of creating endpoints in a node
+        class's ``__init__``) it is returned unbuilt and built when the node starts, before
+        any handler runs, with names resolved then (:meth:`build_declared`); using it earlier
+        raises :class:`~aiorobo.NotStartedError`."""
+        if self.state != "new":
+            self.require_running()
+            endpoint = cls(self, *arguments(), **options)
+            if owned:
+                self.register(endpoint)  # type: ignore[arg-type]
+            return endpoint
+        kind: Any = cls
+        unbuilt: T = kind.__new__(kind)
+        mark_unbuilt(unbuilt, self.node)
+
+        def build() -> None:
+            mark_built(unbuilt)
+            kind.__init__(unbuilt, self, *arguments(), **options)
+            if owned:
+                self.register(unbuilt)  # type: ignore[arg-type]
+
+        self._declared.append(build)
+        return unbuilt
+
+    def when_running(self, action: Callable[[], None]) -> None:
+        """Do ``action()`` now if the node runs, else when it starts (with the endpoints
+        created before it started)."""
+        if self.state == "new":
+            self._declared.append(action)
+        else:
+            self.require_running()
+            action()
+
+    def build_declared(self) -> None:
+        """Build what was created before the node started, in creation order (called once,
+        when the node starts, before any handler runs)."""
+        declared, self._declared = self._declared, []
+        for build in declared:
+            build()
 
     # -- the node's lifetime -----------------------------------------------------------------
 

@@ -14,7 +14,7 @@ import pytest
 from _msgs import Count, Text
 
 import aiorobo
-from aiorobo import ClosedError, Context, Node, ParameterError, QoS
+from aiorobo import Context, Node, ParameterError, QoS
 from aiorobo._context import default_context
 from aiorobo.graph import GraphEventKind
 from aiorobo.testing import VirtualClock
@@ -45,13 +45,17 @@ def test_invalid_names_rejected() -> None:
 
 async def test_endpoint_before_start_is_a_clear_error() -> None:
     node = Node("n")
-    with pytest.raises(ClosedError, match="not running"):
-        node.create_publisher(Text, "t")
+    pub = node.create_publisher(Text, "t")  # declared: it comes up when the node starts
+    with pytest.raises(aiorobo.NotStartedError, match="created before node /n started"):
+        pub.publish_nowait(Text(data="early"))
+    with pytest.raises(AttributeError):
+        async with Node("m") as other:
+            _ = other.create_publisher(Text, "t").no_such_attribute
 
 
 async def test_node_binds_at_start_not_construction() -> None:
     node = Node("late")
-    with pytest.raises(ClosedError):
+    with pytest.raises(aiorobo.NotStartedError):
         _ = node.context
     async with node:
         assert node.context is default_context()
