@@ -17,7 +17,11 @@ default and with ``Context(..., busy_poll=0.002)`` (the loop polls for the next 
 after one arrived instead of sleeping until a thread wakes it: a busy core meanwhile).
 Every session: peer mode, tcp/127.0.0.1 only, multicast scouting off, shared memory OFF.
 
-Run: /work/venv/bin/python tests/benchmarks/bench_zenoh.py [--quick] [--keep-last]
+Both ends: ``zenoh_both_ends.py`` puts aiorobo at both ends of the topic (an aiorobo publisher
+to an aiorobo subscription, through a loopback router), against zenoh-python pairs; its figures
+are printed after the receive-side ones (``--both-ends``: only those).
+
+Run: python tests/benchmarks/bench_zenoh.py [--quick] [--keep-last] [--both-ends]
 """
 
 from __future__ import annotations
@@ -348,9 +352,18 @@ def main() -> None:
     quick = "--quick" in sys.argv
     small_n, large_n = (SMALL_N // 5, LARGE_N // 5) if quick else (SMALL_N, LARGE_N)
     runs = 1 if quick else RUNS
+    import os
+
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import zenoh_both_ends
+
+    if "--both-ends" in sys.argv:
+        zenoh_both_ends.run(runs, small_n, large_n)
+        return
     print(
-        "Zenoh benchmark: two processes, tcp/127.0.0.1, multicast off, shared memory OFF, "
-        f"median (min-max) of {runs} interleaved runs"
+        "Zenoh benchmark, RECEIVE SIDE ONLY (a raw zenoh-python sender): two processes, "
+        f"tcp/127.0.0.1, multicast off, shared memory OFF, median (min-max) of {runs} "
+        "interleaved runs"
     )
     kinds = ("raw", "rosbags", "aiorobo")
     for size, count in (("small", small_n), ("large", large_n)):
@@ -387,6 +400,7 @@ def main() -> None:
         f"{med['asyncio'] / med['raw']:.2f}x raw); with busy_poll "
         f"{med['aiorobo-poll'] / med['raw']:.2f}x raw"
     )
+    zenoh_both_ends.run(runs, small_n, large_n)
 
 
 if __name__ == "__main__":

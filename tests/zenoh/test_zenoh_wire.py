@@ -68,7 +68,9 @@ async def test_raw_rmw_zenoh_sample_reaches_an_aiorobo_subscriber(
             gid,
         )
         stats = sub.statistics()
-        assert (stats.received, stats.dropped) == (1, 4)
+        # 2 samples without a usable attachment, and all 41 of the publisher's sequence
+        # numbers before 42 (1, 2 with bad CDR, 3 on another hash, 4-41 never sent)
+        assert (stats.received, stats.dropped) == (1, 43)
 
 
 async def test_aiorobo_publisher_sample_key_attachment_and_token(

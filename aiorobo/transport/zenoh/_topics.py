@@ -16,15 +16,14 @@ import logging
 import struct
 from typing import TYPE_CHECKING, Any
 
-import anyio
-
 import zenoh
 import zenoh.ext
 from aiorobo._channel import Channel
+from aiorobo._errors import ClosedError, WouldBlock
 from aiorobo.codec import deserialize, serialize
 from aiorobo.qos import Durability, History, Reliability
 from aiorobo.transport._base import Origin, PublisherLink, Sample, SubscriptionLink
-from aiorobo.transport._graph import GraphEvent
+from aiorobo.transport._graph import EndpointKind, GraphEvent
 from aiorobo.transport.zenoh._attachment import (
     AttachmentError,
     unpack_attachment,
@@ -32,6 +31,7 @@ from aiorobo.transport.zenoh._attachment import (
 from aiorobo.transport.zenoh._bridge import SampleInbox
 from aiorobo.transport.zenoh._matching import LocalEndpoint
 from aiorobo.transport.zenoh._pump import HandlerPump
+from aiorobo.transport.zenoh._sender import PutSender
 
 if TYPE_CHECKING:
     from aiorobo.transport.zenoh._transport import ZenohTransport
@@ -58,6 +58,24 @@ def _miss_detection() -> zenoh.ext.MissDetectionConfig:
 def _recovery() -> zenoh.ext.RecoveryConfig:
     """rmw_zenoh's reliable TRANSIENT_LOCAL subscriptions: recovery from heartbeats."""
     return zenoh.ext.RecoveryConfig(periodic_queries=None, heartbeat=True)
+
+
+def _gap_baseline(transport: ZenohTransport, topic: str) -> tuple[dict[bytes, int], set[bytes]]:
+    """Where a KEEP_LAST subscription starts counting each publisher's sequence gaps.
+
+    Every message a publisher sends once the subscription exists is either received or
+    dropped. So this session's publishers count from what they had sent before the
+    subscription, remote publishers already in the graph from their first sample (what they
+    sent before is not this subscription's loss), and publishers that appear later from their
+    sequence number 1 (samples lost before the first delivered one are counted too).
+    """
+    sent = transport.sent_sequences()
+    earlier = {
+        info.gid
+        for info in transport.graph.endpoints(EndpointKind.PUBLISHER, topic)
+        if transport.local_endpoint(info.gid) is None
+    }
+    return sent, earlier
 
 
 class ZenohPublisher(PublisherLink):
@@ -97,36 +115,70 @@ class ZenohPublisher(PublisherLink):
         else:
             self._pub = session.declare_publisher(key, **options)
         self._put = self._pub.put
-
-    def _payload(self, sample: Sample) -> tuple[bytes, bytes]:
-        msg, stamp, seq, _origin = sample
-        return serialize(msg), _ATTACHMENT.pack(seq, stamp, 16, self.gid)
+        #: KEEP_ALL (BLOCK): a thread of its own puts, the loop only queues
+        self._sender: PutSender | None = None
+        self._pending: tuple[bytes, bytes] | None = None
+        if block:
+            self._sender = transport.add_sender(
+                PutSender(
+                    self._put,
+                    lambda: transport.undeclare(self._pub),
+                    max_count=qos.depth,
+                    name=f"aiorobo-pub {key}",
+                )
+            )
 
     def send_nowait(self, sample: Sample) -> None:
         msg, stamp, seq, _origin = sample
-        self.local.sent_seq = seq
-        self._put(serialize(msg), attachment=_ATTACHMENT.pack(seq, stamp, 16, self.gid))
+        payload = serialize(msg)
+        attachment = _ATTACHMENT.pack(seq, stamp, 16, self.gid)
+        if self._sender is None:
+            self.local.sent_seq = seq
+            self._put(payload, attachment=attachment)
+        elif self._sender.offer(payload, attachment):
+            self.local.sent_seq = seq
+        else:
+            raise WouldBlock(f"the publisher on {self.local.info.name} has a full queue")
 
     def try_send(self, sample: Sample) -> bool:
-        if self.blocking:
-            return False  # a BLOCK put may wait for the network: done in a worker thread
-        self.send_nowait(sample)
-        return True
+        msg, stamp, seq, _origin = sample
+        payload = serialize(msg)
+        attachment = _ATTACHMENT.pack(seq, stamp, 16, self.gid)
+        sender = self._sender
+        if sender is None:
+            self.local.sent_seq = seq
+            self._put(payload, attachment=attachment)
+            return True
+        if sender.offer(payload, attachment):
+            self.local.sent_seq = seq
+            return True
+        self._pending = (payload, attachment)  # serialized once: send() takes it from here
+        return False
 
     async def send(self, sample: Sample) -> None:
-        payload, attachment = self._payload(sample)
+        pending, self._pending = self._pending, None
+        if pending is None:
+            msg, stamp, seq, _origin = sample
+            pending = (serialize(msg), _ATTACHMENT.pack(seq, stamp, 16, self.gid))
+        sender = self._sender
+        if sender is None:
+            self._put(pending[0], attachment=pending[1])
+        else:
+            while not sender.offer(*pending):
+                await sender.wait_for_room()
+                if sender.closing:
+                    raise ClosedError(f"the publisher on {self.local.info.name} is closed")
         self.local.sent_seq = sample[2]
-        if not self.blocking:
-            self._put(payload, attachment=attachment)
-            return
-        await anyio.to_thread.run_sync(lambda: self._put(payload, attachment=attachment))
 
     def matched_count(self) -> int:
         return self.local.matched_count()
 
     def close(self) -> None:
         if self.transport.withdraw(self.local):
-            self.transport.undeclare(self._pub)
+            if self._sender is None:
+                self.transport.undeclare(self._pub)
+            else:  # its thread puts what is queued first, then undeclares
+                self._sender.close()
 
 
 class ZenohSubscription(SubscriptionLink):
@@ -162,6 +214,7 @@ class ZenohSubscription(SubscriptionLink):
         qos = local.info.qos
         session = transport.session
         self.pump: HandlerPump | None = None
+        self._count_gaps = False
         if qos.durability is Durability.TRANSIENT_LOCAL:
             self.inbox = SampleInbox(channel, wait=transport.keep_all_wait, accept=self._accept)
             callback = zenoh.handlers.Callback(self._on_sample, indirect=False)
@@ -184,9 +237,7 @@ class ZenohSubscription(SubscriptionLink):
             # (at most FIFO_LIMIT samples) is full too, Zenoh pushes back on the publisher.
             keep_last = qos.history is History.KEEP_LAST
             self._count_gaps = keep_last
-            # where counting starts: this session's publishers from what they sent before
-            # this subscription, others from the first sample seen
-            self._last_seq: dict[bytes, int] = transport.sent_sequences()
+            self._last_seq, self._count_from_first = _gap_baseline(transport, local.info.name)
             handler: Any = (
                 zenoh.handlers.RingChannel(max(qos.depth, RING_MIN))
                 if keep_last
@@ -257,17 +308,20 @@ class ZenohSubscription(SubscriptionLink):
             )
             if item is None:
                 return
-        if not self._count_gaps:
-            channel.push(item)
-            return
+        if self._count_gaps:
+            self._count_gap(item[3].gid, item[2])
+        channel.push(item)
+
+    def _count_gap(self, gid: bytes, seq: int) -> None:
+        """Count the samples of ``gid`` lost before ``seq`` (in the ring, on the network)."""
         last = self._last_seq.get(gid)
-        if last is None:  # a publisher's first sample: one of ours started after us at 0
-            last = 0 if self.transport.local_endpoint(gid) is not None else seq - 1
+        if last is None:  # a publisher's first sample: count from its sequence number 1,
+            # unless it published before this subscription existed
+            last = seq - 1 if gid in self._count_from_first else 0
         if seq > last:
             self._last_seq[gid] = seq
-            if seq > last + 1:  # the ring (or the network) lost the ones in between
-                channel.count_drop(seq - last - 1)
-        channel.push(item)
+            if seq > last + 1:
+                self.channel.count_drop(seq - last - 1)
 
     def _bad(self, source: str, why: str) -> None:
         self.channel.count_drop(1)
@@ -295,6 +349,8 @@ class ZenohSubscription(SubscriptionLink):
             return None
         if gid in self._refused:
             return None
+        if self._count_gaps:  # a bad sample is counted once: as itself, not again as a gap
+            self._count_gap(gid, seq)
         if self._check_key and key != self._key_expr:
             self._bad(gid.hex(), f"another type or type hash ({key})")
             return None

@@ -12,6 +12,7 @@ import contextlib
 import dataclasses
 import itertools
 import logging
+import time
 from collections.abc import Sequence
 from typing import Any
 
@@ -35,6 +36,7 @@ from aiorobo.transport.zenoh._bridge import LoopCaller
 from aiorobo.transport.zenoh._config import session_config
 from aiorobo.transport.zenoh._keys import data_key, dds_type_name, ros_type_name, strip_name
 from aiorobo.transport.zenoh._matching import LocalEndpoint, Matcher
+from aiorobo.transport.zenoh._sender import PutSender
 from aiorobo.transport.zenoh._tokens import (
     LIVELINESS_PREFIX,
     TokenInfo,
@@ -49,6 +51,8 @@ __all__ = ["UNSET_HASH", "ZenohTransport"]
 _log = logging.getLogger("aiorobo.transport.zenoh")
 #: what rosidl writes for a type without a hash
 UNSET_HASH = "RIHS00_" + "0" * 64
+#: how long (s) closing the session waits for publishers' queues to be put
+FLUSH_TIMEOUT = 5.0
 #: the type chunk of a raw subscription that takes any type
 ANY_TYPE = "aiorobo::msg::dds_::Any_"
 
@@ -117,6 +121,7 @@ class ZenohTransport(Transport):
         self.matcher = Matcher()
         self._graph_sub: Any = None
         self.caller: LoopCaller
+        self._senders: list[PutSender] = []
 
     # -- lifecycle ---------------------------------------------------------------------------
 
@@ -149,12 +154,38 @@ class ZenohTransport(Transport):
         session, self._session = self._session, None
         if session is None:
             return
+        await self._flush_senders()
         for local in list(self._locals.values()):
             self.withdraw(local)
         for token in self._node_tokens.values():
             _undeclare(token)
         self._node_tokens.clear()
         await anyio.to_thread.run_sync(session.close)
+
+    def add_sender(self, sender: PutSender) -> PutSender:
+        """Remember a KEEP_ALL publisher's sender, so that closing flushes it."""
+        self._senders = [s for s in self._senders if not s.finished]
+        self._senders.append(sender)
+        return sender
+
+    async def _flush_senders(self) -> None:
+        """Let every publisher's thread put what it holds (at most :data:`FLUSH_TIMEOUT`)."""
+        senders, self._senders = self._senders, []
+        for sender in senders:
+            sender.close()
+        pending = [s for s in senders if not s.finished]
+        if not pending:
+            return
+
+        def wait_all() -> None:
+            deadline = time.monotonic() + FLUSH_TIMEOUT
+            for sender in pending:
+                if not sender.flush(max(0.0, deadline - time.monotonic())):
+                    _log.warning(
+                        "closing the Zenoh session with %d samples not sent", sender.queued
+                    )
+
+        await anyio.to_thread.run_sync(wait_all)
 
     # -- graph from liveliness ----------------------------------------------------------------
 

@@ -1,0 +1,326 @@
+"""aiorobo at BOTH ends of a Zenoh topic, against zenoh-python pairs (part of bench_zenoh.py).
+
+Three processes: a loopback router (``aiorobo router``'s code), a sender and a receiver, each a
+peer session connected to the router (tcp/127.0.0.1 only, multicast scouting off, shared memory
+off). Pairs, measured interleaved:
+  raw       zenoh-python put of ready CDR bytes (BLOCK) -> a callback that only counts;
+  hand      rosbags serialize per message + BLOCK put -> rosbags decode in the callback
+            (a hand-written zenoh-python program);
+  aiorobo   ``await pub.publish(msg)`` -> ``async for msg in sub`` (RELIABLE, KEEP_ALL(1000),
+            or KEEP_LAST(1000) with ``keep_last``).
+The receiver counts from its first sample to its last; the sender says how many it sent, the
+receiver how many it received and (aiorobo) how many its subscription counted as dropped.
+Also: the CPU seconds one publisher spends per 100 k 64 B messages with no subscriber
+(aiorobo KEEP_LAST against rosbags serialize + DROP put).
+
+Run: python tests/benchmarks/bench_zenoh.py --both-ends [--quick]
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import subprocess
+import sys
+import time
+from typing import Any
+
+HERE = __file__
+
+
+def _session(endpoint: str) -> Any:
+    from aiorobo.transport.zenoh._config import session_config
+
+    return session_config(
+        connect=[endpoint], listen=["tcp/127.0.0.1:0"], extra={"scouting/delay": 0}
+    )
+
+
+def _message(size: str) -> Any:
+    if size == "small":
+        from interfaces.std_msgs.msg import String
+
+        return String(data="x" * 52)  # 64 bytes of CDR
+    from interfaces.std_msgs.msg import UInt8MultiArray
+
+    return UInt8MultiArray(data=bytes(1_000_000))
+
+
+def _context(endpoint: str) -> dict[str, Any]:
+    return {"connect": [endpoint], "listen": ["tcp/127.0.0.1:0"], "config": {"scouting/delay": 0}}
+
+
+def _qos(keep_last: bool) -> Any:
+    from aiorobo import History, QoS
+
+    return QoS(depth=1000, history=History.KEEP_LAST if keep_last else History.KEEP_ALL)
+
+
+def _key(msg: Any) -> str:
+    from aiorobo.transport.zenoh._keys import data_key, dds_type_name
+
+    return data_key(0, "/bench", dds_type_name(msg.__ros_type__), msg.__ros_hash__)
+
+
+# -- child processes ---------------------------------------------------------------------------
+
+
+def receive(kind: str, size: str, endpoint: str, count: int, keep_last: bool) -> None:
+    import threading
+
+    msg = _message(size)
+    stamps: list[float] = []
+    result = {"count": 0, "dropped": 0}
+    if kind == "aiorobo":
+        import anyio
+
+        from aiorobo import Context, Node
+
+        async def run() -> None:
+            ctx = Context("zenoh", **_context(endpoint))
+            async with ctx, Node("sink", context=ctx) as node:
+                sub = node.create_subscription(type(msg), "bench", qos=_qos(keep_last))
+                print("ready", flush=True)
+                n, last = 0, [time.perf_counter()]
+
+                async def watchdog(scope: anyio.CancelScope) -> None:
+                    while time.perf_counter() - last[0] < (60 if n == 0 else 2):
+                        await anyio.sleep(0.25)
+                    scope.cancel()
+
+                async with anyio.create_task_group() as tg:
+                    tg.start_soon(watchdog, tg.cancel_scope)
+                    async for _ in sub:
+                        n += 1
+                        last[0] = time.perf_counter()
+                        if n == 1:
+                            stamps.append(last[0])
+                        if n == count:
+                            break
+                    tg.cancel_scope.cancel()
+                stamps.append(last[0])
+                result["count"], result["dropped"] = n, sub.statistics().dropped
+
+        anyio.run(run)
+    else:
+        import zenoh
+
+        session = zenoh.open(_session(endpoint))
+        decode: Any = None
+        if kind == "hand":
+            from rosbags.typesys import Stores, get_typestore
+
+            store = get_typestore(Stores.ROS2_JAZZY)
+            name = msg.__ros_type__
+            decode = lambda data: store.deserialize_cdr(data, name)  # noqa: E731
+        done = threading.Event()
+        n = [0]
+
+        def on_sample(sample: zenoh.Sample) -> None:
+            if decode is not None:
+                decode(sample.payload.to_bytes())
+            n[0] += 1
+            if n[0] == 1:
+                stamps.append(time.perf_counter())
+            if n[0] == count:
+                stamps.append(time.perf_counter())
+                done.set()
+
+        sub = session.declare_subscriber(
+            _key(msg), zenoh.handlers.Callback(on_sample, indirect=False)
+        )
+        print("ready", flush=True)
+        done.wait(120)
+        result["count"] = n[0]
+        del sub
+    seconds = stamps[-1] - stamps[0] if len(stamps) == 2 else float("inf")
+    print(json.dumps({"seconds": seconds, **result}), flush=True)
+
+
+def send(kind: str, size: str, endpoint: str, count: int, keep_last: bool) -> None:
+    """Send ``count`` messages (after the receiver is matched); print how many and the CPU s."""
+    msg = _message(size)
+    if kind == "aiorobo":
+        import anyio
+
+        from aiorobo import Context, Node
+
+        async def run() -> float:
+            ctx = Context("zenoh", **_context(endpoint))
+            async with ctx, Node("src", context=ctx) as node:
+                pub = node.create_publisher(type(msg), "bench", qos=_qos(keep_last))
+                if endpoint_has_peer():
+                    await pub.wait_for_subscribers(1, timeout=30)
+                await anyio.sleep(0.3)
+                cpu = time.process_time()
+                for _ in range(count):
+                    await pub.publish(msg)
+                return time.process_time() - cpu
+
+        cpu = anyio.run(run)
+    else:
+        import zenoh
+
+        session = zenoh.open(_session(endpoint))
+        block = kind != "hand-drop"
+        pub = session.declare_publisher(
+            _key(msg),
+            congestion_control=getattr(zenoh.CongestionControl, "BLOCK" if block else "DROP"),
+        )
+        time.sleep(0.8)
+        pack = __import__("struct").Struct("<qqB16s").pack
+        gid = bytes(16)
+        put = pub.put
+        cpu = time.process_time()
+        if kind == "raw":
+            from aiorobo import serialize
+
+            payload = serialize(msg)
+            for seq in range(1, count + 1):
+                put(payload, attachment=pack(seq, time.time_ns(), 16, gid))
+        else:
+            from rosbags.typesys import Stores, get_typestore
+
+            store = get_typestore(Stores.ROS2_JAZZY)
+            name = msg.__ros_type__
+            cls = store.types[name]
+            value = cls(data=msg.data) if size == "small" else None
+            if value is None:
+                import numpy as np
+
+                layout = store.types["std_msgs/msg/MultiArrayLayout"](dim=[], data_offset=0)
+                value = cls(layout=layout, data=np.zeros(1_000_000, np.uint8))
+            for seq in range(1, count + 1):
+                put(
+                    bytes(store.serialize_cdr(value, name)),
+                    attachment=pack(seq, time.time_ns(), 16, gid),
+                )
+        cpu = time.process_time() - cpu
+        time.sleep(1.0)
+        session.close()
+    print(json.dumps({"sent": count, "cpu": cpu}), flush=True)
+
+
+_NO_PEER = "--no-peer"
+
+
+def endpoint_has_peer() -> bool:
+    return _NO_PEER not in sys.argv
+
+
+# -- the driver --------------------------------------------------------------------------------
+
+
+def _child(*args: str) -> subprocess.Popen[str]:
+    return subprocess.Popen([sys.executable, HERE, *args], stdout=subprocess.PIPE, text=True)
+
+
+def pair(kind: str, size: str, count: int, *, keep_last: bool = False) -> dict[str, float]:
+    """One run of a sender/receiver pair of ``kind`` through a fresh router."""
+    from aiorobo.tools.reliability.soak import free_port, router_process
+
+    flag = ["--keep-last"] if keep_last else []
+    with router_process(free_port()) as endpoint:
+        rx = _child("receive", kind, size, endpoint, str(count), *flag)
+        assert rx.stdout is not None
+        assert rx.stdout.readline().startswith("ready")
+        tx = _child("send", kind, size, endpoint, str(count), *flag)
+        assert tx.stdout is not None
+        try:
+            got = json.loads(rx.stdout.readline())
+            sent = json.loads(tx.stdout.readline())
+        finally:
+            for proc in (tx, rx):
+                proc.kill()
+                proc.wait()
+    return {
+        "rate": got["count"] / got["seconds"],
+        "received": got["count"],
+        "dropped": got["dropped"],
+        "sent": sent["sent"],
+    }
+
+
+def publisher_cpu(kind: str, count: int) -> float:
+    """CPU seconds per 100 k messages of one publisher alone (no subscriber, 64 B, KEEP_LAST)."""
+    from aiorobo.tools.reliability.soak import free_port, router_process
+
+    with router_process(free_port()) as endpoint:
+        tx = _child("send", kind, "small", endpoint, str(count), "--keep-last", _NO_PEER)
+        assert tx.stdout is not None
+        try:
+            sent = json.loads(tx.stdout.readline())
+        finally:
+            tx.kill()
+            tx.wait()
+    return float(sent["cpu"]) * 100_000 / count
+
+
+def _spread(values: list[float]) -> str:
+    return f"{statistics.median(values):.0f} ({min(values):.0f}-{max(values):.0f})"
+
+
+def run(runs: int, small_n: int, large_n: int) -> None:
+    """Print the both-ends figures."""
+    print(
+        "\naiorobo at BOTH ends: 3 processes (loopback router, sender, receiver), "
+        f"SHM off, median (min-max) of {runs} interleaved runs"
+    )
+    for size, count, kinds in (
+        ("small", small_n, ("raw", "hand", "aiorobo")),
+        ("large", large_n, ("raw", "aiorobo")),
+    ):
+        rates: dict[str, list[float]] = {k: [] for k in kinds}
+        lost = 0
+        for _ in range(runs):
+            for kind in kinds:
+                result = pair(kind, size, count)
+                rates[kind].append(result["rate"])
+                if kind == "aiorobo":
+                    lost += int(result["sent"] - result["received"])
+        med = {k: statistics.median(v) for k, v in rates.items()}
+        label = "64 B" if size == "small" else "1 MB"
+        print(
+            f"{label:>5} KEEP_ALL(1000) msgs/s: "
+            + "  ".join(f"{k} {_spread(v)}" for k, v in rates.items())
+            + f"  ({lost} of {runs * count} lost)"
+        )
+        line = f"       -> aiorobo {med['aiorobo'] / med['raw']:.2f}x raw"
+        if "hand" in med:
+            line += f", {med['aiorobo'] / med['hand']:.2f}x hand-written"
+        print(line)
+    delivered: dict[str, list[float]] = {"hand": [], "aiorobo": []}
+    exact = []
+    for _ in range(runs):
+        delivered["hand"].append(pair("hand", "small", small_n)["rate"])
+        result = pair("aiorobo", "small", small_n, keep_last=True)
+        delivered["aiorobo"].append(result["rate"])
+        exact.append((result["sent"], result["received"], result["dropped"]))
+    ratio = statistics.median(delivered["aiorobo"]) / statistics.median(delivered["hand"])
+    accounts = ", ".join(
+        f"{int(s)} = {int(r)} + {int(d)}{'' if s == r + d else ' (MISMATCH)'}" for s, r, d in exact
+    )
+    print(
+        f" 64 B KEEP_LAST(1000) delivered msgs/s: hand {_spread(delivered['hand'])}  aiorobo "
+        f"{_spread(delivered['aiorobo'])} -> {ratio:.2f}x hand-written; sent = received + "
+        f"dropped: {accounts}"
+    )
+    cpu: dict[str, list[float]] = {"hand-drop": [], "aiorobo": []}
+    for _ in range(runs):
+        for kind, values in cpu.items():
+            values.append(publisher_cpu(kind, small_n))
+    med = {k: statistics.median(v) for k, v in cpu.items()}
+    print(
+        f" publisher alone, 64 B KEEP_LAST, no subscriber, CPU s per 100 k: hand "
+        f"{med['hand-drop']:.2f} ({min(cpu['hand-drop']):.2f}-{max(cpu['hand-drop']):.2f})  "
+        f"aiorobo {med['aiorobo']:.2f} ({min(cpu['aiorobo']):.2f}-{max(cpu['aiorobo']):.2f}) "
+        f"-> {med['aiorobo'] / med['hand-drop']:.2f}x hand-written"
+    )
+
+
+if __name__ == "__main__":
+    keep_last = "--keep-last" in sys.argv
+    if sys.argv[1] == "receive":
+        receive(sys.argv[2], sys.argv[3], sys.argv[4], int(sys.argv[5]), keep_last)
+    elif sys.argv[1] == "send":
+        send(sys.argv[2], sys.argv[3], sys.argv[4], int(sys.argv[5]), keep_last)
