@@ -67,6 +67,9 @@ if TYPE_CHECKING:
     from aiorobo._handlers import subscription as subscription
     from aiorobo._handlers import task as task
     from aiorobo._handlers import timer as timer
+    from aiorobo._interface_from_graph import (
+        get_interface_from_graph as get_interface_from_graph,
+    )
     from aiorobo._message import Action as Action
     from aiorobo._message import Message as Message
     from aiorobo._message import Service as Service
@@ -216,6 +219,7 @@ _LAZY: dict[str, str] = {
     "Node": "aiorobo._node",
     "Publisher": "aiorobo._publisher",
     "get_interface": "aiorobo._registry",
+    "get_interface_from_graph": "aiorobo._interface_from_graph",
     "interface_from_definition": "aiorobo._registry",
     "load_interfaces": "aiorobo._registry",
     "message_definition": "aiorobo._registry",

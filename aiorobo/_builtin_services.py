@@ -1,6 +1,6 @@
 """What every node serves, as every rclpy node does: its parameter services
-(``<node>/get_parameters`` ...), ``/parameter_events``, ``/rosout`` and the logger-level
-services. ``Node(..., parameter_services=False)`` switches them off.
+(``<node>/get_parameters`` ...), ``/parameter_events``, ``/rosout``, the logger-level
+services and ``<node>/get_type_description``. ``Node(..., parameter_services=False)`` switches them off.
 """
 
 from __future__ import annotations
@@ -28,7 +28,9 @@ class BuiltinServices:
         if not self.enabled:
             return
         from aiorobo._rosout import start_rosout
+        from aiorobo._type_description import start_type_description_service
         from aiorobo.params._services import start_parameter_services
 
         start_parameter_services(self.supervisor, parameters)
         start_rosout(self.supervisor)
+        start_type_description_service(self.supervisor)

@@ -33,6 +33,12 @@ class Graph:
 
     # -- nodes -------------------------------------------------------------------------------
 
+    @property
+    def connected(self) -> bool:
+        """True when the transport reaches other processes (a Zenoh session with a router or
+        a peer); False when it sees only this process. Always True in process."""
+        return bool(getattr(self._node.context.transport, "connected", True))
+
     def nodes(self) -> list[NodeInfo]:
         """Every node, sorted by fully qualified name."""
         return self._cache.nodes()

@@ -9,6 +9,7 @@ without warning loses at most about that much.
 
 from __future__ import annotations
 
+import contextlib
 import re
 import time
 from collections.abc import Sequence
@@ -34,6 +35,8 @@ if TYPE_CHECKING:
 __all__ = ["RecordSummary", "Recorder", "record", "type_definition"]
 
 DEFAULT_QUEUE_DEPTH = 1000
+#: how long recording waits for a node to describe a type unknown here
+LEARN_TIMEOUT = 2.0
 
 
 def type_definition(type_name: str) -> tuple[str, str]:
@@ -217,6 +220,13 @@ class Recorder:
         assert self._topic_tasks is not None
         self._topic_tasks.start_soon(self._record_topic, sub)
 
+    async def _learn_type(self, type_name: str) -> None:
+        """Ask the graph for a type unknown here, so that the bag carries its schema."""
+        from aiorobo._interface_from_graph import get_interface_from_graph
+
+        with contextlib.suppress(InterfaceError):
+            await get_interface_from_graph(self.node, type_name, timeout=LEARN_TIMEOUT)
+
     def _key(self, topic: str, type_name: str) -> int:
         key = self._keys.get((topic, type_name))
         if key is None:
@@ -249,6 +259,7 @@ class Recorder:
             async for raw, info in sub.with_info():
                 key = keys.get(raw.type_name)
                 if key is None:
+                    await self._learn_type(raw.type_name)
                     key = keys[raw.type_name] = self._key(topic, raw.type_name)
                 writer.write(key, raw.data, info.received_timestamp, info.source_timestamp)
         except ClosedError:

@@ -11,6 +11,7 @@ import typer
 
 from aiorobo.cli._common import choice
 from aiorobo.cli._help import show_flags_bare
+from aiorobo.cli._shared import load_user_interfaces
 
 show_flags_bare()
 
@@ -46,6 +47,13 @@ def _global_options(
         callback=lambda shown: _print_version() if shown else None,
         help="Print aiorobo's version and exit.",
     ),
+    interfaces: list[str] = typer.Option(
+        [],
+        "--interfaces",
+        help="A folder of your own interface packages (.msg/.srv/.action), for the commands "
+        "that decode messages. Repeat for several; also AIOROBO_INTERFACE_PATH (separated "
+        "like PATH).",
+    ),
 ) -> None:
     """aiorobo: asyncio-native ROS 2-compatible robotics.
 
@@ -53,6 +61,7 @@ def _global_options(
     """
     choice.transport = transport or None
     choice.connect = [e for item in connect for e in item.split(",") if e]
+    load_user_interfaces(interfaces)
 
 
 def package_version() -> str:

@@ -141,7 +141,8 @@ async def introspection_node(*, transport: str | None = None) -> AsyncIterator[A
     try:
         await context.start()
     except TransportError as error:
-        where = ", ".join(choice.connect) or "tcp/127.0.0.1:7447"
+        tried = getattr(context.transport, "connect_endpoints", None) or choice.connect
+        where = ", ".join(tried) or "tcp/127.0.0.1:7447"
         raise CliError(
             f"cannot reach a Zenoh router at {where}: start one with `aiorobo router` "
             f"or pass --connect ({_one_line(error).split(' at /')[0]})"

@@ -83,6 +83,18 @@ def service_find(type_name: str = typer.Argument(..., help="A service type.")) -
     run_command(main)
 
 
+async def _service_type(node: Any, service: str, type_name: str, timeout: float) -> Any:
+    """The class of a service type: known here, or described by a node of the graph."""
+    from aiorobo.cli._shared import interface_on_graph
+
+    try:
+        return interface(type_name)
+    except CliError:
+        pass
+    await settle(node)
+    return await interface_on_graph(node, type_name, timeout=timeout)
+
+
 @service_app.command("call")
 def service_call(
     name: str = typer.Argument(..., help="The service name."),
@@ -98,11 +110,11 @@ def service_call(
     from aiorobo.tools.yaml_messages import message_from_text, message_to_yaml
 
     async def main() -> None:
-        srv_type = interface(type_name)
-        _kind_check(srv_type, "srv", type_name)
-        request = message_from_text(srv_type.Request, values)
         async with introspection_node() as node:
             service = resolve(node, name)
+            srv_type = await _service_type(node, service, type_name, timeout)
+            _kind_check(srv_type, "srv", type_name)
+            request = message_from_text(srv_type.Request, values)
             client = node.create_client(srv_type, service)
             if not client.service_is_ready():
                 say(f"waiting for service {service}...")

@@ -13,8 +13,11 @@ from aiorobo.graph import EndpointInfo
 from aiorobo.qos import Durability, QoS, Reliability
 
 __all__ = [
+    "INTERFACE_PATH_VARIABLE",
     "endpoint_lines",
     "interface",
+    "interface_on_graph",
+    "load_user_interfaces",
     "matching_qos",
     "resolve",
     "settle",
@@ -48,6 +51,39 @@ def interface(type_name: str) -> Any:
 
     try:
         return get_interface(type_name)
+    except InterfaceError as error:
+        raise CliError(str(error)) from None
+
+
+#: folders of the user's interface packages, separated like PATH
+INTERFACE_PATH_VARIABLE = "AIOROBO_INTERFACE_PATH"
+
+
+def load_user_interfaces(paths: list[str]) -> None:
+    """Load the user's interface folders: ``--interfaces`` ones, then AIOROBO_INTERFACE_PATH's
+    (a bad folder is one clear error line, exit code 2)."""
+    import os
+
+    from aiorobo import load_interfaces
+    from aiorobo.cli._common import fail
+
+    folders = [*paths, *os.environ.get(INTERFACE_PATH_VARIABLE, "").split(os.pathsep)]
+    for folder in folders:
+        if not folder.strip():
+            continue
+        try:
+            load_interfaces(folder)
+        except InterfaceError as error:
+            fail(f"cannot load the interfaces in {folder}: {' '.join(str(error).split())}")
+
+
+async def interface_on_graph(node: Any, type_name: str, timeout: float = 5.0) -> Any:
+    """The interface class of ``type_name``: known here (shipped, ``--interfaces``, a generated
+    package on PYTHONPATH), or else described by a node of the graph that uses it."""
+    from aiorobo import get_interface_from_graph
+
+    try:
+        return await get_interface_from_graph(node, type_name, timeout=timeout)
     except InterfaceError as error:
         raise CliError(str(error)) from None
 

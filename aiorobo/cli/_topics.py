@@ -19,6 +19,7 @@ from aiorobo.cli._common import (
 from aiorobo.cli._shared import (
     endpoint_lines,
     interface,
+    interface_on_graph,
     matching_qos,
     resolve,
     settle,
@@ -133,14 +134,14 @@ async def _topic_type(node: Any, topic: str, type_name: str | None, timeout: flo
     """The class to decode ``topic`` with: the one given, or the publishers' type once one
     appears."""
     if type_name:
-        return interface(type_name)
+        return await interface_on_graph(node, type_name)
     await wait_for(
         f"a publisher on {topic}", lambda: node.graph.count_publishers(topic) > 0, node, timeout
     )
     types = sorted({p.type_name for p in node.graph.publishers(topic)})
     if len(types) > 1:
         raise CliError(f"{topic} carries several types ({', '.join(types)}): give one")
-    return interface(types[0])
+    return await interface_on_graph(node, types[0])
 
 
 @topic_app.command("echo")

@@ -21,9 +21,11 @@ from aiorobo._errors import TransportError
 __all__ = [
     "DEFAULT_LEASE_MS",
     "DEFAULT_ROUTER_ENDPOINT",
+    "DEFAULT_SHM_POOL",
     "parse_override",
     "router_config",
     "session_config",
+    "shm_options",
 ]
 
 DEFAULT_ROUTER_ENDPOINT = "tcp/127.0.0.1:7447"
@@ -61,8 +63,46 @@ _ROUTER: dict[str, Any] = {
     "connect/endpoints": [],
     "listen/endpoints": [DEFAULT_ROUTER_ENDPOINT],
     "routing/router/peers_failover_brokering": False,
+    "connect/timeout_ms": {"router": -1, "peer": -1, "client": 0},
+    "connect/exit_on_failure": {"router": False, "peer": False, "client": True},
+    "connect/retry": {"period_init_ms": 250, "period_max_ms": 1000, "period_increase_factor": 2},
     "scouting/delay": 0,  # multicast is off: nothing to wait for, start at once
 }
+
+
+#: the shared memory pool of a session with ``shared_memory=True`` (ZENOH_SHM_ALLOC_SIZE)
+DEFAULT_SHM_POOL = 64 * 1024 * 1024
+#: samples from this size on go through shared memory (ZENOH_SHM_MESSAGE_SIZE_THRESHOLD)
+DEFAULT_SHM_THRESHOLD = 3072
+
+
+def _env_int(env: Mapping[str, str], name: str, default: int) -> int:
+    text = env.get(name, "").strip()
+    if not text:
+        return default
+    try:
+        value = int(text)
+    except ValueError:
+        raise TransportError(f"{name} must be a number of bytes, not {text!r}") from None
+    return value if value > 0 else default
+
+
+def shm_options(env: Mapping[str, str] | None = None) -> dict[str, Any]:
+    """Settings that turn Zenoh's shared memory on, as rmw_zenoh's ``transport/shared_memory``
+    section does: samples of at least ``ZENOH_SHM_MESSAGE_SIZE_THRESHOLD`` bytes (3072) travel
+    through a pool of ``ZENOH_SHM_ALLOC_SIZE`` bytes (64 MiB) to peers on the same machine."""
+    env = os.environ if env is None else env
+    prefix = "transport/shared_memory"
+    return {
+        f"{prefix}/enabled": True,
+        f"{prefix}/transport_optimization/enabled": True,
+        f"{prefix}/transport_optimization/pool_size": _env_int(
+            env, "ZENOH_SHM_ALLOC_SIZE", DEFAULT_SHM_POOL
+        ),
+        f"{prefix}/transport_optimization/message_size_threshold": _env_int(
+            env, "ZENOH_SHM_MESSAGE_SIZE_THRESHOLD", DEFAULT_SHM_THRESHOLD
+        ),
+    }
 
 
 def parse_override(text: str) -> list[tuple[str, str]]:
@@ -141,14 +181,20 @@ def session_config(
 def router_config(
     *,
     listen: Sequence[str] | None = None,
+    connect: Sequence[str] | None = None,
     config_file: str | None = None,
     extra: Mapping[str, Any] | None = None,
     env: Mapping[str, str] | None = None,
 ) -> zenoh.Config:
-    """A router's configuration (like rmw_zenohd's, but listening on 127.0.0.1 by default)."""
+    """A router's configuration (like rmw_zenohd's, but listening on 127.0.0.1 by default).
+
+    ``connect``: other routers to mesh with (retried for ever, so that a router that restarts
+    is joined again)."""
     options: dict[str, Any] = dict(extra or {})
     if listen is not None:
         options["listen/endpoints"] = list(listen)
+    if connect:
+        options["connect/endpoints"] = list(connect)
     return _build(
         _ROUTER,
         "ZENOH_ROUTER_CONFIG_URI",

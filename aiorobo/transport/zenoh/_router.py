@@ -1,7 +1,8 @@
 """A Zenoh router for aiorobo nodes (zenoh-python in router mode), like rmw_zenoh's rmw_zenohd.
 
 ``run_router(listen=["tcp/127.0.0.1:7447"])`` opens the router, prints one line saying where it
-listens, and serves until SIGINT or SIGTERM (or until ``stop`` is set).
+listens, and serves until SIGINT or SIGTERM (or until ``stop`` is set). ``connect`` meshes it
+with other routers (robots, a base station, the cloud): each is retried for ever.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ __all__ = ["main", "run_router"]
 def run_router(
     listen: Sequence[str] | None = None,
     *,
+    connect: Sequence[str] | None = None,
     config_file: str | None = None,
     stop: threading.Event | None = None,
     out: TextIO | None = None,
@@ -39,14 +41,16 @@ def run_router(
         for signum in (signal.SIGINT, signal.SIGTERM):
             previous[signum] = signal.signal(signum, on_signal)
     try:
-        config = router_config(listen=listen, config_file=config_file)
+        config = router_config(listen=listen, connect=connect, config_file=config_file)
         session = zenoh.open(config)
     except Exception as exc:
         print(f"aiorobo router: cannot start: {exc}", file=sys.stderr, flush=True)
         return 1
     try:
         where = ", ".join(json.loads(config.get_json("listen/endpoints")) or [])
-        print(f"aiorobo router {session.zid()} listening on {where}", file=out, flush=True)
+        meshed = ", ".join(connect or [])
+        also = f", meshing with {meshed}" if meshed else ""
+        print(f"aiorobo router {session.zid()} listening on {where}{also}", file=out, flush=True)
         while not stop.wait(0.1):
             pass
     finally:
@@ -73,6 +77,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         action="append",
         help="an endpoint to listen on (repeatable; default tcp/127.0.0.1:7447)",
     )
+    parser.add_argument(
+        "--connect",
+        action="append",
+        help="another router to mesh with (repeatable), e.g. tcp/127.0.0.1:7448",
+    )
     parser.add_argument("--config", help="a Zenoh router configuration file (JSON5)")
     args = parser.parse_args(argv)
-    return run_router(args.listen, config_file=args.config)
+    return run_router(args.listen, connect=args.connect, config_file=args.config)

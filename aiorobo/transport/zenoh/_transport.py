@@ -33,7 +33,14 @@ from aiorobo.transport._base import (
 )
 from aiorobo.transport._graph import EndpointInfo, NodeInfo
 from aiorobo.transport.zenoh._bridge import LoopCaller
-from aiorobo.transport.zenoh._config import session_config
+from aiorobo.transport.zenoh._config import session_config, shm_options
+from aiorobo.transport.zenoh._connectivity import (
+    LonelinessWatch,
+    connect_endpoints,
+    is_connected,
+    no_router_message,
+    require_router_options,
+)
 from aiorobo.transport.zenoh._keys import data_key, dds_type_name, ros_type_name, strip_name
 from aiorobo.transport.zenoh._matching import LocalEndpoint, Matcher
 from aiorobo.transport.zenoh._sender import PutSender
@@ -76,7 +83,12 @@ class ZenohTransport(Transport):
     ``{key/path: value}`` settings), ``keep_all_wait`` (seconds a full KEEP_ALL subscription
     holds Zenoh, and so its publishers, back before it drops what comes, 1.0), ``busy_poll``
     (seconds a subscription's loop keeps polling for the next sample after one arrived, 0:
-    lower latency for request/reply traffic, a busy core while it polls).
+    lower latency for request/reply traffic, a busy core while it polls),
+    ``require_router`` (fail to start, with a :class:`~aiorobo.TransportError` naming the
+    endpoints tried, when no router answers within ``router_timeout`` seconds; otherwise a
+    session that reaches nobody within a few seconds says so once on the console),
+    ``shared_memory`` (Zenoh's shared memory for large samples between processes of one
+    machine, rmw_zenoh's ``transport/shared_memory/enabled``; both ends need it).
     ``ZENOH_CONFIG_OVERRIDE`` applies.
     """
 
@@ -95,6 +107,9 @@ class ZenohTransport(Transport):
         keep_all_wait: float = 1.0,
         busy_poll: float = 0.0,
         enclave: str = "/",
+        require_router: bool = False,
+        router_timeout: float = 3.0,
+        shared_memory: bool = False,
     ) -> None:
         super().__init__()
         self.domain_id = int(domain_id)
@@ -103,13 +118,22 @@ class ZenohTransport(Transport):
             raise TransportError(f"busy_poll must be 0 to 1 seconds, not {busy_poll!r}")
         self.busy_poll = float(busy_poll)
         self.enclave = enclave
+        extra = dict(config or {})
+        if shared_memory:
+            extra = {**shm_options(), **extra}
+        self.require_router = require_router
+        if require_router:
+            extra.update(require_router_options(round(router_timeout * 1000)))
         self._config = session_config(
             connect=connect,
             listen=listen,
             lease_ms=lease_ms,
             config_file=config_file,
-            extra=config,
+            extra=extra,
         )
+        #: the endpoints the session connects to (files and ZENOH_CONFIG_OVERRIDE applied)
+        self.connect_endpoints = connect_endpoints(self._config)
+        self._watch: LonelinessWatch | None = None
         self._session: zenoh.Session | None = None
         self.zid = ""
         self._ids = itertools.count()
@@ -126,6 +150,17 @@ class ZenohTransport(Transport):
     # -- lifecycle ---------------------------------------------------------------------------
 
     @property
+    def lonely_warned(self) -> bool:
+        """True once the session said on the console that it reaches nobody."""
+        return self._watch is not None and self._watch.warned
+
+    @property
+    def connected(self) -> bool:
+        """True while the session reaches a router or another peer (False: it sees only
+        this process)."""
+        return self._session is not None and is_connected(self._session)
+
+    @property
     def session(self) -> zenoh.Session:
         """The open Zenoh session."""
         if self._session is None:
@@ -137,8 +172,14 @@ class ZenohTransport(Transport):
         try:
             self._session = await anyio.to_thread.run_sync(zenoh.open, self._config)
         except Exception as exc:
+            if self.require_router:
+                raise TransportError(
+                    f"{no_router_message(self.connect_endpoints)} ({exc})"
+                ) from None
             raise TransportError(f"cannot open a Zenoh session: {exc}") from exc
         self.zid = str(self._session.zid())
+        if not self.require_router:
+            self._watch = LonelinessWatch(self._session, self.connect_endpoints)
         prefix = f"{LIVELINESS_PREFIX}/{self.domain_id}/**"
         caller = self.caller
 
@@ -154,6 +195,8 @@ class ZenohTransport(Transport):
         session, self._session = self._session, None
         if session is None:
             return
+        if self._watch is not None:
+            self._watch.cancel()
         await self._flush_senders()
         for local in list(self._locals.values()):
             self.withdraw(local)
