@@ -9,7 +9,7 @@ from typing import Any
 import anyio
 
 from aiorobo.cli._common import introspection_node, say, until_interrupted
-from aiorobo.cli._shared import interface, resolve, settle, wait_for
+from aiorobo.cli._shared import interface_on_graph, resolve, settle, wait_for
 
 #: how often the live display (or, without a terminal, a plain line) updates
 UPDATE_PERIOD = 1.0
@@ -36,7 +36,8 @@ async def run_stats(
         types = sorted({p.type_name for p in node.graph.publishers(name)})
         msg_type = _local_type(types[0]) if len(types) == 1 else None
         if kind == "delay" and msg_type is None:
-            msg_type = interface(types[0])  # delay must decode: a clear error if unknown
+            # delay must decode: the graph describes a type unknown here, or a clear error
+            msg_type = await interface_on_graph(node, types[0])
         started = time.monotonic()
         say(f"subscribed to {name}")
         live = _Display(sys.stdout.isatty())

@@ -164,3 +164,72 @@ def test_cli_error_names_the_endpoint_of_zenoh_config_override() -> None:
     )
     assert result.returncode == 2
     assert where in result.stderr and "7447" not in result.stderr
+
+
+def test_bag_record_of_a_type_it_lacks_carries_the_full_schema(
+    router: str, rmw_peer: None, tmp_path: Path
+) -> None:
+    import signal
+    import time
+
+    from mcap.reader import make_reader
+
+    out = tmp_path / "bag"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "aiorobo.cli", "bag", "record", "/readings", "-o", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=_env(router),
+    )
+    try:
+        deadline = time.monotonic() + WAIT
+        while time.monotonic() < deadline:  # until the recorder has written the schema
+            files = list(out.glob("*.mcap"))
+            if files and b"float64 value" in files[0].read_bytes():
+                break
+            time.sleep(0.1)
+        proc.send_signal(signal.SIGINT)
+        proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    with open(next(out.glob("*.mcap")), "rb") as stream:
+        summary = make_reader(stream).get_summary()
+    assert summary is not None
+    (schema,) = summary.schemas.values()
+    assert (schema.name, schema.encoding) == ("zt_pkg/msg/Reading", "ros2msg")
+    assert schema.data.decode() == "# a reading\nfloat64 value\nstring label\n"
+    assert summary.statistics is not None and summary.statistics.message_count > 0
+
+
+def test_service_call_of_a_users_type_it_lacks_asks_the_server(router: str, tmp_path: Path) -> None:
+    folder = tmp_path / "zt_srvs" / "srv"
+    folder.mkdir(parents=True)
+    (folder / "Scale.srv").write_text("float64 x\n---\nfloat64 y\n")
+    script = (
+        "import sys, anyio\n"
+        "from aiorobo import Context, Node, load_interfaces\n"
+        f"Scale = load_interfaces({str(tmp_path)!r})['zt_srvs/srv/Scale']\n"
+        "async def main():\n"
+        f"    ctx = Context('zenoh', connect=[{router!r}], listen=['tcp/127.0.0.1:0'])\n"
+        "    async with ctx, Node('scaler', context=ctx) as node:\n"
+        "        async def scale(request):\n"
+        "            return Scale.Response(y=2 * request.x)\n"
+        "        node.create_service(Scale, 'scale', scale)\n"
+        "        print('ready', flush=True)\n"
+        "        await anyio.to_thread.run_sync(sys.stdin.read)\n"
+        "anyio.run(main)\n"
+    )
+    server = subprocess.Popen(
+        [sys.executable, "-c", script], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True
+    )
+    try:
+        assert server.stdout is not None and server.stdout.readline().strip() == "ready"
+        call = ["service", "call", "/scale", "zt_srvs/srv/Scale", "{x: 2.5}", "--timeout", "15"]
+        result = _echo(router, *call)
+        assert result.returncode == 0, result.stderr
+        assert "y: 5.0" in result.stdout
+    finally:
+        server.communicate(timeout=10)
