@@ -21,7 +21,7 @@ Both ends: ``zenoh_both_ends.py`` puts aiorobo at both ends of the topic (an aio
 to an aiorobo subscription, through a loopback router), against zenoh-python pairs; its figures
 are printed after the receive-side ones (``--both-ends``: only those).
 
-Run: python tests/benchmarks/bench_zenoh.py [--quick] [--keep-last] [--both-ends]
+Run: python tests/benchmarks/bench_zenoh.py [--quick] [--keep-last] [--both-ends | --shm]
 """
 
 from __future__ import annotations
@@ -360,6 +360,9 @@ def main() -> None:
     if "--both-ends" in sys.argv:
         zenoh_both_ends.run(runs, small_n, large_n)
         return
+    if "--shm" in sys.argv:
+        zenoh_both_ends.shared_memory(runs)
+        return
     print(
         "Zenoh benchmark, RECEIVE SIDE ONLY (a raw zenoh-python sender): two processes, "
         f"tcp/127.0.0.1, multicast off, shared memory OFF, median (min-max) of {runs} "
@@ -401,6 +404,7 @@ def main() -> None:
         f"{med['aiorobo-poll'] / med['raw']:.2f}x raw"
     )
     zenoh_both_ends.run(runs, small_n, large_n)
+    zenoh_both_ends.shared_memory(runs)
 
 
 if __name__ == "__main__":

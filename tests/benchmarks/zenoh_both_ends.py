@@ -26,6 +26,8 @@ import time
 from typing import Any
 
 HERE = __file__
+#: KEEP_LAST runs: messages sent slowly after the burst (counted as sent)
+TAIL = 20
 
 
 def _session(endpoint: str) -> Any:
@@ -37,6 +39,20 @@ def _session(endpoint: str) -> Any:
 
 
 def _message(size: str) -> Any:
+    if size.startswith("image"):  # image1 / image8: a mono8 Image of 1 or 8 MB
+        import numpy as np
+
+        from interfaces.sensor_msgs.msg import Image
+
+        side = 1000 if size == "image1" else 2000
+        height = side if size == "image1" else 4000
+        return Image(
+            height=height,
+            width=side,
+            encoding="mono8",
+            step=side,
+            data=np.zeros(side * height, np.uint8),
+        )
     if size == "small":
         from interfaces.std_msgs.msg import String
 
@@ -47,7 +63,14 @@ def _message(size: str) -> Any:
 
 
 def _context(endpoint: str) -> dict[str, Any]:
-    return {"connect": [endpoint], "listen": ["tcp/127.0.0.1:0"], "config": {"scouting/delay": 0}}
+    options: dict[str, Any] = {
+        "connect": [endpoint],
+        "listen": ["tcp/127.0.0.1:0"],
+        "config": {"scouting/delay": 0},
+    }
+    if _SHM in sys.argv:
+        options["shared_memory"] = True
+    return options
 
 
 def _qos(keep_last: bool) -> Any:
@@ -81,25 +104,31 @@ def receive(kind: str, size: str, endpoint: str, count: int, keep_last: bool) ->
             async with ctx, Node("sink", context=ctx) as node:
                 sub = node.create_subscription(type(msg), "bench", qos=_qos(keep_last))
                 print("ready", flush=True)
-                n, last = 0, [time.perf_counter()]
+                n, last, tail_count = 0, [time.perf_counter()], [0]
+                seen = [last[0]]  # any message, tail included (for the watchdog)
 
                 async def watchdog(scope: anyio.CancelScope) -> None:
-                    while time.perf_counter() - last[0] < (60 if n == 0 else 2):
+                    while time.perf_counter() - max(last[0], seen[0]) < (60 if n == 0 else 2):
                         await anyio.sleep(0.25)
                     scope.cancel()
 
                 async with anyio.create_task_group() as tg:
                     tg.start_soon(watchdog, tg.cancel_scope)
-                    async for _ in sub:
+                    async for got in sub:  # (KEEP_LAST: until 2 s pass without a message)
                         n += 1
-                        last[0] = time.perf_counter()
+                        now = seen[0] = time.perf_counter()
                         if n == 1:
-                            stamps.append(last[0])
-                        if n == count:
+                            stamps.append(now)
+                        if keep_last and got.data[:1] == "y":  # the tail: not timed
+                            tail_count[0] += 1
+                        else:
+                            last[0] = now
+                        if n == count and not keep_last:
                             break
                     tg.cancel_scope.cancel()
                 stamps.append(last[0])
                 result["count"], result["dropped"] = n, sub.statistics().dropped
+                result["timed"] = n - tail_count[0]
 
         anyio.run(run)
     else:
@@ -155,9 +184,19 @@ def send(kind: str, size: str, endpoint: str, count: int, keep_last: bool) -> No
                 cpu = time.process_time()
                 for _ in range(count):
                     await pub.publish(msg)
-                return time.process_time() - cpu
+                cpu = time.process_time() - cpu
+                if keep_last and endpoint_has_peer():
+                    # a loss is seen as a gap in the sequence numbers once a later sample
+                    # arrives: a few slow ones after the burst reveal losses at its tail
+                    await anyio.sleep(0.5)
+                    tail = type(msg)(data="y" * len(msg.data))
+                    for _ in range(TAIL):
+                        await pub.publish(tail)
+                        await anyio.sleep(0.05)
+                return cpu
 
         cpu = anyio.run(run)
+        count += TAIL if keep_last and endpoint_has_peer() else 0
     else:
         import zenoh
 
@@ -202,6 +241,7 @@ def send(kind: str, size: str, endpoint: str, count: int, keep_last: bool) -> No
 
 
 _NO_PEER = "--no-peer"
+_SHM = "--shm"
 
 
 def endpoint_has_peer() -> bool:
@@ -215,11 +255,13 @@ def _child(*args: str) -> subprocess.Popen[str]:
     return subprocess.Popen([sys.executable, HERE, *args], stdout=subprocess.PIPE, text=True)
 
 
-def pair(kind: str, size: str, count: int, *, keep_last: bool = False) -> dict[str, float]:
+def pair(
+    kind: str, size: str, count: int, *, keep_last: bool = False, shm: bool = False
+) -> dict[str, float]:
     """One run of a sender/receiver pair of ``kind`` through a fresh router."""
     from aiorobo.tools.reliability.soak import free_port, router_process
 
-    flag = ["--keep-last"] if keep_last else []
+    flag = (["--keep-last"] if keep_last else []) + ([_SHM] if shm else [])
     with router_process(free_port()) as endpoint:
         rx = _child("receive", kind, size, endpoint, str(count), *flag)
         assert rx.stdout is not None
@@ -234,7 +276,7 @@ def pair(kind: str, size: str, count: int, *, keep_last: bool = False) -> dict[s
                 proc.kill()
                 proc.wait()
     return {
-        "rate": got["count"] / got["seconds"],
+        "rate": got.get("timed", got["count"]) / got["seconds"],
         "received": got["count"],
         "dropped": got["dropped"],
         "sent": sent["sent"],
@@ -254,6 +296,27 @@ def publisher_cpu(kind: str, count: int) -> float:
             tx.kill()
             tx.wait()
     return float(sent["cpu"]) * 100_000 / count
+
+
+def shared_memory(runs: int) -> None:
+    """Print 1 MB and 8 MB images, aiorobo to aiorobo, with and without shared memory."""
+    print(
+        "\nImages aiorobo -> aiorobo (KEEP_ALL(1000), 2 processes, loopback router), "
+        f"Context(shared_memory=True) on both ends or not, median (min-max) of {runs} runs"
+    )
+    for size, count, label in (("image1", 300, "1 MB"), ("image8", 60, "8 MB")):
+        rates: dict[str, list[float]] = {"off": [], "on": []}
+        lost = 0
+        for _ in range(runs):
+            for mode, values in rates.items():
+                result = pair("aiorobo", size, count, shm=mode == "on")
+                values.append(result["rate"])
+                lost += int(result["sent"] - result["received"])
+        med = {k: statistics.median(v) for k, v in rates.items()}
+        print(
+            f"{label:>5} images/s: SHM off {_spread(rates['off'])}  SHM on {_spread(rates['on'])}"
+            f" -> {med['on'] / med['off']:.2f}x with shared memory ({lost} lost)"
+        )
 
 
 def _spread(values: list[float]) -> str:

@@ -67,6 +67,10 @@ _ROUTER: dict[str, Any] = {
     "connect/exit_on_failure": {"router": False, "peer": False, "client": True},
     "connect/retry": {"period_init_ms": 250, "period_max_ms": 1000, "period_increase_factor": 2},
     "scouting/delay": 0,  # multicast is off: nothing to wait for, start at once
+    # forwards shared-memory samples between peers that use it (shared_memory=True); peers
+    # that do not still get plain samples
+    "transport/shared_memory/enabled": True,
+    "transport/shared_memory/transport_optimization/enabled": False,
 }
 
 
