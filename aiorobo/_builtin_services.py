@@ -1,6 +1,7 @@
 """What every node serves, as every rclpy node does: its parameter services
 (``<node>/get_parameters`` ...), ``/parameter_events``, ``/rosout``, the logger-level
-services and ``<node>/get_type_description``. ``Node(..., parameter_services=False)`` switches them off.
+services and ``<node>/get_type_description``. ``Node(..., parameter_services=False)``
+switches them off.
 """
 
 from __future__ import annotations
