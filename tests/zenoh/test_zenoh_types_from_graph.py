@@ -233,3 +233,37 @@ def test_service_call_of_a_users_type_it_lacks_asks_the_server(router: str, tmp_
         assert "y: 5.0" in result.stdout
     finally:
         server.communicate(timeout=10)
+
+
+def test_topic_echo_finds_a_generated_package_on_pythonpath(router: str, tmp_path: Path) -> None:
+    examples = HERE.parent.parent / "examples" / "my_robot_interfaces"
+    generate = _echo(router, "interface", "generate", str(examples), "--out", str(tmp_path))
+    assert generate.returncode == 0, generate.stderr
+    env = dict(_env(router), PYTHONPATH=os.pathsep.join([str(tmp_path), *sys.path]))
+    script = (
+        "import sys, anyio\n"
+        "from aiorobo import Context, Node\n"
+        "from my_robot_interfaces.msg import RobotStatus\n"
+        "async def main():\n"
+        f"    ctx = Context('zenoh', connect=[{router!r}], listen=['tcp/127.0.0.1:0'])\n"
+        "    node = Node('status', context=ctx, parameter_services=False)  # nothing to ask\n"
+        "    async with ctx, node:\n"
+        "        pub = node.create_publisher(RobotStatus, 'status', qos=10)\n"
+        "        print('ready', flush=True)\n"
+        "        async for _ in node.rate(20.0):\n"
+        "            await pub.publish(RobotStatus())\n"
+        "anyio.run(main)\n"
+    )
+    talker = subprocess.Popen(
+        [sys.executable, "-c", script], stdout=subprocess.PIPE, text=True, env=env
+    )
+    try:
+        assert talker.stdout is not None and talker.stdout.readline().strip() == "ready"
+        result = _echo(router, "topic", "echo", "/status", "--once", "--timeout", "15", env=env)
+        assert result.returncode == 0, result.stderr
+        assert result.stdout.strip()
+        plain = _echo(router, "topic", "echo", "/status", "--once", "--timeout", "15")
+        assert plain.returncode == 2 and "my_robot_interfaces/msg/RobotStatus" in plain.stderr
+    finally:
+        talker.kill()
+        talker.communicate()

@@ -32,7 +32,7 @@ __all__ = ["MAX_QUEUED_BYTES", "PutSender"]
 _log = logging.getLogger("aiorobo.transport.zenoh")
 
 #: the most payload bytes one publisher keeps queued (at least one sample is always accepted)
-MAX_QUEUED_BYTES = 64 * 1024 * 1024
+MAX_QUEUED_BYTES = 16 * 1024 * 1024
 
 
 class PutSender:
