@@ -240,6 +240,126 @@ def send(kind: str, size: str, endpoint: str, count: int, keep_last: bool) -> No
     print(json.dumps({"sent": count, "cpu": cpu}), flush=True)
 
 
+def serve(kind: str, endpoint: str) -> None:
+    """A service server child: raw zenoh-python queryable, or aiorobo (``aiorobo-poll``:
+    with busy_poll=0.002)."""
+    from aiorobo.transport.zenoh._keys import data_key, dds_type_name
+    from interfaces.example_interfaces.srv import AddTwoInts
+
+    key = data_key(0, "/add", dds_type_name(AddTwoInts.__ros_type__), AddTwoInts.__ros_hash__)
+    if kind == "raw":
+        import threading
+
+        import zenoh
+
+        session = zenoh.open(_session(endpoint))
+
+        def on_query(query: zenoh.Query) -> None:
+            query.reply(key, query.payload or b"", attachment=query.attachment)
+
+        queryable = session.declare_queryable(
+            key, zenoh.handlers.Callback(on_query, indirect=False), complete=True
+        )
+        print("ready", flush=True)
+        threading.Event().wait(120)
+        del queryable
+        return
+    import anyio
+
+    from aiorobo import Context, Node
+
+    async def run() -> None:
+        options = _context(endpoint)
+        if kind == "aiorobo-poll":
+            options["busy_poll"] = 0.002
+        ctx = Context("zenoh", **options)
+        async with ctx, Node("server", context=ctx) as node:
+
+            async def add(request: Any) -> Any:
+                return AddTwoInts.Response(sum=request.a + request.b)
+
+            node.create_service(AddTwoInts, "add", add)
+            print("ready", flush=True)
+            await anyio.sleep(120)
+
+    anyio.run(run)
+
+
+def call_rtt(kind: str, rounds: int) -> float:
+    """Median service round trip (µs) against a server child of ``kind``."""
+    from aiorobo.tools.reliability.soak import free_port, router_process
+    from aiorobo.transport.zenoh._attachment import pack_attachment
+    from aiorobo.transport.zenoh._keys import data_key, dds_type_name
+    from interfaces.example_interfaces.srv import AddTwoInts
+
+    with router_process(free_port()) as endpoint:
+        server = _child("serve", kind, endpoint)
+        try:
+            assert server.stdout is not None and server.stdout.readline().startswith("ready")
+            if kind == "raw":
+                import zenoh
+
+                from aiorobo import serialize
+
+                session = zenoh.open(_session(endpoint))
+                name = AddTwoInts.__ros_type__
+                key = data_key(0, "/add", dds_type_name(name), AddTwoInts.__ros_hash__)
+                querier = session.declare_querier(key)
+                payload = serialize(AddTwoInts.Request(a=1, b=2))
+                time.sleep(0.5)
+                rtts = []
+                for seq in range(1, rounds + 51):
+                    start = time.perf_counter()
+                    replies = querier.get(
+                        payload=payload, attachment=pack_attachment(seq, 0, bytes(16))
+                    )
+                    for _ in replies:
+                        pass
+                    rtts.append(time.perf_counter() - start)
+                session.close()
+                return statistics.median(rtts[50:]) * 1e6
+            import anyio
+
+            from aiorobo import Context, Node
+
+            async def run() -> float:
+                options = _context(endpoint)
+                if kind == "aiorobo-poll":
+                    options["busy_poll"] = 0.002
+                ctx = Context("zenoh", **options)
+                async with ctx, Node("client", context=ctx) as node:
+                    client = node.create_client(AddTwoInts, "add")
+                    assert await client.wait_for_service(timeout=30)
+                    request = AddTwoInts.Request(a=1, b=2)
+                    rtts = []
+                    for _ in range(rounds + 50):
+                        start = time.perf_counter()
+                        await client.call(request, timeout=5)
+                        rtts.append(time.perf_counter() - start)
+                    return statistics.median(rtts[50:]) * 1e6
+
+            return anyio.run(run)
+        finally:
+            server.kill()
+            server.wait()
+
+
+def services(runs: int, rounds: int = 1000) -> None:
+    """Print service round trips: raw zenoh-python querier/queryable against aiorobo."""
+    kinds = ("raw", "aiorobo", "aiorobo-poll")
+    rtts: dict[str, list[float]] = {k: [] for k in kinds}
+    for _ in range(runs):
+        for kind in kinds:
+            rtts[kind].append(call_rtt(kind, rounds))
+    med = {k: statistics.median(v) for k, v in rtts.items()}
+    print(
+        f" service round trip median (µs), AddTwoInts: raw {_spread(rtts['raw'])}  aiorobo "
+        f"{_spread(rtts['aiorobo'])}  aiorobo busy_poll=0.002 {_spread(rtts['aiorobo-poll'])}"
+        f" -> {med['aiorobo'] / med['raw']:.2f}x raw; with busy_poll "
+        f"{med['aiorobo-poll'] / med['raw']:.2f}x raw"
+    )
+
+
 _NO_PEER = "--no-peer"
 _SHM = "--shm"
 
@@ -379,11 +499,14 @@ def run(runs: int, small_n: int, large_n: int) -> None:
         f"aiorobo {med['aiorobo']:.2f} ({min(cpu['aiorobo']):.2f}-{max(cpu['aiorobo']):.2f}) "
         f"-> {med['aiorobo'] / med['hand-drop']:.2f}x hand-written"
     )
+    services(runs)
 
 
 if __name__ == "__main__":
     keep_last = "--keep-last" in sys.argv
     if sys.argv[1] == "receive":
         receive(sys.argv[2], sys.argv[3], sys.argv[4], int(sys.argv[5]), keep_last)
+    elif sys.argv[1] == "serve":
+        serve(sys.argv[2], sys.argv[3])
     elif sys.argv[1] == "send":
         send(sys.argv[2], sys.argv[3], sys.argv[4], int(sys.argv[5]), keep_last)

@@ -65,3 +65,27 @@ async def test_close_before_any_sample_finishes_at_once() -> None:
     sender.close()
     assert finished.is_set() and sender.flush(0.0)
     assert not sender.offer(b"late", b"")
+
+
+async def test_a_busy_polling_loop_caller_runs_calls_from_other_threads_in_order() -> None:
+    from aiorobo.transport.zenoh._bridge import LoopCaller
+
+    caller = LoopCaller(busy_poll=0.05)
+    seen: list[int] = []
+    done = anyio.Event()
+
+    def call(n: int) -> None:
+        seen.append(n)
+        if n == 49:
+            done.set()
+
+    def produce() -> None:
+        for n in range(50):
+            caller.call_soon(lambda n=n: call(n))  # type: ignore[misc]
+            if n % 10 == 0:
+                threading.Event().wait(0.01)  # gaps: some calls land while the loop polls
+
+    await anyio.to_thread.run_sync(produce)
+    with anyio.fail_after(10):
+        await done.wait()
+    assert seen == list(range(50))

@@ -78,9 +78,14 @@ class _Waker:
     library name is set for sniffio (and anyio) while it runs.
     """
 
-    def __init__(self, run: Callable[[], int], has_work: Callable[[], bool]) -> None:
+    def __init__(
+        self, run: Callable[[], int], has_work: Callable[[], bool], busy_poll: float = 0.0
+    ) -> None:
         schedulers = loop_scheduler()
         self._schedule, self._schedule_local = schedulers.threadsafe, schedulers.later
+        self._soon = schedulers.soon
+        self._busy_poll = busy_poll
+        self._poll_until = 0.0
         self._library = sniffio.current_async_library()
         self._run = run
         self._has_work = has_work
@@ -105,9 +110,23 @@ class _Waker:
             local.name = previous
         if handled > 1:  # a stream: let more arrive before looking again
             self._schedule_local(self._linger)
+        elif self._busy_poll > 0.0:  # request/reply traffic: look again between the loop's
+            # other callbacks for a while; other threads need no wake-up meanwhile
+            self._poll_until = time.monotonic() + self._busy_poll
+            self._soon(self._poll)
         else:  # a single item (request/reply traffic): wake at once for the next one
             self._due = False
             if self._has_work():
+                self.wake()
+
+    def _poll(self) -> None:
+        if self._has_work():
+            self._fire()
+        elif time.monotonic() < self._poll_until:
+            self._soon(self._poll)
+        else:
+            self._due = False
+            if self._has_work():  # one arrived between the check and the reset
                 self.wake()
 
     def _linger(self) -> None:
@@ -120,11 +139,16 @@ class _Waker:
 
 
 class LoopCaller:
-    """Runs callables on the loop's thread, from any thread, in arrival order."""
+    """Runs callables on the loop's thread, from any thread, in arrival order.
 
-    def __init__(self) -> None:
+    ``busy_poll`` > 0: after a call, the loop keeps looking for the next one for that many
+    seconds (between its other callbacks) instead of waiting to be woken, which saves
+    request/reply traffic a cross-thread wake-up per message.
+    """
+
+    def __init__(self, busy_poll: float = 0.0) -> None:
         self._calls: deque[Callable[[], None]] = deque()
-        self._waker = _Waker(self._run, lambda: bool(self._calls))
+        self._waker = _Waker(self._run, lambda: bool(self._calls), busy_poll)
 
     def call_soon(self, fn: Callable[[], None]) -> None:
         """Run ``fn()`` on the loop soon (exceptions are logged, never raised)."""

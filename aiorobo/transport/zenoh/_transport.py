@@ -168,7 +168,7 @@ class ZenohTransport(Transport):
         return self._session
 
     async def start(self) -> None:
-        self.caller = LoopCaller()
+        self.caller = LoopCaller(self.busy_poll)
         try:
             self._session = await anyio.to_thread.run_sync(zenoh.open, self._config)
         except Exception as exc:
