@@ -37,7 +37,7 @@ class Graph:
     def connected(self) -> bool:
         """True when the transport reaches other processes (a Zenoh session with a router or
         a peer); False when it sees only this process. Always True in process."""
-        return bool(getattr(self._node.context.transport, "connected", True))
+        return self._cache.reaches_others()
 
     def nodes(self) -> list[NodeInfo]:
         """Every node, sorted by fully qualified name."""

@@ -105,6 +105,8 @@ class GraphCache:
         self._nodes: dict[tuple[str, str, object], NodeInfo] = {}
         self._endpoints: dict[bytes, EndpointInfo] = {}
         self._listeners: list[GraphListener] = []
+        #: whether the transport reaches other processes (a network transport sets it)
+        self.reaches_others: Callable[[], bool] = lambda: True
 
     # -- listeners ---------------------------------------------------------------------------
 

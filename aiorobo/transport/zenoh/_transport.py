@@ -134,6 +134,7 @@ class ZenohTransport(Transport):
         #: the endpoints the session connects to (files and ZENOH_CONFIG_OVERRIDE applied)
         self.connect_endpoints = connect_endpoints(self._config)
         self._watch: LonelinessWatch | None = None
+        self.graph.reaches_others = lambda: self.connected
         self._session: zenoh.Session | None = None
         self.zid = ""
         self._ids = itertools.count()
