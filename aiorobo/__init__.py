@@ -190,6 +190,7 @@ __all__ = (
     "action",
     "deserialize",
     "get_interface",
+    "get_interface_from_graph",
     "interface_from_definition",
     "load_interfaces",
     "message_definition",
