@@ -90,6 +90,7 @@ EXPORTS = (
     "action",
     "deserialize",
     "get_interface",
+    "get_interface_from_graph",
     "interface_from_definition",
     "load_interfaces",
     "message_definition",
