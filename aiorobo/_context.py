@@ -30,6 +30,7 @@ _TRANSPORTS: dict[str, tuple[str, str, dict[str, Any]]] = {
     "memory": ("aiorobo.transport.memory", "MemoryTransport", {}),
     "memory+cdr": ("aiorobo.transport.memory", "MemoryTransport", {"cdr": True}),
     "zenoh": ("aiorobo.transport.zenoh", "ZenohTransport", {}),
+    "dds": ("aiorobo.transport.dds", "DdsTransport", {}),
 }
 
 
@@ -46,7 +47,7 @@ def _make_transport(spec: str | Transport, options: dict[str, Any]) -> Transport
     except ImportError as exc:
         raise TransportError(
             f"the {spec} transport is not available ({exc}); "
-            "install it with `pip install 'aiorobo[zenoh]'`"
+            f"install it with `pip install 'aiorobo[{spec}]'`"
         ) from exc
     transport: Transport = getattr(module, class_name)(**kwargs, **options)
     return transport
@@ -94,7 +95,7 @@ class Context:
             except ValueError:
                 raise TransportError(f"ROS_DOMAIN_ID must be an integer, not {raw!r}") from None
         self.domain_id = domain_id
-        if isinstance(name, str) and name == "zenoh":
+        if isinstance(name, str) and name in ("zenoh", "dds"):
             transport_options.setdefault("domain_id", domain_id)
         self.transport: Transport = _make_transport(name, transport_options)
         self.clock: Clock = clock if clock is not None else SystemClock()

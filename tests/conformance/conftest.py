@@ -16,6 +16,8 @@ import pytest
 from aiorobo import Context
 
 sys.path.insert(0, str(Path(__file__).parent.parent / "zenoh"))
+sys.path.insert(0, str(Path(__file__).parent.parent / "dds"))
+from dds_helpers import dds_options, guard_participants, isolate_network
 from zenoh_helpers import router_process, zenoh_options
 
 Pair = Callable[[], AbstractAsyncContextManager[tuple[Context, Context]]]
@@ -28,9 +30,14 @@ def zenoh_router() -> Iterator[str]:
         yield endpoint
 
 
-@pytest.fixture(params=["memory", "zenoh"])
-def transport_name(request: pytest.FixtureRequest) -> str:
-    """The transport under test."""
+@pytest.fixture(params=["memory", "zenoh", "dds"])
+def transport_name(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> str:
+    """The transport under test (dds: loopback only, in a private network namespace where
+    the machine allows it)."""
+    if request.param == "dds":
+        pytest.importorskip("cyclonedds", reason="the DDS binding is not installed")
+        isolate_network()
+        guard_participants(monkeypatch)
     return str(request.param)
 
 
@@ -43,6 +50,10 @@ def pair(transport_name: str, request: pytest.FixtureRequest) -> Pair:
         if transport_name == "memory":
             async with Context("memory") as ctx:
                 yield ctx, ctx
+            return
+        if transport_name == "dds":
+            async with Context("dds", **dds_options()) as a, Context("dds", **dds_options()) as b:
+                yield a, b
             return
         options = zenoh_options(request.getfixturevalue("zenoh_router"))
         async with Context("zenoh", **options) as a, Context("zenoh", **options) as b:

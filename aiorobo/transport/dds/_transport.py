@@ -1,0 +1,295 @@
+"""The DDS transport: ROS 2 graphs that run on DDS, in rmw_cyclonedds_cpp's mapping.
+
+One participant per context (USER_DATA ``enclave=/;``), one DDS publisher and subscriber for
+all its endpoints; topics are created once per name. The graph comes from DDS discovery and
+``ros_discovery_info`` (:mod:`._discovery`); DDS itself matches endpoints, by its own QoS
+rules, and reports matches and incompatibilities through listeners. Cyclone's threads only
+queue work for the loop (:mod:`._loop`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+from collections.abc import Sequence
+from typing import Any
+
+from cyclonedds.pub import Publisher
+from cyclonedds.sub import Subscriber
+from cyclonedds.topic import Topic
+
+from aiorobo._channel import Channel
+from aiorobo._errors import ClosedError, InterfaceError, TransportError
+from aiorobo.transport._base import (
+    ClientLink,
+    EndpointSpec,
+    PublisherLink,
+    RequestHandler,
+    Sample,
+    ServiceLink,
+    SubscriptionLink,
+    Transport,
+)
+from aiorobo.transport._graph import EndpointInfo, EndpointKind, GraphEvent, NodeInfo
+from aiorobo.transport.dds._config import discovery_range, domain_config, static_peers
+from aiorobo.transport.dds._loop import LoopCaller
+from aiorobo.transport.dds._types import topic_type
+
+__all__ = ["DdsTransport"]
+
+#: what rosidl writes for a type without a hash
+UNSET_HASH = "RIHS00_" + "0" * 64
+
+
+def _interface(type_name: str) -> Any:
+    from aiorobo._registry import get_interface
+
+    return get_interface(type_name)
+
+
+class DdsTransport(Transport):
+    """Nodes on a DDS domain, among ROS 2 nodes on rmw_cyclonedds or rmw_fastrtps
+    (``Context(transport="dds")``).
+
+    Options: ``domain_id`` (else ``ROS_DOMAIN_ID``, 0), ``discovery_range`` (else
+    ``ROS_AUTOMATIC_DISCOVERY_RANGE``, else ``LOCALHOST``), ``static_peers`` (else
+    ``ROS_STATIC_PEERS``), ``config`` (Cyclone XML or a ``file://`` URI, else
+    ``CYCLONEDDS_URI``; applied after aiorobo's discovery fragment), ``lease`` (seconds after
+    which a participant that stopped answering leaves the graph and its endpoints unmatch:
+    Cyclone's 10 s by default), ``enclave``.
+    """
+
+    name = "dds"
+    serializes = True
+
+    def __init__(
+        self,
+        domain_id: int = 0,
+        *,
+        discovery_range: str | None = None,
+        static_peers: Sequence[str] | None = None,
+        config: str | None = None,
+        lease: float | None = None,
+        enclave: str = "/",
+    ) -> None:
+        super().__init__()
+        self.domain_id = int(domain_id)
+        if not 0 <= self.domain_id <= 232:
+            raise TransportError(f"a DDS domain id is 0 to 232, not {domain_id!r}")
+        self.enclave = enclave
+        user = config if config is not None else os.environ.get("CYCLONEDDS_URI") or None
+        self.config = domain_config(
+            range_=_range(discovery_range),
+            peers=_peers(static_peers),
+            lease=lease,
+            user_config=user,
+        )
+        self.closed = False
+        self._participant: Any = None
+        self._topics: dict[str, Topic[Any]] = {}
+        self._locals: dict[bytes, tuple[Any, EndpointInfo, bool]] = {}
+        self._nodes: dict[object, NodeInfo] = {}
+        self.discovery: Any = None
+        self.errors: Any = None
+        self.caller: LoopCaller
+
+    # -- lifecycle ---------------------------------------------------------------------------
+
+    @property
+    def participant(self) -> Any:
+        """The open DDS participant."""
+        if self._participant is None:
+            raise ClosedError("the DDS transport is not started (or already closed)")
+        return self._participant
+
+    async def start(self) -> None:
+        from aiorobo.transport.dds._discovery import Discovery
+        from aiorobo.transport.dds._participant import open_participant
+        from aiorobo.transport.dds._services import ErrorChannel
+
+        self.caller = LoopCaller()
+        self._participant = open_participant(self.domain_id, self.config, self.enclave)
+        self.participant_gid = bytes(self._participant.guid.bytes)
+        self.dds_publisher = Publisher(self._participant)
+        self.dds_subscriber = Subscriber(self._participant)
+        self.discovery = Discovery(self)
+        self.errors = ErrorChannel(self)
+        self.discovery.publish()
+
+    async def aclose(self) -> None:
+        from aiorobo.transport.dds._participant import close_participant
+
+        if self.closed or self._participant is None:
+            self.closed = True
+            return
+        self.closed = True
+        for link, _info, _writer in list(self._locals.values()):
+            link.close()
+        self.caller.close()
+        participant, self._participant = self._participant, None
+        self._topics.clear()
+        close_participant(self.domain_id, participant)
+
+    # -- what endpoints use --------------------------------------------------------------------
+
+    def topic(self, name: str, msg_type: Any, *, header: bool = False) -> Topic[Any]:
+        """The DDS topic ``name`` of ``msg_type`` (created once per participant)."""
+        cls = topic_type(msg_type, header=header)
+        key = name
+        found = self._topics.get(key)
+        if found is not None:
+            if found.data_type is not cls:
+                raise InterfaceError(
+                    f"the DDS topic {name} already carries another type in this context"
+                )
+            return found
+        topic = self._topics[key] = Topic(self.participant, name, cls)
+        return topic
+
+    def type_hash(self, info: EndpointInfo, msg_type: Any) -> str:
+        """The RIHS01 hash an endpoint announces in USER_DATA."""
+        found = str(getattr(msg_type, "__ros_hash__", "") or "")
+        if found.startswith("RIHS01_"):
+            return found
+        return info.type_hash or UNSET_HASH
+
+    def register(self, link: Any, spec: EndpointSpec, gid: bytes, *, writer: bool) -> EndpointInfo:
+        """Put a local endpoint with DDS GUID ``gid`` in the graph (and announce it)."""
+        info = dataclasses.replace(spec.info, gid=gid)
+        self._locals[gid] = (link, info, writer)
+        self.graph.add_endpoint(info)
+        self.discovery.changed()
+        return info
+
+    def register_half(self, gid: bytes, info: EndpointInfo, *, writer: bool) -> None:
+        """Announce the second DDS entity of a service or client (not a graph entity)."""
+        self._locals[gid] = (None, info, writer)
+        self.discovery.changed()
+
+    def withdraw(self, gid: bytes) -> bool:
+        """Take a local endpoint out of the graph; False if it was withdrawn already."""
+        found = self._locals.pop(gid, None)
+        if found is None:
+            return False
+        if found[0] is not None:
+            self.graph.remove_endpoint(gid)
+        if not self.closed:
+            self.discovery.changed()
+        return True
+
+    def local_nodes(self) -> list[tuple[NodeInfo, list[bytes], list[bytes]]]:
+        """This participant's nodes with the GIDs of their readers and writers."""
+        result = []
+        for node in self._nodes.values():
+            readers = [g for g, (_, i, w) in self._locals.items() if _owned(i, node) and not w]
+            writers = [g for g, (_, i, w) in self._locals.items() if _owned(i, node) and w]
+            result.append((node, readers, writers))
+        return result
+
+    # -- nodes -------------------------------------------------------------------------------
+
+    def add_node(self, node: NodeInfo, key: object) -> None:
+        self._nodes[key] = node
+        self.graph.add_node(node, key)
+        self.discovery.changed()
+
+    def remove_node(self, node: NodeInfo, key: object) -> None:
+        self._nodes.pop(key, None)
+        self.graph.remove_node(node, key)
+        if not self.closed:
+            self.discovery.changed()
+
+    # -- endpoints ---------------------------------------------------------------------------
+
+    def _message_type(self, spec: EndpointSpec) -> Any:
+        if spec.msg_type is not None:
+            return spec.msg_type
+        if not spec.info.type_name:
+            return None
+        return _interface(spec.info.type_name)
+
+    def create_publisher(self, spec: EndpointSpec) -> PublisherLink:
+        from aiorobo.transport.dds._topics import DdsPublisher
+
+        msg_type = self._message_type(spec)
+        if msg_type is None:
+            raise InterfaceError(f"a DDS publisher on {spec.info.name} needs a message type")
+        return DdsPublisher(self, spec, msg_type)
+
+    def create_subscription(
+        self, spec: EndpointSpec, channel: Channel[Sample], *, raw: bool = False
+    ) -> SubscriptionLink:
+        from aiorobo.transport.dds._topics import DdsSubscription
+
+        msg_type = self._message_type(spec)
+        if msg_type is None:
+            return _PendingRawSubscription(self, spec, channel)
+        return DdsSubscription(self, spec, msg_type, channel, raw=raw)
+
+    def create_service(self, spec: EndpointSpec, handler: RequestHandler) -> ServiceLink:
+        from aiorobo.transport.dds._services import DdsServer
+
+        return DdsServer(self, spec, handler)
+
+    def create_client(self, spec: EndpointSpec) -> ClientLink:
+        from aiorobo.transport.dds._services import DdsClient
+
+        return DdsClient(self, spec)
+
+
+def _owned(info: EndpointInfo, node: NodeInfo) -> bool:
+    return info.node_name == node.name and info.node_namespace == node.namespace
+
+
+def _range(value: str | None) -> str:
+    return discovery_range(value)
+
+
+def _peers(value: Sequence[str] | None) -> tuple[str, ...]:
+    return static_peers(value)
+
+
+class _PendingRawSubscription(SubscriptionLink):
+    """A raw subscription of any type: DDS needs the type to create a reader, so it waits
+    for the first publisher of the topic to appear in the graph and takes its type."""
+
+    def __init__(self, transport: DdsTransport, spec: EndpointSpec, channel: Channel[Sample]):
+        self.transport = transport
+        self.spec = spec
+        self.channel = channel
+        self.inner: SubscriptionLink | None = None
+        self._stop = transport.graph.add_listener(self._on_graph)
+        for endpoint in transport.graph.endpoints(EndpointKind.PUBLISHER, spec.info.name):
+            self._adopt(endpoint)
+
+    def _on_graph(self, event: GraphEvent) -> None:
+        endpoint = event.endpoint
+        if (
+            endpoint is not None
+            and endpoint.kind is EndpointKind.PUBLISHER
+            and endpoint.name == self.spec.info.name
+        ):
+            self._adopt(endpoint)
+
+    def _adopt(self, endpoint: EndpointInfo) -> None:
+        from aiorobo.transport.dds._topics import DdsSubscription
+
+        if self.inner is not None or not endpoint.type_name:
+            return
+        try:
+            msg_type = _interface(endpoint.type_name)
+        except Exception:
+            return  # a type this process does not know: wait for another publisher
+        self._stop()
+        info = dataclasses.replace(self.spec.info, type_name=endpoint.type_name)
+        spec = dataclasses.replace(self.spec, info=info)
+        self.inner = DdsSubscription(self.transport, spec, msg_type, self.channel, raw=True)
+
+    def matched_count(self) -> int:
+        return 0 if self.inner is None else self.inner.matched_count()
+
+    def close(self) -> None:
+        self._stop()
+        if self.inner is not None:
+            self.inner.close()
+        self.channel.close()

@@ -1,0 +1,21 @@
+"""DDS tests: skipped without the binding; every participant loopback-only (checked), inside a
+private network namespace holding only ``lo`` where the machine allows it."""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+from dds_helpers import guard_participants, isolate_network
+
+
+@pytest.fixture(autouse=True)
+def loopback_only(monkeypatch: pytest.MonkeyPatch) -> Iterator[list[str]]:
+    """Fail any participant that is not loopback-only; isolate the network first."""
+    pytest.importorskip("cyclonedds", reason="the DDS binding (aiorobo[dds]) is not installed")
+    isolate_network()
+    yield guard_participants(monkeypatch)
