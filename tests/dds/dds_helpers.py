@@ -66,7 +66,7 @@ def loopback_config(lease: float | None = None) -> str:
     return config(lease)
 
 
-def test_domain() -> int:
+def session_domain() -> int:
     """A domain id for this test session (random, so that parallel sessions do not meet)."""
     if "domain" not in _state:
         _state["domain"] = random.Random(os.getpid()).randrange(1, 200)
@@ -96,6 +96,6 @@ def dds_options(lease: float | None = None) -> dict[str, Any]:
     """Context options for a test participant: loopback only, the session's domain."""
     return {
         "config": loopback_config(lease),
-        "domain_id": test_domain(),
+        "domain_id": session_domain(),
         "discovery_range": "SYSTEM_DEFAULT",
     }

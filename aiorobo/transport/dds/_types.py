@@ -23,14 +23,16 @@ from aiorobo.transport.dds._names import dds_type_name
 __all__ = ["HEADER_FIELDS", "topic_type"]
 
 t: Any = _idl_types  # the binding's type markers (subscripted at run time)
+#: ROS primitives as XTypes 1.2 types: Cyclone 0.10 (ROS 2 Jazzy's) knows no TK_INT8/TK_UINT8
+#: and cannot resolve a type that uses them; its idlc writes octet for uint8 and char for int8
 _PRIMITIVES: dict[str, Any] = {
     "bool": bool,
     "byte": t.byte,
-    "char": t.uint8,
+    "char": t.byte,
     "float32": t.float32,
     "float64": t.float64,
-    "int8": t.int8,
-    "uint8": t.uint8,
+    "int8": t.char,
+    "uint8": t.byte,
     "int16": t.int16,
     "uint16": t.uint16,
     "int32": t.int32,

@@ -1,0 +1,186 @@
+"""aiorobo against a C peer on Debian's Cyclone DDS 0.10 (the series ROS 2 Jazzy uses),
+built by the tests: topics both ways, an Image, a QoS mismatch, services both ways in
+rmw_cyclonedds's request-header layout, the graph from its ros_discovery_info, and a peer
+killed with -9."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import anyio
+import numpy as np
+import pytest
+from dds_helpers import dds_options, session_domain
+from peer_process import build_cyclone_peer, run_peer
+
+from aiorobo import Context, Node, QoS, ServiceUnavailable
+from aiorobo.transport._base import IncompatibleQoS
+from interfaces.example_interfaces.srv import AddTwoInts
+from interfaces.sensor_msgs.msg import Image
+from interfaces.std_msgs.msg import String
+
+pytestmark = pytest.mark.anyio
+WAIT = 10.0
+
+
+@pytest.fixture
+def anyio_backend() -> str:
+    return "asyncio"
+
+
+@pytest.fixture(scope="session")
+def peer_binary() -> Path:
+    return build_cyclone_peer()
+
+
+def _peer(binary: Path, mode: str, count: int = 5) -> list[str]:
+    return [str(binary), mode, str(session_domain()), str(count)]
+
+
+def _pixels() -> np.ndarray:
+    return (np.arange(640 * 480 * 3) % 251).astype(np.uint8)
+
+
+def _checksum(data: np.ndarray) -> int:
+    weights = np.arange(len(data)) % 7 + 1
+    return int((data.astype(np.uint64) * weights.astype(np.uint64)).sum())
+
+
+async def test_peer_talker_reaches_aiorobo_and_its_node_is_in_the_graph(peer_binary: Path) -> None:
+    async with (
+        run_peer(_peer(peer_binary, "talker")) as peer,
+        Context("dds", **dds_options()) as ctx,
+        Node("listener", context=ctx) as node,
+    ):
+        sub = node.create_subscription(String, "chatter", qos=10)
+        with anyio.fail_after(WAIT):
+            got = [(await sub.receive()).data for _ in range(5)]
+        assert got == [f"c says {n}" for n in range(5)]
+        assert await node.graph.wait_for_node("/c_peer", timeout=WAIT)
+        (pub,) = node.graph.publishers("/chatter")
+        assert pub.node_fqn == "/c_peer"
+        assert pub.type_name == "std_msgs/msg/String"
+        assert pub.type_hash == String.__ros_hash__
+        assert await peer.expect("sent 5")
+
+
+async def test_aiorobo_talker_reaches_the_peer_listener(peer_binary: Path) -> None:
+    async with (
+        run_peer(_peer(peer_binary, "listener", 3)) as peer,
+        Context("dds", **dds_options()) as ctx,
+        Node("talker", context=ctx) as node,
+    ):
+        await peer.expect("ready")
+        pub = node.create_publisher(String, "chatter", qos=10)
+        assert await pub.wait_for_subscribers(1, timeout=WAIT)
+        for n in range(3):
+            await pub.publish(String(data=f"aiorobo says {n}"))
+        got = [await peer.line() for _ in range(3)]
+        assert got == [f"aiorobo says {n}" for n in range(3)]
+        assert await node.graph.wait_for_node("/c_listener", timeout=WAIT)
+
+
+async def test_images_both_ways(peer_binary: Path) -> None:
+    async with Context("dds", **dds_options()) as ctx, Node("camera", context=ctx) as node:
+        async with run_peer(_peer(peer_binary, "image_talker", 2)):
+            sub = node.create_subscription(Image, "image", qos=5)
+            with anyio.fail_after(WAIT):
+                image = await sub.receive()
+            assert (image.width, image.height, image.encoding, image.step) == (
+                640,
+                480,
+                "rgb8",
+                1920,
+            )
+            assert image.header.frame_id == "camera"
+            assert np.array_equal(image.data, _pixels())
+            sub.close()
+        async with run_peer(_peer(peer_binary, "image_listener", 1)) as peer:
+            await peer.expect("ready")
+            pub = node.create_publisher(Image, "image", qos=5)
+            assert await pub.wait_for_subscribers(1, timeout=WAIT)
+            pixels = _pixels()[::-1].copy()
+            await pub.publish(
+                Image(
+                    height=480,
+                    width=640,
+                    encoding="rgb8",
+                    step=1920,
+                    data=pixels,
+                    header={"frame_id": "from_aiorobo"},
+                )
+            )
+            line = await peer.line()
+            assert line == f"640x480 rgb8 from_aiorobo {pixels.size} {_checksum(pixels)}"
+
+
+async def test_best_effort_writer_and_reliable_reader_do_not_connect(peer_binary: Path) -> None:
+    async with (
+        run_peer(_peer(peer_binary, "lossy_talker")) as peer,
+        Context("dds", **dds_options()) as ctx,
+        Node("strict", context=ctx) as node,
+    ):
+        sub = node.create_subscription(String, "lossy", qos=QoS(depth=5))
+        with anyio.fail_after(WAIT):
+            async for event in sub.events():
+                if isinstance(event, IncompatibleQoS):
+                    break
+        assert event.policy.name == "RELIABILITY"
+        line = await peer.expect("incompatible")
+        assert line.split()[3] == "11" and line.endswith("matched 0")  # RELIABILITY_QOS_POLICY_ID
+        assert sub.statistics().received == 0 and sub.publisher_count == 0
+
+
+async def test_aiorobo_client_calls_the_peer_server(peer_binary: Path) -> None:
+    async with (
+        run_peer(_peer(peer_binary, "server")) as peer,
+        Context("dds", **dds_options()) as ctx,
+        Node("caller", context=ctx) as node,
+    ):
+        client = node.create_client(AddTwoInts, "add_two_ints")
+        assert await client.wait_for_service(timeout=WAIT)
+        for a in (2, 40):
+            response = await client.call(AddTwoInts.Request(a=a, b=3), timeout=WAIT)
+            assert response.sum == a + 3
+        assert (await peer.expect("served")).startswith("served 2+3 seq")
+        assert await node.graph.wait_for_node("/c_server", timeout=WAIT)
+        assert node.graph.services("/add_two_ints")[0].node_fqn == "/c_server"
+
+
+async def test_peer_client_calls_an_aiorobo_server(peer_binary: Path) -> None:
+    async def add(request: AddTwoInts.Request) -> AddTwoInts.Response:
+        return AddTwoInts.Response(sum=request.a + request.b)
+
+    async with Context("dds", **dds_options()) as ctx, Node("adder", context=ctx) as node:
+        node.create_service(AddTwoInts, "add_two_ints", add)
+        async with run_peer(_peer(peer_binary, "client", 40)) as peer:
+            assert await peer.expect("sum", timeout=WAIT) == "sum 42"
+
+
+async def test_a_killed_peer_leaves_the_graph_and_fails_pending_calls(peer_binary: Path) -> None:
+    lease = 1.0
+    async with (
+        run_peer(_peer(peer_binary, "silent_server"), lease=lease) as peer,
+        Context("dds", **dds_options()) as ctx,
+        Node("caller", context=ctx) as node,
+    ):
+        client = node.create_client(AddTwoInts, "add_two_ints")
+        assert await client.wait_for_service(timeout=WAIT)
+        assert await node.graph.wait_for_node("/c_server", timeout=WAIT)
+        outcome: list[BaseException] = []
+
+        async def call() -> None:
+            try:
+                await client.call(AddTwoInts.Request(a=1, b=1), timeout=WAIT * 2)
+            except ServiceUnavailable as exc:
+                outcome.append(exc)
+
+        async with anyio.create_task_group() as tg:
+            tg.start_soon(call)
+            await peer.expect("took seq")
+            peer.kill()
+        assert outcome, "the pending call did not fail with ServiceUnavailable"
+        with anyio.fail_after(WAIT):
+            while "/c_server" in node.graph.node_names():
+                await anyio.sleep(0.05)
+        assert not node.graph.services("/add_two_ints")
