@@ -20,6 +20,10 @@ sys.path.insert(0, str(Path(__file__).parent.parent / "dds"))
 from dds_helpers import dds_options, guard_participants, isolate_network
 from zenoh_helpers import router_process, zenoh_options
 
+# before any test opens a socket: the processes and sessions of every test then share one
+# private network namespace (holding only lo) where the machine allows it
+isolate_network()
+
 Pair = Callable[[], AbstractAsyncContextManager[tuple[Context, Context]]]
 
 
@@ -36,7 +40,6 @@ def transport_name(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPat
     the machine allows it)."""
     if request.param == "dds":
         pytest.importorskip("cyclonedds", reason="the DDS binding is not installed")
-        isolate_network()
         guard_participants(monkeypatch)
     return str(request.param)
 

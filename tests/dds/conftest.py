@@ -12,10 +12,12 @@ import pytest
 sys.path.insert(0, str(Path(__file__).parent))
 from dds_helpers import guard_participants, isolate_network
 
+# at collection, before any test opens a socket (see dds_helpers.isolate_network)
+isolate_network()
+
 
 @pytest.fixture(autouse=True)
 def loopback_only(monkeypatch: pytest.MonkeyPatch) -> Iterator[list[str]]:
     """Fail any participant that is not loopback-only; isolate the network first."""
     pytest.importorskip("cyclonedds", reason="the DDS binding (aiorobo[dds]) is not installed")
-    isolate_network()
     yield guard_participants(monkeypatch)

@@ -41,8 +41,10 @@ def _interfaces() -> list[str]:
 def isolate_network() -> str:
     """Enter a private network namespace with only ``lo`` up, once per process.
 
-    Returns how the tests are isolated (for the report line); does nothing where the
-    machine does not allow it (then the loopback configuration is the only guard).
+    Returns how the tests are isolated; does nothing where the machine does not allow it
+    (then the loopback configuration is the only guard). Call it before anything opens a
+    socket: it moves the calling thread (and every thread and process it starts later), so
+    a router started earlier would be out of reach.
     """
     if "how" in _state:
         return str(_state["how"])

@@ -101,3 +101,66 @@ async def run_peer(
         with anyio.move_on_after(5):
             await process.wait()
         await process.aclose()
+
+
+def fast_profile(directory: Path) -> Path:
+    """A Fast DDS profile ``loopback``: UDPv4 on 127.0.0.1 only (interface whitelist, no
+    shared memory, no multicast locators), initial peers 127.0.0.1."""
+    local = "<locator><udpv4><address>127.0.0.1</address></udpv4></locator>"
+    xml = f"""<?xml version="1.0" encoding="UTF-8" ?>
+<profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
+  <transport_descriptors>
+    <transport_descriptor>
+      <transport_id>udp_loopback</transport_id>
+      <type>UDPv4</type>
+      <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
+    </transport_descriptor>
+  </transport_descriptors>
+  <participant profile_name="loopback">
+    <rtps>
+      <userTransports><transport_id>udp_loopback</transport_id></userTransports>
+      <useBuiltinTransports>false</useBuiltinTransports>
+      <builtin>
+        <metatrafficUnicastLocatorList>{local}</metatrafficUnicastLocatorList>
+        <initialPeersList>{local}</initialPeersList>
+      </builtin>
+      <defaultUnicastLocatorList>{local}</defaultUnicastLocatorList>
+    </rtps>
+  </participant>
+</profiles>
+"""
+    path = directory / "fastdds_loopback.xml"
+    path.write_text(xml)
+    return path
+
+
+def build_fast_peer() -> Path:
+    """The C++ peer on Debian's Fast DDS (``libfastrtps-dev`` + ``fastddsgen``), built once."""
+    sources = [PEERS / "fast_peer.cpp", PEERS / "fast_types.idl"]
+    out = _cache_dir("fast", sources)
+    binary = out / "fast_peer"
+    if binary.exists():
+        return binary
+    missing = [tool for tool in ("fastddsgen", "c++") if shutil.which(tool) is None]
+    if missing or not Path("/usr/include/fastdds").exists():
+        pytest.skip(
+            f"the Fast DDS C++ peer needs libfastrtps-dev and fastddsgen (missing: {missing})"
+        )
+    work = Path(tempfile.mkdtemp(prefix="aiorobo-dds-build-"))
+    try:
+        shutil.copy(PEERS / "fast_types.idl", work)
+        subprocess.run(["fastddsgen", "-replace", "fast_types.idl"], cwd=work, check=True,
+                       capture_output=True, timeout=120)  # fmt: skip
+        subprocess.run(
+            ["c++", "-O1", "-std=c++11", "-o", "fast_peer", "-I.", str(PEERS / "fast_peer.cpp"),
+             "fast_types.cxx", "fast_typesPubSubTypes.cxx", "-lfastrtps", "-lfastcdr"],
+            cwd=work, check=True, capture_output=True, timeout=300,
+        )  # fmt: skip
+        out.mkdir(parents=True, exist_ok=True)
+        shutil.move(str(work / "fast_peer"), binary)
+        fast_profile(out)
+    except subprocess.CalledProcessError as exc:
+        pytest.fail(f"building the Fast DDS peer failed: {exc.stderr.decode(errors='replace')}")
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    return binary

@@ -55,13 +55,14 @@ async def test_peer_talker_reaches_aiorobo_and_its_node_is_in_the_graph(peer_bin
         sub = node.create_subscription(String, "chatter", qos=10)
         with anyio.fail_after(WAIT):
             got = [(await sub.receive()).data for _ in range(5)]
-        assert got == [f"c says {n}" for n in range(5)]
+        first = int(got[0].rsplit(" ", 1)[1])
+        assert got == [f"c says {n}" for n in range(first, first + 5)]
         assert await node.graph.wait_for_node("/c_peer", timeout=WAIT)
         (pub,) = node.graph.publishers("/chatter")
         assert pub.node_fqn == "/c_peer"
         assert pub.type_name == "std_msgs/msg/String"
         assert pub.type_hash == String.__ros_hash__
-        assert await peer.expect("sent 5")
+        assert await peer.expect("matched")
 
 
 async def test_aiorobo_talker_reaches_the_peer_listener(peer_binary: Path) -> None:

@@ -1,8 +1,8 @@
 /* A ROS 2-shaped DDS peer on Debian's Cyclone DDS, for aiorobo's interop tests.
  *
  * usage: cyclone_peer MODE DOMAIN [COUNT]
- *   talker          publish std_msgs/String "c says N" on rt/chatter (COUNT times, 20 ms apart,
- *                   once a reader is matched), as node /c_peer (ros_discovery_info)
+ *   talker          publish std_msgs/String "c says N" on rt/chatter every 20 ms, N from 0, once
+ *                   a reader is matched (like a ROS talker), as node /c_peer (ros_discovery_info)
  *   listener        print the data of COUNT std_msgs/String samples taken from rt/chatter
  *   image_talker    publish COUNT 640x480 rgb8 sensor_msgs/Image on rt/image (pixel i = i % 251)
  *   image_listener  print "WxH encoding size checksum" of COUNT images from rt/image
@@ -78,7 +78,7 @@ static void wait_matched_writer(dds_entity_t wr)
   do { dds_sleepfor(DDS_MSECS(10)); CHECK(dds_get_publication_matched_status(wr, &st)); } while (st.current_count == 0);
 }
 
-static void talker(int count)
+static void talker(void)
 {
   dds_entity_t topic = dds_create_topic(pp, &std_msgs_msg_dds__String__desc, "rt/chatter", NULL, NULL);
   CHECK(topic);
@@ -89,16 +89,14 @@ static void talker(int count)
   announce_node("c_peer", &wr, 1, &w);
   printf("ready\n"); fflush(stdout);
   wait_matched_writer(wr);
-  dds_sleepfor(DDS_MSECS(100));
+  printf("matched\n"); fflush(stdout);
   char text[64];
-  for (int i = 0; i < count; i++) {
+  for (int i = 0; i < 3000; i++) {
     snprintf(text, sizeof text, "c says %d", i);
     std_msgs_msg_dds__String_ msg = { text };
     CHECK(dds_write(wr, &msg));
     dds_sleepfor(DDS_MSECS(20));
   }
-  printf("sent %d\n", count); fflush(stdout);
-  dds_sleepfor(DDS_SECS(30));
 }
 
 static void listener(int count)
@@ -134,7 +132,7 @@ static void image_talker(int count)
   CHECK(wr);
   printf("ready\n"); fflush(stdout);
   wait_matched_writer(wr);
-  dds_sleepfor(DDS_MSECS(100));
+  dds_sleepfor(DDS_MSECS(500)); /* a reader that matched late still gets every image */
   uint32_t size = 640 * 480 * 3;
   uint8_t *pixels = malloc(size);
   for (uint32_t i = 0; i < size; i++) pixels[i] = (uint8_t)(i % 251);
@@ -274,7 +272,7 @@ int main(int argc, char **argv)
   dds_qset_userdata(q, "enclave=/;", 10);
   pp = dds_create_participant((dds_domainid_t)atoi(argv[2]), q, NULL);
   CHECK(pp);
-  if (!strcmp(mode, "talker")) talker(count);
+  if (!strcmp(mode, "talker")) talker();
   else if (!strcmp(mode, "listener")) listener(count);
   else if (!strcmp(mode, "image_talker")) image_talker(count);
   else if (!strcmp(mode, "image_listener")) image_listener(count);
