@@ -30,7 +30,7 @@ def _global_options(
         None,
         "--transport",
         envvar="AIOROBO_TRANSPORT",
-        help="memory, memory+cdr or zenoh. Introspection commands default to zenoh (to see "
+        help="memory, memory+cdr, zenoh or dds. Introspection commands default to zenoh (to see "
         "other processes); run, launch and demo to the environment's choice (memory).",
     ),
     connect: list[str] = typer.Option(

@@ -19,7 +19,7 @@ from aiorobo.qos import Policy as QoSPolicy
 __all__ = ["POLICY_IDS", "from_dds_qos", "to_dds_qos"]
 
 _NS = 1_000_000_000
-#: how long a reliable writer may block on a full KEEP_ALL reader before write() gives up
+#: how long a reliable KEEP_LAST writer's write() may block (it does not, in practice)
 MAX_BLOCKING_NS = 10_000_000
 #: DDS QoS policy ids, as incompatible-QoS statuses report them
 POLICY_IDS = {
@@ -40,12 +40,14 @@ def to_dds_qos(qos: QoS, *, user_data: bytes = b"", reader: bool = False) -> Qos
     keep_all = qos.history is History.KEEP_ALL
     if keep_all:
         policies.append(Policy.History.KeepAll)
-        if reader:
-            policies.append(Policy.ResourceLimits(qos.depth, -1, -1))
+        policies.append(Policy.ResourceLimits(qos.depth, -1, -1))
     else:
         policies.append(Policy.History.KeepLast(qos.depth))
     if qos.reliability is Reliability.RELIABLE:
-        policies.append(Policy.Reliability.Reliable(max_blocking_time=MAX_BLOCKING_NS))
+        # a KEEP_ALL writer never blocks inside write(): a full reader makes it return at once
+        # (the publisher then waits on the loop, without holding the GIL in DDS)
+        blocking = 0 if keep_all and not reader else MAX_BLOCKING_NS
+        policies.append(Policy.Reliability.Reliable(max_blocking_time=blocking))
     else:
         policies.append(Policy.Reliability.BestEffort)
     if qos.durability is Durability.TRANSIENT_LOCAL:

@@ -16,6 +16,7 @@ closed, or whose participant's lease ran out).
 
 from __future__ import annotations
 
+import hashlib
 import itertools
 import logging
 import time
@@ -59,6 +60,8 @@ _ANY = SampleState.Any | ViewState.Any | InstanceState.Any
 _BATCH = 256
 #: the side topic of aiorobo's error replies
 ERROR_TOPIC = "aiorobo_service_errors"
+#: the error type's hash in USER_DATA (rmw warns about endpoints without one)
+ERROR_TYPE_HASH = "RIHS01_" + hashlib.sha256(b"aiorobo::msg::dds_::ServiceError_").hexdigest()
 #: how long (s) a server waits for a client's reply reader to be matched before answering
 REPLY_MATCH_WAIT = 1.0
 _ids = itertools.count(1)
@@ -418,6 +421,7 @@ class ErrorChannel:
         qos = Qos(
             Policy.Reliability.Reliable(max_blocking_time=100_000_000),
             Policy.History.KeepLast(64),
+            Policy.Userdata(format_user_data(typehash=ERROR_TYPE_HASH)),
         )
         self.writer = DataWriter(transport.dds_publisher, topic, qos)
         self.reader = DataReader(

@@ -43,8 +43,10 @@ _NS = 1_000_000_000
 _TIMEOUT = -10  # DDS_RETCODE_TIMEOUT
 #: the most samples one take moves
 BATCH = 256
-#: how often (s) a full KEEP_ALL subscription looks for room again
-RETRY = 0.002
+#: how often (s) a full KEEP_ALL subscription looks for room again (a blocked KEEP_ALL
+#: publisher starts there and doubles up to RETRY_MAX)
+RETRY = 0.001
+RETRY_MAX = 0.02
 
 
 class DdsPublisher(PublisherLink):
@@ -79,25 +81,18 @@ class DdsPublisher(PublisherLink):
                 raise WouldBlock("a KEEP_ALL subscription of this publisher is full")
             raise TransportError(f"DDS refused the sample on {self.info.name} (error {ret})")
 
-    def try_send(self, sample: Sample) -> bool:
-        if self.blocking:
-            return False  # a KEEP_ALL write may wait for a reader: done in a worker thread
-        self.send_nowait(sample)
-        return True
-
     async def send(self, sample: Sample) -> None:
-        if not self.blocking:
-            self.send_nowait(sample)
-            return
         msg, stamp, _seq, _origin = sample
-        data = msg if isinstance(msg, bytes) else serialize(msg)
-        ref = self._ref
+        data = msg if isinstance(msg, bytes | bytearray | memoryview) else serialize(msg)
+        ref, delay = self._ref, RETRY
         while True:
-            ret = await anyio.to_thread.run_sync(ddspy_write_ts, ref, data, stamp)
+            ret = ddspy_write_ts(ref, data, stamp)  # a KEEP_ALL writer returns at once if full
             if ret >= 0:
                 return
             if ret != _TIMEOUT:
                 raise TransportError(f"DDS refused the sample on {self.info.name} (error {ret})")
+            await anyio.sleep(delay)  # a full KEEP_ALL reader: wait for its acknowledgements
+            delay = min(delay * 2, RETRY_MAX)
 
     def matched_count(self) -> int:
         return self.state.count
