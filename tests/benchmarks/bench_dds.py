@@ -311,8 +311,10 @@ def main() -> None:
                  for kind in ("binding", "aiorobo")}  # fmt: skip
         ratio = rates["aiorobo"] / rates["binding"]
         target = 1.0 if size == "64B" else 0.8
-        print(f"throughput {size:>4}: aiorobo {rates['aiorobo']:10.0f} msg/s, binding IDL pair "
-              f"{rates['binding']:10.0f} msg/s, ratio {ratio:.2f}x (target >= {target}x)")  # fmt: skip
+        print(
+            f"throughput {size:>4}: aiorobo {rates['aiorobo']:10.0f} msg/s, binding IDL pair "
+            f"{rates['binding']:10.0f} msg/s, ratio {ratio:.2f}x (target >= {target}x)"
+        )
     n = RTT_N // (5 if quick else 1)
     rtts = {kind: min(_pair(kind, "64B", n, "echo", "ping", "rtt") for _ in range(runs))
             for kind in ("binding", "aiorobo")}  # fmt: skip
