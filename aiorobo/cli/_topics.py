@@ -176,9 +176,7 @@ def topic_echo(
             qos = matching_qos(node.graph.publishers(name))
             sub = node.create_subscription(msg_type, name, qos=qos)
             if sub.publisher_count == 0:
-                await wait_for(
-                    f"a publisher on {name}", lambda: sub.publisher_count > 0, node, timeout
-                )
+                await _matched(sub, name, timeout)
             shown = 0
 
             async def show() -> None:
@@ -192,6 +190,16 @@ def topic_echo(
             await until_interrupted(show, duration=duration)
 
     run_command(main)
+
+
+async def _matched(sub: Any, name: str, timeout: float | None) -> None:
+    """Wait for the subscription to match a publisher (on its own match events: on DDS the
+    match comes after the graph shows the publisher)."""
+    from aiorobo.cli._common import CliTimeout
+
+    say(f"waiting for a publisher on {name}...")
+    if not await sub.wait_for_publishers(1, timeout=timeout):
+        raise CliTimeout(f"timed out after {timeout:g} s waiting for a publisher on {name}")
 
 
 async def _first_within(sub: Any, timeout: float | None, what: str) -> Any:

@@ -185,3 +185,47 @@ async def test_a_killed_peer_leaves_the_graph_and_fails_pending_calls(peer_binar
             while "/c_server" in node.graph.node_names():
                 await anyio.sleep(0.05)
         assert not node.graph.services("/add_two_ints")
+
+
+async def test_a_bag_records_the_peer_topic(peer_binary: Path, tmp_path: Path) -> None:
+    from aiorobo.bag import read, record
+
+    async with (
+        run_peer(_peer(peer_binary, "talker")),
+        Context("dds", **dds_options()) as ctx,
+        Node("recorder", context=ctx) as node,
+        record(node, ["/chatter"], tmp_path / "bag") as recorder,
+    ):
+        with anyio.fail_after(WAIT):
+            while recorder.message_counts().get("/chatter", 0) < 3:
+                await anyio.sleep(0.05)
+    texts = [msg.data for _topic, msg, _stamp in read(tmp_path / "bag")]
+    first = int(texts[0].rsplit(" ", 1)[1])
+    assert texts[:3] == [f"c says {n}" for n in range(first, first + 3)]
+
+
+def test_the_cli_lists_and_echoes_the_peer_topic_over_dds(peer_binary: Path) -> None:
+    import os
+    import subprocess
+    import sys
+
+    from dds_helpers import loopback_config
+
+    env = dict(
+        os.environ,
+        CYCLONEDDS_URI=loopback_config(),
+        ROS_AUTOMATIC_DISCOVERY_RANGE="SYSTEM_DEFAULT",
+        ROS_DOMAIN_ID=str(session_domain()),
+    )
+    peer = subprocess.Popen(_peer(peer_binary, "talker"), env=env, stdout=subprocess.DEVNULL)
+    try:
+        cli = [sys.executable, "-m", "aiorobo.cli", "--transport", "dds"]
+        echo = subprocess.run([*cli, "topic", "echo", "/chatter", "--once", "--timeout", "20"],
+                              env=env, capture_output=True, text=True, timeout=60)  # fmt: skip
+        assert echo.stdout.startswith("data: c says "), echo.stdout + echo.stderr
+        listed = subprocess.run([*cli, "topic", "list", "-t"], env=env, capture_output=True,
+                                text=True, timeout=60)  # fmt: skip
+        assert "/chatter [std_msgs/msg/String]" in listed.stdout, listed.stdout + listed.stderr
+    finally:
+        peer.kill()
+        peer.wait()

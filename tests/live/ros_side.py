@@ -1,8 +1,9 @@
 """The rclpy half of the live tests, run by ROS 2's own python: ``python ros_side.py ROLE``.
 
 Roles: ``server`` (AddTwoInts on /add_two_ints), ``client`` (calls it with 40+2, prints the
-sum), ``nodes`` (prints the node names rclpy sees after 3 s), ``listener`` (prints 3 messages
-of /chatter).
+sum), ``nodes`` (prints the node names rclpy sees), ``listener`` (prints 3 messages of
+/chatter), ``action_server`` / ``action_client`` (example_interfaces/action/Fibonacci on
+/fibonacci, order 6).
 """
 
 import sys
@@ -45,6 +46,50 @@ def main(role):
                 if any(name == "aiorobo_talker" for name, _ in names):
                     break
             print("NODES", sorted(f"{ns.rstrip('/')}/{n}" for n, ns in names), flush=True)
+        elif role == "action_server":
+            from example_interfaces.action import Fibonacci
+            from rclpy.action import ActionServer
+
+            def execute(goal_handle):
+                seq = [0, 1]
+                for i in range(1, goal_handle.request.order):
+                    seq.append(seq[i] + seq[i - 1])
+                    feedback = Fibonacci.Feedback()
+                    feedback.sequence = seq
+                    goal_handle.publish_feedback(feedback)
+                    time.sleep(0.05)
+                goal_handle.succeed()
+                result = Fibonacci.Result()
+                result.sequence = seq
+                print("EXECUTED", goal_handle.request.order, flush=True)
+                return result
+
+            ActionServer(node, Fibonacci, "fibonacci", execute)
+            print("READY", flush=True)
+            end = time.time() + 30
+            while time.time() < end:
+                rclpy.spin_once(node, timeout_sec=0.05)
+        elif role == "action_client":
+            from example_interfaces.action import Fibonacci
+            from rclpy.action import ActionClient
+
+            client = ActionClient(node, Fibonacci, "fibonacci")
+            if not client.wait_for_server(timeout_sec=20):
+                print("NO SERVER", flush=True)
+                return
+            feedback = []
+            goal = Fibonacci.Goal()
+            goal.order = 6
+            future = client.send_goal_async(
+                goal, feedback_callback=lambda f: feedback.append(list(f.feedback.sequence))
+            )
+            rclpy.spin_until_future_complete(node, future, timeout_sec=10)
+            handle = future.result()
+            print("ACCEPTED", handle.accepted, flush=True)
+            result = handle.get_result_async()
+            rclpy.spin_until_future_complete(node, result, timeout_sec=20)
+            print("RESULT", list(result.result().result.sequence), flush=True)
+            print("FEEDBACK", len(feedback) > 0, flush=True)
         elif role == "listener":
             got = []
             node.create_subscription(String, "chatter", lambda m: got.append(m.data), 10)

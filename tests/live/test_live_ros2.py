@@ -62,3 +62,19 @@ def test_aiorobo_server_answers_an_rclpy_client() -> None:
     result = run_isolated(aiorobo_command(AIOROBO, "server") + f" & {_ros('client')}")
     assert _lines(result, "SUM") == ["SUM 42"], result.stdout + result.stderr
     assert _lines(result, "SERVED") == ["SERVED 40 2"]
+
+
+def test_rclpy_action_server_runs_an_aiorobo_goal() -> None:
+    result = run_isolated(f"{_ros('action_server')} & " + aiorobo_command(AIOROBO, "action_client"))
+    assert _lines(result, "RESULT") == ["RESULT [0, 1, 1, 2, 3, 5, 8]"], (
+        result.stdout + result.stderr
+    )
+    assert _lines(result, "FEEDBACK") == ["FEEDBACK True"]
+    assert _lines(result, "EXECUTED") == ["EXECUTED 6"]
+
+
+def test_aiorobo_action_server_runs_an_rclpy_goal() -> None:
+    result = run_isolated(aiorobo_command(AIOROBO, "action_server") + f" & {_ros('action_client')}")
+    assert _lines(result, "ACCEPTED") == ["ACCEPTED True"], result.stdout + result.stderr
+    assert _lines(result, "RESULT") == ["RESULT [0, 1, 1, 2, 3, 5, 8]"]
+    assert _lines(result, "FEEDBACK") == ["FEEDBACK True"]

@@ -259,7 +259,7 @@ class _PendingRawSubscription(SubscriptionLink):
         self.channel = channel
         self.inner: SubscriptionLink | None = None
         self._stop = transport.graph.add_listener(self._on_graph)
-        for endpoint in transport.graph.endpoints(EndpointKind.PUBLISHER, spec.info.name):
+        for endpoint in list(transport.graph.endpoints(EndpointKind.PUBLISHER, spec.info.name)):
             self._adopt(endpoint)
 
     def _on_graph(self, event: GraphEvent) -> None:
