@@ -242,7 +242,13 @@ def test_hashes_equal_rosbags_for_every_shared_message(shipped: InterfaceSet) ->
     checked = 0
     for name in shared:
         if _closure_has_char(name, shipped):
-            assert name in {"std_msgs/msg/Char", "service_msgs/msg/ServiceEventInfo"}
+            assert name in {
+                "std_msgs/msg/Char",
+                "service_msgs/msg/ServiceEventInfo",
+                "rmw_dds_common/msg/Gid",  # char[16]
+                "rmw_dds_common/msg/NodeEntitiesInfo",
+                "rmw_dds_common/msg/ParticipantEntitiesInfo",
+            }
             assert shipped.type_hash(name) != store.hash_rihs01(name)  # rosbags uses id 13
             continue
         assert shipped.type_hash(name) == store.hash_rihs01(name), name
