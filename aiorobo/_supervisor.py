@@ -190,8 +190,12 @@ class Supervisor:
             self.endpoints.remove(endpoint)
 
     def spawn(self, fn: Callable[[], Awaitable[Any]], name: str) -> None:
-        """Run ``fn()`` as a handler task of the node (named ``name`` in logs)."""
-        assert self._task_group is not None
+        """Run ``fn()`` as a handler task of the node (named ``name`` in logs). Once the node
+        has closed its task group (a request or goal that arrives while it shuts down), nothing
+        new starts: the work is dropped and logged, and its endpoint is going away anyway."""
+        if self._task_group is None:
+            self.node.logger.debug("node %s is closed: %s not started", self.node.fqn, name)
+            return
         self._task_group.start_soon(self._guard, fn, name, name=f"{self.node.fqn}:{name}")
 
     def spawn_monitor(self, coro: Coroutine[Any, Any, None], name: str) -> None:

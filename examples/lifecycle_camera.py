@@ -73,7 +73,8 @@ def camera(args: list[str] | None = None) -> LifecycleNode:
     @node.publisher(Image, "image_raw", qos=aiorobo.QoS.sensor_data())
     async def frames() -> AsyncIterator[Image]:  # runs only while the node is Active
         async for _ in node.rate(rate):
-            assert device is not None  # configured before it can be active
+            if device is None:  # released by a shutdown that came while this tick was due
+                continue
             yield Image(height=4, width=4, encoding="mono8", step=4, data=device.read())
 
     return node
