@@ -260,7 +260,7 @@ _LAZY: dict[str, str] = {
 
 
 #: subpackages reachable as attributes after ``import aiorobo`` (loaded on first use)
-_SUBMODULES = frozenset({"bag", "blocking", "convert", "filters", "testing"})
+_SUBMODULES = frozenset({"bag", "blocking", "convert", "filters", "lifecycle", "testing"})
 
 
 def _as_public(value: Any) -> Any:

@@ -12,10 +12,11 @@ transition started from, or nothing. How a hook ends decides the next state
   ErrorProcessing and ``on_error_processing`` runs: success -> Unconfigured, otherwise
   Finalized.
 
-A transition whose hook is interrupted (the node closing, or the caller's task cancelled)
-takes the error edges to Finalized without running ``on_error_processing``. Closing a node
-that is Unconfigured, Inactive or Active first runs its ``shutdown`` transition (as rclcpp
-does), both bounded by the node's grace period.
+A transition, once started, runs to its end: cancelling the caller (or a service client
+giving up) does not interrupt it; only its timeout and the node closing do. A transition
+interrupted by the node closing takes the error edges to Finalized without running
+``on_error_processing``. Closing a node that is Unconfigured, Inactive or Active first runs
+its ``shutdown`` transition (as rclcpp does), both bounded by the node's grace period.
 """
 
 from __future__ import annotations
@@ -204,20 +205,8 @@ class LifecycleNode(Node):
         self._idle = anyio.Event()
         label = edge.transition.label
         try:
-            self._enter(edge)
-            outcome, reason = await self._run_hook(edge.goal, edge.start, timeout)
-            after = finish(edge.goal, outcome)
-            self._enter(after)
-            if after.goal is State.ERROR_PROCESSING:
-                if self._interrupted:
-                    recovered, why = Outcome.ERROR, "interrupted: the node is closing"
-                else:
-                    recovered, why = await self._run_hook(
-                        State.ERROR_PROCESSING, edge.goal, timeout
-                    )
-                self._enter(finish(State.ERROR_PROCESSING, recovered))
-                if recovered is not Outcome.SUCCESS:
-                    reason = f"{reason}; error processing: {why}"
+            with anyio.CancelScope(shield=True):  # atomic: only timeouts and closing interrupt
+                outcome, reason = await self._steps(edge, timeout)
         except BaseException:
             self._abandon()
             raise
@@ -228,6 +217,23 @@ class LifecycleNode(Node):
             return self._lifecycle
         self.logger.warning("transition %s failed: %s (now %s)", label, reason, self.state.label)
         raise TransitionFailed(reason, state=self._lifecycle.label, node=self.fqn)
+
+    async def _steps(self, edge: Edge, timeout: float | None) -> tuple[Outcome, str]:
+        """Enter the transition state, run its hook, take the outcome's edge (and, from
+        ErrorProcessing, run its hook and take that outcome's edge)."""
+        self._enter(edge)
+        outcome, reason = await self._run_hook(edge.goal, edge.start, timeout)
+        after = finish(edge.goal, outcome)
+        self._enter(after)
+        if after.goal is State.ERROR_PROCESSING:
+            if self._interrupted:
+                recovered, why = Outcome.ERROR, "interrupted: the node is closing"
+            else:
+                recovered, why = await self._run_hook(State.ERROR_PROCESSING, edge.goal, timeout)
+            self._enter(finish(State.ERROR_PROCESSING, recovered))
+            if recovered is not Outcome.SUCCESS:
+                reason = f"{reason}; error processing: {why}"
+        return outcome, reason
 
     async def _run_hook(
         self, state: State, previous: State, timeout: float | None
@@ -378,7 +384,8 @@ class LifecycleNode(Node):
                 await self._idle.wait()
             if self._lifecycle in (State.UNCONFIGURED, State.INACTIVE, State.ACTIVE):
                 try:
-                    await self.trigger("shutdown")
+                    bound = min(self.transition_timeout or math.inf, self.grace_period)
+                    await self.trigger("shutdown", timeout=bound)
                 except LifecycleError as error:
                     self.logger.warning("shutting node %s down: %s", self.fqn, error)
 

@@ -372,3 +372,53 @@ async def test_subscription_handlers_can_ask_the_state(ctx: Context) -> None:
         await pub.publish(String(data="b"))
         await got.wait()
     assert seen[0][0] == "a" and seen[1] == ("b", State.INACTIVE)
+
+
+async def test_a_hung_on_shutdown_does_not_hang_closing(ctx: Context) -> None:
+    node = LifecycleNode("camera", context=ctx, grace_period=0.1)
+    cancelled = anyio.Event()
+
+    @node.on_shutdown
+    async def hang() -> None:
+        try:
+            await anyio.sleep_forever()
+        finally:
+            cancelled.set()
+
+    with anyio.fail_after(10):
+        async with node:
+            await node.configure()
+    assert cancelled.is_set()
+    assert node.state is State.UNCONFIGURED  # shutdown timed out; error processing recovered
+
+
+async def test_cancelling_the_caller_does_not_interrupt_a_transition(ctx: Context) -> None:
+    node = LifecycleNode("camera", context=ctx)
+    entered, release = anyio.Event(), anyio.Event()
+
+    @node.on_configure
+    async def slow() -> None:
+        entered.set()
+        await release.wait()
+
+    async with node, anyio.create_task_group() as tg:
+
+        async def caller() -> None:
+            with anyio.CancelScope() as scope:
+                tg.start_soon(lambda: _cancel_after(entered, scope, release))
+                reached.append(await node.configure())
+                await anyio.sleep_forever()  # the cancellation lands here, after the transition
+            assert scope.cancel_called and reached == [State.INACTIVE]
+
+        reached: list[State] = []
+
+        tg.start_soon(caller)
+
+
+async def _cancel_after(
+    entered: anyio.Event, scope: anyio.CancelScope, release: anyio.Event
+) -> None:
+    await entered.wait()
+    scope.cancel()  # the caller gives up...
+    await anyio.sleep(0)
+    release.set()  # ...but the hook still ends and the transition completes

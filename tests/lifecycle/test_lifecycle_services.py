@@ -220,3 +220,27 @@ async def test_manager_run_autostarts_and_shuts_down_when_cancelled(ctx: Context
             tg.cancel_scope.cancel()
         assert [n.state for n in managed] == [State.FINALIZED] * 3
     assert log[-1] == "cleanup map"
+
+
+async def test_a_caller_timeout_shorter_than_the_hook_leaves_a_defined_state(ctx: Context) -> None:
+    node = LifecycleNode("camera", context=ctx)
+    entered, release = anyio.Event(), anyio.Event()
+
+    @node.on_configure
+    async def slow() -> None:
+        entered.set()
+        await release.wait()
+
+    async with node, Node("operator", context=ctx) as operator:
+        camera = aiorobo.lifecycle.manage(operator, "/camera")
+        with pytest.raises(aiorobo.ServiceTimeout):
+            await camera.configure(timeout=0.05)
+        await entered.wait()
+        assert await camera.state() is State.CONFIGURING  # the node is still taking it
+        with pytest.raises(aiorobo.TransitionInProgress):
+            await camera.shutdown()
+        release.set()
+        with anyio.fail_after(10):
+            while await camera.state() is not State.INACTIVE:
+                await anyio.sleep(0.01)
+        assert node.state is State.INACTIVE
