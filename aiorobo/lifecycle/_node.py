@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import inspect
 import math
-from collections.abc import Awaitable, Callable, Iterator
+from collections.abc import AsyncIterator, Awaitable, Callable, Iterator
 from contextlib import contextmanager
 from typing import Any, TypeVar
 
@@ -37,6 +37,8 @@ from aiorobo._errors import (
 )
 from aiorobo._node import Node
 from aiorobo._publisher import Publisher
+from aiorobo._timer import wait_for_activity
+from aiorobo.clock import Rate
 from aiorobo.lifecycle._fsm import HOOKS, Edge, Outcome, State, Transition, available, finish, start
 from aiorobo.lifecycle._messages import event_msg
 from aiorobo.lifecycle._publisher import LifecyclePublisher
@@ -112,6 +114,11 @@ class LifecycleNode(Node):
     def activity_gate(self) -> anyio.Event | None:
         """Set while Active: timers and publisher generators wait for it (see Node)."""
         return self._gate
+
+    def rate(self, hz: float) -> Rate:
+        """As :meth:`Node.rate`, but each tick waits until the node is Active, so that a loop
+        over it (a publisher generator's, say) runs only while Active."""
+        return ActiveRate(self, hz)
 
     def add_transition_listener(self, listener: Callable[[Edge], None]) -> None:
         """Call ``listener(edge)`` (sync, on the event loop) after every transition taken."""
@@ -391,6 +398,23 @@ class LifecycleNode(Node):
 
     def __repr__(self) -> str:
         return f"<LifecycleNode {self.fqn} {self._lifecycle.label}>"
+
+
+class ActiveRate(Rate):
+    """A :class:`~aiorobo.Rate` on a managed node's clock whose ticks come only while the node
+    is Active (a tick due while it is not waits for the next activation)."""
+
+    def __init__(self, node: LifecycleNode, hz: float) -> None:
+        super().__init__(node.clock, hz)
+        self.node = node
+
+    def __aiter__(self) -> AsyncIterator[int]:
+        return self._while_active(super().__aiter__())
+
+    async def _while_active(self, ticks: AsyncIterator[int]) -> AsyncIterator[int]:
+        async for tick in ticks:
+            await wait_for_activity(self.node)
+            yield tick
 
 
 def _takes_state(hook: Callable[..., Any]) -> bool:

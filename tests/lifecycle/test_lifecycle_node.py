@@ -345,10 +345,8 @@ async def test_timers_and_generators_run_only_while_active(ctx: Context) -> None
                 break
         await beats_pass(5)
         assert len(ticks) == seen_ticks and set(ticks) == {State.ACTIVE}
-        # a generator step already under way when the node deactivated may finish (its
-        # message is dropped); no further step runs and nothing more is delivered
-        assert len(produced) <= seen_frames + 1
-        assert State.ACTIVE in produced
+        # the generator loops over node.rate(): its ticks wait while the node is not Active
+        assert len(produced) == seen_frames and set(produced) == {State.ACTIVE}
         with pytest.raises(aiorobo.WouldBlock):
             sub.receive_nowait()
 
