@@ -30,12 +30,12 @@ def write(root: Path, relative: str, text: str) -> Path:
 
 def test_shipped_tree_counts(shipped: InterfaceSet) -> None:
     files = [p for p in INTERFACES.rglob("*") if p.suffix in (".msg", ".srv", ".action")]
-    assert len(files) == 221
-    assert len(shipped.messages(derived=False)) == 186
+    assert len(files) == 224
+    assert len(shipped.messages(derived=False)) == 189
     assert len(shipped.services(derived=False)) == 32
     assert len(shipped.actions()) == 3
     # every service adds 3 messages, every action 10 messages and 2 services
-    assert len(shipped.messages()) == 186 + 3 * 32 + 10 * 3
+    assert len(shipped.messages()) == 189 + 3 * 32 + 10 * 3
     assert len(shipped.services()) == 32 + 2 * 3
     assert len(shipped) == len(shipped.messages()) + len(shipped.services()) + 3
     packages = {name.split("/")[0] for name in shipped}

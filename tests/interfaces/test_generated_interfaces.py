@@ -191,7 +191,7 @@ def test_every_generated_type_builds_and_seals() -> None:
                 count += 1
     from aiorobo import idl
 
-    assert count == len(idl.load_tree(root).messages()) == 312
+    assert count == len(idl.load_tree(root).messages()) == 315
 
 
 def test_lazy_package_dir_and_missing_name() -> None:
