@@ -39,7 +39,7 @@ def test_shipped_tree_counts(shipped: InterfaceSet) -> None:
     assert len(shipped.services()) == 32 + 2 * 3
     assert len(shipped) == len(shipped.messages()) + len(shipped.services()) + 3
     packages = {name.split("/")[0] for name in shipped}
-    assert len(packages) == 24
+    assert len(packages) == 25
 
 
 def test_lookup_by_every_canonical_name(shipped: InterfaceSet) -> None:
