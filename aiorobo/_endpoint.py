@@ -22,7 +22,6 @@ from typing import TYPE_CHECKING, Any, Protocol
 import anyio
 
 from aiorobo._channel import Channel
-from aiorobo._declared import BuiltWhenNodeStarts
 from aiorobo._errors import ClosedError
 from aiorobo.clock import Clock, SystemClock
 from aiorobo.qos import QoS
@@ -119,7 +118,7 @@ class EndpointOwner(Protocol):
         ...
 
 
-class Endpoint(BuiltWhenNodeStarts):
+class Endpoint:
     """What publishers and subscriptions share: graph identity, events and their monitors."""
 
     kind: EndpointKind

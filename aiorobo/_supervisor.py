@@ -30,7 +30,7 @@ import anyio
 import anyio.abc
 import sniffio
 
-from aiorobo._declared import mark_built, mark_unbuilt
+from aiorobo._declared import build_into, unbuilt
 from aiorobo._errors import ClosedError, NotStartedError
 from aiorobo._publisher import Publisher
 from aiorobo._service import DEFAULT_CONCURRENCY, Client, ServiceHandler, ServiceServer
@@ -285,17 +285,15 @@ class Supervisor:
                 self.register(endpoint)  # type: ignore[arg-type]
             return endpoint
         kind: Any = cls
-        unbuilt: T = kind.__new__(kind)
-        mark_unbuilt(unbuilt, self.node)
+        endpoint_: T = unbuilt(kind, self.node)
 
         def build() -> None:
-            mark_built(unbuilt)
-            kind.__init__(unbuilt, self, *arguments(), **options)
+            build_into(endpoint_, kind, self, *arguments(), **options)
             if owned:
-                self.register(unbuilt)  # type: ignore[arg-type]
+                self.register(endpoint_)  # type: ignore[arg-type]
 
         self._declared.append(build)
-        return unbuilt
+        return endpoint_
 
     def when_running(self, action: Callable[[], None]) -> None:
         """Do ``action()`` now if the node runs, else when it starts (with the endpoints

@@ -19,7 +19,6 @@ from typing import TYPE_CHECKING, Any, Generic, Protocol, TypeVar
 import anyio
 
 from aiorobo._channel import Channel
-from aiorobo._declared import BuiltWhenNodeStarts
 from aiorobo._errors import (
     AioroboError,
     ClosedError,
@@ -218,7 +217,7 @@ class SendGoal(Generic[F, R]):
                 await handle._ended.wait()
 
 
-class ActionClient(BuiltWhenNodeStarts, Generic[A]):
+class ActionClient(Generic[A]):
     """Sends goals to one action (``node.create_action_client``); ``ActionClient[Fibonacci]``
     sends ``Fibonacci.Goal`` and its handles yield ``Fibonacci.Feedback`` and return a
     ``Fibonacci.Result``."""

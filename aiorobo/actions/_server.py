@@ -19,7 +19,6 @@ from typing import TYPE_CHECKING, Any
 
 import anyio
 
-from aiorobo._declared import BuiltWhenNodeStarts
 from aiorobo._errors import Abort, Canceled, ClosedError, WouldBlock
 from aiorobo.actions._common import (
     FEEDBACK_QOS,
@@ -72,7 +71,7 @@ class ServerGoal(GoalRecord):
         return f"<ServerGoal {self.fsm.goal} {self.state.name}>"
 
 
-class ActionServer(BuiltWhenNodeStarts):
+class ActionServer:
     """Serves one action (``node.create_action_server`` / ``@node.action``).
 
     - ``accept(goal)``: sync or async, returns ``bool`` or ``(bool, reason)``; default: accept;
