@@ -84,14 +84,17 @@ def _attachment(seq: int, gid: bytes = b"\x01" * 16) -> bytes:
 
 
 async def _until_routed(raw: zenoh.Session, key: str, sub: aiorobo.Subscription[String]) -> None:
-    """Put warm-up samples (from another GID) until one has arrived: the raw session then
-    knows the subscription."""
+    """Put warm-up samples until one has arrived: the raw session then knows the subscription.
+
+    Each warm-up comes from a GID of its own, as its publisher's first message: one put before
+    the route existed is then no gap in a sequence, which the subscription would count as a
+    drop."""
     warmup = aiorobo.serialize(String(data="warmup"))
     with anyio.fail_after(60):
         seq = 0
         while sub.statistics().received == 0:
             seq += 1
-            raw.put(key, warmup, attachment=_attachment(seq, b"\x02" * 16))
+            raw.put(key, warmup, attachment=_attachment(1, b"\x02" + seq.to_bytes(15, "little")))
             for _ in range(10):
                 if sub.statistics().received:
                     break
