@@ -8,6 +8,7 @@ from typing import Any, Literal
 import numpy as np
 
 from aiorobo._errors import InterfaceError
+from aiorobo._registry import get_interface
 
 __all__ = [
     "IMAGE_ENCODINGS",
@@ -109,8 +110,7 @@ def numpy_to_image(array: np.ndarray[Any, Any], encoding: str, header: Any = Non
     ``array`` is ``(height, width)`` or ``(height, width, channels)`` with the element type the
     encoding implies (``rgb8``: uint8 x 3, ``32FC1``: float32, ...).
     """
-    from interfaces.sensor_msgs.msg import Image
-
+    image = get_interface("sensor_msgs/msg/Image")
     code, channels = _encoding(encoding)
     array = np.asarray(array)
     if array.ndim == 2:
@@ -128,7 +128,7 @@ def numpy_to_image(array: np.ndarray[Any, Any], encoding: str, header: Any = Non
     height, width = contiguous.shape[:2]
     data = contiguous.reshape(-1).view(np.uint8)
     kwargs: dict[str, Any] = {} if header is None else {"header": header}
-    return Image(
+    return image(
         height=height,
         width=width,
         encoding=encoding,
@@ -188,8 +188,10 @@ def numpy_to_pointcloud2(
     Each named field of a supported numeric type becomes a PointField (sub-arrays set
     ``count``). ``is_dense`` defaults to "no NaN in any float field".
     """
-    from interfaces.sensor_msgs.msg import PointCloud2, PointField
-
+    cloud, point_field = (
+        get_interface("sensor_msgs/msg/PointCloud2"),
+        get_interface("sensor_msgs/msg/PointField"),
+    )
     points = np.asarray(points)
     if points.dtype.names is None or points.ndim not in (1, 2):
         raise InterfaceError("expected a 1-D or 2-D structured array (dtype with named fields)")
@@ -205,7 +207,7 @@ def numpy_to_pointcloud2(
             raise InterfaceError(f"field {name!r} has unsupported type {base}")
         if base.itemsize > 1:
             orders.add(base.byteorder if base.byteorder in "<>" else ("<" if _LITTLE else ">"))
-        fields.append(PointField(name=name, offset=offset, datatype=datatype, count=count))
+        fields.append(point_field(name=name, offset=offset, datatype=datatype, count=count))
     if len(orders) > 1:
         raise InterfaceError("all fields of a point cloud must have the same byte order")
     height, width = (1, points.shape[0]) if points.ndim == 1 else points.shape
@@ -217,7 +219,7 @@ def numpy_to_pointcloud2(
         )
     contiguous = np.ascontiguousarray(points)
     kwargs: dict[str, Any] = {} if header is None else {"header": header}
-    return PointCloud2(
+    return cloud(
         height=height,
         width=width,
         fields=fields,

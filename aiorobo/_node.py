@@ -545,7 +545,7 @@ class Node:
 
     def _start_sim_time(self) -> None:
         """Follow ``/clock``: the node's clock becomes a ManualClock set by each message."""
-        from interfaces.rosgraph_msgs.msg import Clock as ClockMsg
+        from aiorobo._msgs.rosgraph_msgs.msg import Clock as ClockMsg
 
         clock = ManualClock(0)
         self._clock = clock

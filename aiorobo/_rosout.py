@@ -49,7 +49,7 @@ class RosoutHandler(logging.Handler):
         self.dropped = 0
         self._thread = threading.get_ident()
         self._busy = False
-        from interfaces.rcl_interfaces.msg import Log
+        from aiorobo._msgs.rcl_interfaces.msg import Log
 
         self._log_type = Log
 
@@ -59,7 +59,7 @@ class RosoutHandler(logging.Handler):
             return
         self._busy = True
         try:
-            from interfaces.builtin_interfaces.msg import Time
+            from aiorobo._msgs.builtin_interfaces.msg import Time
 
             sec, nanosec = divmod(int(record.created * NS), NS)
             msg = self._log_type(
@@ -81,7 +81,7 @@ class RosoutHandler(logging.Handler):
 def start_rosout(node: Supervisor) -> None:
     """Publish the node's logger on ``/rosout`` while the node runs, and serve its
     logger-level services."""
-    from interfaces.rcl_interfaces.msg import Log
+    from aiorobo._msgs.rcl_interfaces.msg import Log
 
     logger = node.logger
     publisher = node.create_publisher(Log, "/rosout", ROSOUT_QOS)
@@ -94,8 +94,8 @@ def start_rosout(node: Supervisor) -> None:
 
 
 def _serve_logger_levels(node: Supervisor) -> None:
-    from interfaces.rcl_interfaces.msg import LoggerLevel, SetLoggerLevelsResult
-    from interfaces.rcl_interfaces.srv import GetLoggerLevels, SetLoggerLevels
+    from aiorobo._msgs.rcl_interfaces.msg import LoggerLevel, SetLoggerLevelsResult
+    from aiorobo._msgs.rcl_interfaces.srv import GetLoggerLevels, SetLoggerLevels
 
     def get_levels(request: Any) -> Any:
         levels = [

@@ -60,7 +60,7 @@ class Clock(abc.ABC):
 
     def now(self) -> Any:
         """The current time as a ``builtin_interfaces/msg/Time`` message."""
-        from interfaces.builtin_interfaces.msg import Time
+        from aiorobo._msgs.builtin_interfaces.msg import Time
 
         sec, nanosec = divmod(self.now_ns(), NS)
         return Time(sec=sec, nanosec=nanosec)

@@ -230,8 +230,8 @@ class ActionClient(Generic[A]):
         *,
         cancel_timeout: float = DEFAULT_CANCEL_TIMEOUT,
     ) -> None:
-        from interfaces.action_msgs.msg import GoalStatusArray
-        from interfaces.action_msgs.srv import CancelGoal
+        from aiorobo._msgs.action_msgs.msg import GoalStatusArray
+        from aiorobo._msgs.action_msgs.srv import CancelGoal
 
         self.owner = owner
         self.action_type = action_type
@@ -307,7 +307,7 @@ class ActionClient(Generic[A]):
         return SendGoal(self, goal, timeout)
 
     async def _send(self, goal: Any, timeout: float | None) -> ClientGoalHandle[Any, Any]:
-        from interfaces.unique_identifier_msgs.msg import UUID
+        from aiorobo._msgs.unique_identifier_msgs.msg import UUID
 
         goal_id = UUID(uuid=os.urandom(16))
         handle: ClientGoalHandle[Any, Any] = ClientGoalHandle(self, goal_id, goal)
@@ -349,7 +349,7 @@ class ActionClient(Generic[A]):
                 handle._finish(ServiceUnavailable(f"the node of action client {self.name} closed"))
 
     async def _cancel_orphan(self, goal_id: Any) -> None:
-        from interfaces.action_msgs.srv import CancelGoal
+        from aiorobo._msgs.action_msgs.srv import CancelGoal
 
         with anyio.move_on_after(self.cancel_timeout):
             for _ in range(10):
@@ -367,9 +367,9 @@ class ActionClient(Generic[A]):
         """Send a CancelGoal request, by rcl_action's rules: a goal id cancels that goal, a
         stamp (a ``Time``, or nanoseconds) every goal accepted at or before it, both together
         both sets, neither every goal. Returns the ``CancelGoal.Response``."""
-        from interfaces.action_msgs.msg import GoalInfo
-        from interfaces.action_msgs.srv import CancelGoal
-        from interfaces.unique_identifier_msgs.msg import UUID
+        from aiorobo._msgs.action_msgs.msg import GoalInfo
+        from aiorobo._msgs.action_msgs.srv import CancelGoal
+        from aiorobo._msgs.unique_identifier_msgs.msg import UUID
 
         if isinstance(stamp, int):
             stamp = time_msg(stamp)

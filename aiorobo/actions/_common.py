@@ -80,7 +80,7 @@ def time_ns(stamp: Any) -> int:
 
 def time_msg(ns: int) -> Any:
     """A ``builtin_interfaces/msg/Time`` for ``ns`` nanoseconds."""
-    from interfaces.builtin_interfaces.msg import Time
+    from aiorobo._msgs.builtin_interfaces.msg import Time
 
     sec, nanosec = divmod(ns, 1_000_000_000)
     return Time(sec=sec, nanosec=nanosec)

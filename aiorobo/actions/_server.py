@@ -63,7 +63,7 @@ class ServerGoal(GoalRecord):
 
     def info(self) -> Any:
         """The goal's ``action_msgs/msg/GoalInfo``."""
-        from interfaces.action_msgs.msg import GoalInfo
+        from aiorobo._msgs.action_msgs.msg import GoalInfo
 
         return GoalInfo(goal_id=self.uuid, stamp=time_msg(self.stamp_ns))
 
@@ -99,8 +99,8 @@ class ActionServer:
                 f"an action's execute must be an async generator function (yield Feedback, "
                 f"then one Result), not {execute!r}"
             )
-        from interfaces.action_msgs.msg import GoalStatusArray
-        from interfaces.action_msgs.srv import CancelGoal
+        from aiorobo._msgs.action_msgs.msg import GoalStatusArray
+        from aiorobo._msgs.action_msgs.srv import CancelGoal
 
         self.owner = owner
         self.action_type = action_type
@@ -151,7 +151,7 @@ class ActionServer:
 
     def status_array(self) -> Any:
         """The ``action_msgs/msg/GoalStatusArray`` the status topic carries now."""
-        from interfaces.action_msgs.msg import GoalStatus, GoalStatusArray
+        from aiorobo._msgs.action_msgs.msg import GoalStatus, GoalStatusArray
 
         return GoalStatusArray(
             status_list=[
@@ -337,7 +337,7 @@ class ActionServer:
             )
 
     async def _handle_cancel_goal(self, request: Any) -> Any:
-        from interfaces.action_msgs.srv import CancelGoal
+        from aiorobo._msgs.action_msgs.srv import CancelGoal
 
         info = request.goal_info
         plan = self._table.plan_cancel(goal_id_bytes(info.goal_id), time_ns(info.stamp))

@@ -240,8 +240,8 @@ class Player:
         return self.summary
 
     async def _publish_clock(self) -> None:
-        from interfaces.builtin_interfaces.msg import Time
-        from interfaces.rosgraph_msgs.msg import Clock as ClockMsg
+        from aiorobo._msgs.builtin_interfaces.msg import Time
+        from aiorobo._msgs.rosgraph_msgs.msg import Clock as ClockMsg
 
         pub = self.node.create_publisher(ClockMsg, "/clock", qos=QoS.clock())
         period = 1.0 / self.clock_hz

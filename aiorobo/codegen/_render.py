@@ -27,10 +27,14 @@ __all__ = ["RenderedModule", "module_name_of", "render_module", "snake_case"]
 
 Spec = MessageSpec | ServiceSpec | ActionSpec
 
-#: Mixin classes giving builtin types their helpers: canonical name -> (module, class).
-MIXINS: dict[str, tuple[str, str]] = {
-    "builtin_interfaces/msg/Time": ("aiorobo.convert", "TimeMixin"),
-    "builtin_interfaces/msg/Duration": ("aiorobo.convert", "DurationMixin"),
+#: The one runtime module generated code imports (see its docstring).
+RUNTIME_MODULE = "aiorobo.codegen.runtime"
+
+#: Mixin classes of :data:`RUNTIME_MODULE` giving builtin types their helpers: canonical name
+#: -> class name.
+MIXINS: dict[str, str] = {
+    "builtin_interfaces/msg/Time": "TimeMixin",
+    "builtin_interfaces/msg/Duration": "DurationMixin",
 }
 
 _SCALAR_ALIAS = {
@@ -254,7 +258,7 @@ class _Renderer:
     def message_class(self, spec: MessageSpec, class_name: str, type_hash: str) -> str:
         bases = _S("Message")
         if spec.name in MIXINS:
-            bases = f"{_S(MIXINS[spec.name][1])}, {bases}"
+            bases = f"{_S(MIXINS[spec.name])}, {bases}"
         out = [f"class {class_name}({bases}):"]
         out.append(f'    """The ROS 2 message type ``{spec.name}`` (generated)."""')
         out.append("")
@@ -461,15 +465,17 @@ def _header(spec: Spec, r: _Renderer, import_prefix: Callable[[str], str] | None
         bases.append("Service")
     if isinstance(spec, ActionSpec):
         bases.insert(0, "Action")
-    lines.append(f"from aiorobo._message import {', '.join(_imported(n) for n in bases)}")
-    field_names = sorted(r.aliases | r.helpers)
-    if field_names:
-        names = ", ".join(_imported(n) for n in field_names)
-        lines.append(f"from aiorobo._message_fields import {names}")
-    lines.append("from aiorobo.idl import _spec as _s")
     mixins = sorted({MIXINS[m.name] for m in _messages_of(spec) if m.name in MIXINS})
-    for module, cls in mixins:
-        lines.append(f"from {module} import {_imported(cls)}")
+    runtime_names = [*bases, *sorted(r.aliases | r.helpers), *mixins]
+    package, _, module = RUNTIME_MODULE.rpartition(".")
+    lines.append(f"from {package} import {module} as _s")
+    listed = ", ".join(_imported(n) for n in runtime_names)
+    if len(runtime_names) <= 3:
+        lines.append(f"from {RUNTIME_MODULE} import {listed}")
+    else:
+        lines.append(f"from {RUNTIME_MODULE} import (")
+        lines.extend(f"    {_imported(n)}," for n in runtime_names)
+        lines.append(")")
     if import_prefix is not None:
         lines.extend(import_lines(r.external, import_prefix))
     if r.uses_sequence:

@@ -67,7 +67,7 @@ class LifecycleClient:
     def __init__(self, node: Node, name: str) -> None:
         self.node = node
         self.name = node.resolve_topic_name(name)
-        from interfaces.lifecycle_msgs.srv import (
+        from aiorobo._msgs.lifecycle_msgs.srv import (
             ChangeState,
             GetAvailableStates,
             GetAvailableTransitions,
@@ -153,7 +153,7 @@ class LifecycleClient:
         ``timeout`` (the node keeps taking the transition: ask :meth:`state` later), and the
         errors of the module docstring when the node refuses or the hook fails.
         """
-        from interfaces.lifecycle_msgs.msg import Transition as TransitionMsg
+        from aiorobo._msgs.lifecycle_msgs.msg import Transition as TransitionMsg
 
         if isinstance(transition, Transition):
             wanted = TransitionMsg(id=int(transition), label=transition.label)
@@ -184,7 +184,7 @@ class LifecycleClient:
     def transitions(self) -> AsyncIterator[LifecycleEvent]:
         """The node's transition events from now on (subscribed at once: none is missed
         after this call, once discovery has matched the subscription)."""
-        from interfaces.lifecycle_msgs.msg import TransitionEvent
+        from aiorobo._msgs.lifecycle_msgs.msg import TransitionEvent
 
         topic = f"{self.name.rstrip('/')}/{TRANSITION_EVENT}"
         subscription = self.node.create_subscription(TransitionEvent, topic, qos=EVENT_QOS)
@@ -203,7 +203,7 @@ class LifecycleClient:
     # -- reasons from /rosout ----------------------------------------------------------------
 
     def _follow_rosout(self) -> None:
-        from interfaces.rcl_interfaces.msg import Log
+        from aiorobo._msgs.rcl_interfaces.msg import Log
 
         logger_name = self.name.lstrip("/").replace("/", ".")
         subscription = self.node.create_subscription(Log, "/rosout", qos=QoS(depth=100))

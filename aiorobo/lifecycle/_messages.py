@@ -11,21 +11,21 @@ __all__ = ["description_msg", "edge_of", "event_msg", "state_msg", "transition_m
 
 def state_msg(state: State) -> Any:
     """A ``lifecycle_msgs/msg/State``."""
-    from interfaces.lifecycle_msgs.msg import State as StateMsg
+    from aiorobo._msgs.lifecycle_msgs.msg import State as StateMsg
 
     return StateMsg(id=int(state), label=state.label)
 
 
 def transition_msg(transition: Transition) -> Any:
     """A ``lifecycle_msgs/msg/Transition``."""
-    from interfaces.lifecycle_msgs.msg import Transition as TransitionMsg
+    from aiorobo._msgs.lifecycle_msgs.msg import Transition as TransitionMsg
 
     return TransitionMsg(id=int(transition), label=transition.label)
 
 
 def description_msg(edge: Edge) -> Any:
     """A ``lifecycle_msgs/msg/TransitionDescription``."""
-    from interfaces.lifecycle_msgs.msg import TransitionDescription
+    from aiorobo._msgs.lifecycle_msgs.msg import TransitionDescription
 
     return TransitionDescription(
         transition=transition_msg(edge.transition),
@@ -36,7 +36,7 @@ def description_msg(edge: Edge) -> Any:
 
 def event_msg(edge: Edge, timestamp_ns: int) -> Any:
     """A ``lifecycle_msgs/msg/TransitionEvent`` for taking ``edge``."""
-    from interfaces.lifecycle_msgs.msg import TransitionEvent
+    from aiorobo._msgs.lifecycle_msgs.msg import TransitionEvent
 
     return TransitionEvent(
         timestamp=max(0, timestamp_ns),

@@ -72,8 +72,8 @@ class ManagedNode(Protocol):
 
 def serve_lifecycle(node: ManagedNode) -> Publisher[Any]:
     """Create the five services of ``node``; return its ``~/transition_event`` publisher."""
-    from interfaces.lifecycle_msgs.msg import TransitionEvent
-    from interfaces.lifecycle_msgs.srv import (
+    from aiorobo._msgs.lifecycle_msgs.msg import TransitionEvent
+    from aiorobo._msgs.lifecycle_msgs.srv import (
         ChangeState,
         GetAvailableStates,
         GetAvailableTransitions,

@@ -73,7 +73,7 @@ _FIELD = {
 
 def to_parameter_value(value: object) -> Any:
     """A Python parameter value as ``rcl_interfaces/msg/ParameterValue`` (None: NOT_SET)."""
-    from interfaces.rcl_interfaces.msg import ParameterValue
+    from aiorobo._msgs.rcl_interfaces.msg import ParameterValue
 
     kind, stored = normalize_value(value)
     if kind is ParameterType.NOT_SET:
@@ -100,7 +100,7 @@ def from_parameter_value(msg: Any) -> object:
 
 def descriptor_to_msg(descriptor: ParameterDescriptor) -> Any:
     """A :class:`~aiorobo.params.ParameterDescriptor` as the rcl_interfaces message."""
-    from interfaces.rcl_interfaces import msg
+    from aiorobo._msgs.rcl_interfaces import msg
 
     ranges: dict[str, Any] = {}
     if descriptor.integer_range is not None:
@@ -146,13 +146,13 @@ def descriptor_from_msg(msg: Any) -> ParameterDescriptor:
 
 
 def _parameters(pairs: Iterable[tuple[str, object]]) -> list[Any]:
-    from interfaces.rcl_interfaces.msg import Parameter
+    from aiorobo._msgs.rcl_interfaces.msg import Parameter
 
     return [Parameter(name=name, value=to_parameter_value(value)) for name, value in pairs]
 
 
 def _set_result(result: SetResult) -> Any:
-    from interfaces.rcl_interfaces.msg import SetParametersResult
+    from aiorobo._msgs.rcl_interfaces.msg import SetParametersResult
 
     return SetParametersResult(successful=result.successful, reason=result.reason)
 
@@ -163,9 +163,9 @@ def _set_result(result: SetResult) -> Any:
 def start_parameter_services(node: Supervisor, store: ParameterStore) -> None:
     """Serve the six parameter services of the node of ``node`` (its supervisor) backed by
     ``store``, and publish its ``/parameter_events``."""
-    from interfaces.rcl_interfaces import srv
-    from interfaces.rcl_interfaces.msg import ListParametersResult
-    from interfaces.rcl_interfaces.msg import ParameterEvent as EventMsg
+    from aiorobo._msgs.rcl_interfaces import srv
+    from aiorobo._msgs.rcl_interfaces.msg import ListParametersResult
+    from aiorobo._msgs.rcl_interfaces.msg import ParameterEvent as EventMsg
 
     base = node.fqn
     qos = QoS.parameters()
@@ -286,7 +286,7 @@ class RemoteParameters:
         self, names: Sequence[str], *, timeout: float | None = None
     ) -> dict[str, object]:
         """Values by name (None for parameters not declared or not set)."""
-        from interfaces.rcl_interfaces.srv import GetParameters
+        from aiorobo._msgs.rcl_interfaces.srv import GetParameters
 
         response = await self._call(
             "get_parameters", GetParameters, GetParameters.Request(names=list(names)), timeout
@@ -306,7 +306,7 @@ class RemoteParameters:
         self, values: Mapping[str, object], *, timeout: float | None = None
     ) -> list[SetResult]:
         """Set several parameters one by one; one result each."""
-        from interfaces.rcl_interfaces.srv import SetParameters
+        from aiorobo._msgs.rcl_interfaces.srv import SetParameters
 
         request = SetParameters.Request(parameters=_parameters(values.items()))
         response = await self._call("set_parameters", SetParameters, request, timeout)
@@ -316,7 +316,7 @@ class RemoteParameters:
         self, values: Mapping[str, object], *, timeout: float | None = None
     ) -> SetResult:
         """Set several parameters all or none."""
-        from interfaces.rcl_interfaces.srv import SetParametersAtomically
+        from aiorobo._msgs.rcl_interfaces.srv import SetParametersAtomically
 
         request = SetParametersAtomically.Request(parameters=_parameters(values.items()))
         response = await self._call(
@@ -328,7 +328,7 @@ class RemoteParameters:
         self, prefixes: Sequence[str] = (), depth: int = 0, *, timeout: float | None = None
     ) -> ParameterList:
         """Names (and their prefixes) under ``prefixes``, ``depth`` levels deep (0: all)."""
-        from interfaces.rcl_interfaces.srv import ListParameters
+        from aiorobo._msgs.rcl_interfaces.srv import ListParameters
 
         request = ListParameters.Request(prefixes=list(prefixes), depth=depth)
         response = await self._call("list_parameters", ListParameters, request, timeout)
@@ -338,7 +338,7 @@ class RemoteParameters:
         self, names: Sequence[str], *, timeout: float | None = None
     ) -> builtins.list[ParameterDescriptor]:
         """Descriptors of declared parameters (ParameterError if one is not declared)."""
-        from interfaces.rcl_interfaces.srv import DescribeParameters
+        from aiorobo._msgs.rcl_interfaces.srv import DescribeParameters
 
         request = DescribeParameters.Request(names=list(names))
         response = await self._call("describe_parameters", DescribeParameters, request, timeout)
@@ -348,7 +348,7 @@ class RemoteParameters:
         self, names: Sequence[str], *, timeout: float | None = None
     ) -> builtins.list[ParameterType]:
         """The type of each named parameter (NOT_SET when undeclared)."""
-        from interfaces.rcl_interfaces.srv import GetParameterTypes
+        from aiorobo._msgs.rcl_interfaces.srv import GetParameterTypes
 
         request = GetParameterTypes.Request(names=list(names))
         response = await self._call("get_parameter_types", GetParameterTypes, request, timeout)

@@ -7,9 +7,17 @@ import numpy as np
 import pydantic
 from numpy.typing import NDArray
 
-from aiorobo._message import Action, Message, Service
-from aiorobo._message_fields import Bool, Int32, Int8, array_default, array_of
-from aiorobo.idl import _spec as _s
+from aiorobo.codegen import runtime as _s
+from aiorobo.codegen.runtime import (
+    Action,
+    Message,
+    Service,
+    Bool,
+    Int32,
+    Int8,
+    array_default,
+    array_of,
+)
 from interfaces.builtin_interfaces.msg._time import Time
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 from interfaces.unique_identifier_msgs.msg._uuid import UUID

@@ -7,9 +7,8 @@ import numpy as np
 import pydantic
 from numpy.typing import NDArray
 
-from aiorobo._message import Message
-from aiorobo._message_fields import array_default, array_of
-from aiorobo.idl import _spec as _s
+from aiorobo.codegen import runtime as _s
+from aiorobo.codegen.runtime import Message, array_default, array_of
 from interfaces.geometry_msgs.msg._accel import Accel
 
 if TYPE_CHECKING:

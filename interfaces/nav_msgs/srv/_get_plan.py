@@ -5,9 +5,8 @@ from typing import TYPE_CHECKING, ClassVar, TypeAlias
 
 import pydantic
 
-from aiorobo._message import Message, Service
-from aiorobo._message_fields import Float32
-from aiorobo.idl import _spec as _s
+from aiorobo.codegen import runtime as _s
+from aiorobo.codegen.runtime import Message, Service, Float32
 from interfaces.geometry_msgs.msg._pose_stamped import PoseStamped
 from interfaces.nav_msgs.msg._path import Path
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo

@@ -7,9 +7,15 @@ import numpy as np
 import pydantic
 from numpy.typing import NDArray
 
-from aiorobo._message import Message
-from aiorobo._message_fields import Str, UInt32, UInt8, array_default, array_of
-from aiorobo.idl import _spec as _s
+from aiorobo.codegen import runtime as _s
+from aiorobo.codegen.runtime import (
+    Message,
+    Str,
+    UInt32,
+    UInt8,
+    array_default,
+    array_of,
+)
 from interfaces.std_msgs.msg._header import Header
 
 if TYPE_CHECKING:

@@ -7,9 +7,14 @@ import numpy as np
 import pydantic
 from numpy.typing import NDArray
 
-from aiorobo._message import Message
-from aiorobo._message_fields import Float64, UInt8, array_default, array_of
-from aiorobo.idl import _spec as _s
+from aiorobo.codegen import runtime as _s
+from aiorobo.codegen.runtime import (
+    Message,
+    Float64,
+    UInt8,
+    array_default,
+    array_of,
+)
 from interfaces.sensor_msgs.msg._nav_sat_status import NavSatStatus
 from interfaces.std_msgs.msg._header import Header
 

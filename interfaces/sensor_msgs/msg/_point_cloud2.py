@@ -7,9 +7,14 @@ import numpy as np
 import pydantic
 from numpy.typing import NDArray
 
-from aiorobo._message import Message
-from aiorobo._message_fields import Bool, UInt32, array_default, array_of
-from aiorobo.idl import _spec as _s
+from aiorobo.codegen import runtime as _s
+from aiorobo.codegen.runtime import (
+    Message,
+    Bool,
+    UInt32,
+    array_default,
+    array_of,
+)
 from interfaces.sensor_msgs.msg._point_field import PointField
 from interfaces.std_msgs.msg._header import Header
 

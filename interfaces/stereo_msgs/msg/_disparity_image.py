@@ -5,9 +5,8 @@ from typing import TYPE_CHECKING, ClassVar
 
 import pydantic
 
-from aiorobo._message import Message
-from aiorobo._message_fields import Float32
-from aiorobo.idl import _spec as _s
+from aiorobo.codegen import runtime as _s
+from aiorobo.codegen.runtime import Message, Float32
 from interfaces.sensor_msgs.msg._image import Image
 from interfaces.sensor_msgs.msg._region_of_interest import RegionOfInterest
 from interfaces.std_msgs.msg._header import Header

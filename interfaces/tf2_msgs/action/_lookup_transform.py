@@ -5,9 +5,15 @@ from typing import TYPE_CHECKING, ClassVar, TypeAlias
 
 import pydantic
 
-from aiorobo._message import Action, Message, Service
-from aiorobo._message_fields import Bool, Int8, Str
-from aiorobo.idl import _spec as _s
+from aiorobo.codegen import runtime as _s
+from aiorobo.codegen.runtime import (
+    Action,
+    Message,
+    Service,
+    Bool,
+    Int8,
+    Str,
+)
 from interfaces.builtin_interfaces.msg._duration import Duration
 from interfaces.builtin_interfaces.msg._time import Time
 from interfaces.geometry_msgs.msg._transform_stamped import TransformStamped

@@ -5,9 +5,14 @@ from typing import TYPE_CHECKING, ClassVar
 
 import pydantic
 
-from aiorobo._message import Message
-from aiorobo._message_fields import Float32, Int32, Str, UInt8
-from aiorobo.idl import _spec as _s
+from aiorobo.codegen import runtime as _s
+from aiorobo.codegen.runtime import (
+    Message,
+    Float32,
+    Int32,
+    Str,
+    UInt8,
+)
 from interfaces.builtin_interfaces.msg._duration import Duration
 from interfaces.geometry_msgs.msg._point import Point
 from interfaces.std_msgs.msg._color_rgba import ColorRGBA

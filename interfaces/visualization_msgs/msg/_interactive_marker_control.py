@@ -5,9 +5,13 @@ from typing import TYPE_CHECKING, ClassVar
 
 import pydantic
 
-from aiorobo._message import Message
-from aiorobo._message_fields import Bool, Str, UInt8
-from aiorobo.idl import _spec as _s
+from aiorobo.codegen import runtime as _s
+from aiorobo.codegen.runtime import (
+    Message,
+    Bool,
+    Str,
+    UInt8,
+)
 from interfaces.geometry_msgs.msg._quaternion import Quaternion
 from interfaces.visualization_msgs.msg._marker import Marker
 

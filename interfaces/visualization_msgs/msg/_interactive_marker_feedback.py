@@ -5,9 +5,14 @@ from typing import TYPE_CHECKING, ClassVar
 
 import pydantic
 
-from aiorobo._message import Message
-from aiorobo._message_fields import Bool, Str, UInt32, UInt8
-from aiorobo.idl import _spec as _s
+from aiorobo.codegen import runtime as _s
+from aiorobo.codegen.runtime import (
+    Message,
+    Bool,
+    Str,
+    UInt32,
+    UInt8,
+)
 from interfaces.geometry_msgs.msg._point import Point
 from interfaces.geometry_msgs.msg._pose import Pose
 from interfaces.std_msgs.msg._header import Header

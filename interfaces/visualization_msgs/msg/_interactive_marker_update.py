@@ -5,9 +5,13 @@ from typing import TYPE_CHECKING, ClassVar
 
 import pydantic
 
-from aiorobo._message import Message
-from aiorobo._message_fields import Str, UInt64, UInt8
-from aiorobo.idl import _spec as _s
+from aiorobo.codegen import runtime as _s
+from aiorobo.codegen.runtime import (
+    Message,
+    Str,
+    UInt64,
+    UInt8,
+)
 from interfaces.visualization_msgs.msg._interactive_marker import InteractiveMarker
 from interfaces.visualization_msgs.msg._interactive_marker_pose import InteractiveMarkerPose
 

@@ -5,9 +5,13 @@ from typing import TYPE_CHECKING, ClassVar
 
 import pydantic
 
-from aiorobo._message import Message
-from aiorobo._message_fields import Bool, Int32, Str
-from aiorobo.idl import _spec as _s
+from aiorobo.codegen import runtime as _s
+from aiorobo.codegen.runtime import (
+    Message,
+    Bool,
+    Int32,
+    Str,
+)
 from interfaces.builtin_interfaces.msg._duration import Duration
 from interfaces.geometry_msgs.msg._point import Point
 from interfaces.geometry_msgs.msg._pose import Pose

@@ -7,9 +7,13 @@ import numpy as np
 import pydantic
 from numpy.typing import NDArray
 
-from aiorobo._message import Message
-from aiorobo._message_fields import Str, array_default, array_of
-from aiorobo.idl import _spec as _s
+from aiorobo.codegen import runtime as _s
+from aiorobo.codegen.runtime import (
+    Message,
+    Str,
+    array_default,
+    array_of,
+)
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
