@@ -23,11 +23,6 @@ from __future__ import annotations
 
 import functools
 import inspect
-import os
-import socket
-import subprocess
-import sys
-import time
 import warnings
 from collections.abc import Callable, Iterator
 from typing import TYPE_CHECKING, Any
@@ -51,8 +46,6 @@ __all__ = [
 
 _CONTEXTS = pytest.StashKey["list[Context]"]()
 _WRAPPED = pytest.StashKey[bool]()
-#: how long the router fixture waits for the router to listen
-ROUTER_START_TIMEOUT = 15.0
 
 
 def pytest_addoption(parser: pytest.Parser) -> None:
@@ -203,63 +196,18 @@ def node_factory(make_node: Callable[..., Node]) -> Callable[..., Node]:
 # -- Zenoh ---------------------------------------------------------------------------------------
 
 
-def free_tcp_port() -> int:
-    """A TCP port on 127.0.0.1 that nothing listens on now."""
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
-        sock.bind(("127.0.0.1", 0))
-        port: int = sock.getsockname()[1]
-        return port
-
-
-def _wait_listening(port: int, process: subprocess.Popen[bytes], timeout: float) -> None:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if process.poll() is not None:
-            out = process.stdout.read().decode(errors="replace") if process.stdout else ""
-            raise RuntimeError(f"the zenoh router exited with {process.returncode}: {out}")
-        with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
-            sock.settimeout(0.2)
-            if sock.connect_ex(("127.0.0.1", port)) == 0:
-                return
-        time.sleep(0.05)
-    raise RuntimeError(f"the zenoh router did not listen on 127.0.0.1:{port} within {timeout} s")
-
-
 @pytest.fixture(scope="session")
 def zenoh_router() -> Iterator[str]:
     """A Zenoh router listening on ``tcp/127.0.0.1:<free port>`` (multicast scouting off), for
-    the whole session; yields its endpoint and stops it at the end."""
+    the whole session; yields its endpoint and stops it at the end
+    (:func:`aiorobo.testing.zenoh_router.router_process`)."""
     reason = zenoh_available()
     if reason is not None:
         pytest.skip(reason)
-    port = free_tcp_port()
-    endpoint = f"tcp/127.0.0.1:{port}"
-    command = [
-        sys.executable,
-        "-c",
-        "from aiorobo.cli import main; main()",
-        "router",
-        "--listen",
-        endpoint,
-    ]
-    process = subprocess.Popen(
-        command,
-        stdout=subprocess.PIPE,
-        stderr=subprocess.STDOUT,
-        env={**os.environ, "PYTHONUNBUFFERED": "1"},
-    )
-    try:
-        _wait_listening(port, process, ROUTER_START_TIMEOUT)
+    from aiorobo.testing.zenoh_router import router_process
+
+    with router_process() as endpoint:
         yield endpoint
-    finally:
-        process.terminate()
-        try:
-            process.wait(timeout=5)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait(timeout=5)
-        if process.stdout is not None:
-            process.stdout.close()
 
 
 @pytest.fixture

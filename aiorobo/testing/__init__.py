@@ -11,7 +11,12 @@ Every waiting helper waits on the real (wall) clock with a timeout and fails wit
 - :func:`wait_for_publishers` / :func:`wait_for_subscribers`: matching, with a readable failure;
 - :func:`expect`: expectations on a topic (``message``, ``no_message``) or a client
   (``to_fail_with``) that say what was seen instead;
-- :func:`replay`: a bag played into the test on a :class:`VirtualClock`, deterministically.
+- :func:`replay`: a bag played into the test on a :class:`VirtualClock`, deterministically;
+- :func:`wait_until`: a condition without an event of its own (a counter, a graph entry).
+
+Modules: :mod:`~aiorobo.testing.transport_conformance` (the suite every transport passes),
+:mod:`~aiorobo.testing.zenoh_router` (a loopback router in a subprocess) and
+:mod:`~aiorobo.testing.processes` (free ports, stopping processes, reading their output).
 """
 
 from __future__ import annotations
@@ -25,6 +30,7 @@ from aiorobo.testing._waiting import (
     next_message,
     wait_for_publishers,
     wait_for_subscribers,
+    wait_until,
 )
 
 __all__ = [
@@ -39,4 +45,5 @@ __all__ = [
     "replay",
     "wait_for_publishers",
     "wait_for_subscribers",
+    "wait_until",
 ]

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, TypeVar
 
 import anyio
@@ -15,17 +16,21 @@ from aiorobo._subscription import Subscription
 
 __all__ = [
     "DEFAULT_TIMEOUT",
+    "WAIT_UNTIL_TIMEOUT",
     "assert_service_answers",
     "collect_messages",
     "next_message",
     "wait_for_publishers",
     "wait_for_subscribers",
+    "wait_until",
 ]
 
 M = TypeVar("M")
 
 #: The timeout of every helper unless given: generous for CI, short enough to fail fast.
 DEFAULT_TIMEOUT = 1.0
+#: The timeout of :func:`wait_until` unless given: a bound for a loaded machine, not a target.
+WAIT_UNTIL_TIMEOUT = 30.0
 
 
 def _seconds(timeout: float) -> str:
@@ -103,3 +108,24 @@ async def wait_for_subscribers(
             f"{pub.subscription_count} of {count} subscriptions matched on {pub.topic} "
             f"within {_seconds(timeout)}"
         )
+
+
+async def wait_until(
+    condition: Callable[[], object],
+    *,
+    timeout: float = WAIT_UNTIL_TIMEOUT,
+    what: str | None = None,
+    interval: float = 0.005,
+) -> None:
+    """Wait until ``condition()`` is true (checked at once, then every ``interval`` seconds),
+    for what no event exists to wait on (a counter, another process's state).
+
+    Fails with ``AssertionError("not true within 30.0 s: <what>")`` (``what`` defaults to the
+    condition's name or source).
+    """
+    with anyio.move_on_after(timeout):
+        while not condition():
+            await anyio.sleep(interval)
+        return
+    label = what or getattr(condition, "__qualname__", repr(condition))
+    raise AssertionError(f"not true within {_seconds(timeout)}: {label}")

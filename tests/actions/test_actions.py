@@ -18,6 +18,7 @@ from aiorobo import (
     Node,
     ServiceUnavailable,
 )
+from aiorobo.testing import wait_until
 from interfaces.action_msgs.msg import GoalStatusArray
 from interfaces.action_msgs.srv import CancelGoal
 from interfaces.action_tutorials_interfaces.action import Fibonacci
@@ -159,7 +160,7 @@ async def test_leaving_block_early_cancels_and_server_confirms() -> None:
         async def execute(goal: Any) -> AsyncIterator[Any]:
             try:
                 yield Feedback(partial_sequence=[1])
-                await anyio.sleep(10)
+                await anyio.sleep_forever()
                 yield Result()
             finally:
                 finally_ran.set()
@@ -246,12 +247,15 @@ async def test_reject_while_busy_and_accept_function() -> None:
 
 async def test_preempt_cancels_the_running_goal() -> None:
     order_of_events: list[str] = []
+    first_started = anyio.Event()
     async with Node("n") as node:
 
         async def execute(goal: Any) -> AsyncIterator[Any]:
             order_of_events.append(f"start {goal.order}")
             try:
-                await anyio.sleep(0.2 if goal.order == 1 else 0)
+                if goal.order == 1:  # runs until the second goal preempts it
+                    first_started.set()
+                    await anyio.sleep_forever()
             finally:
                 order_of_events.append(f"end {goal.order}")
             yield Result(sequence=[goal.order])
@@ -260,7 +264,7 @@ async def test_preempt_cancels_the_running_goal() -> None:
         client = node.create_action_client(Fibonacci, "f")
         with anyio.fail_after(2):
             first = await client.send_goal(Goal(order=1))
-            await anyio.sleep(0.02)
+            await first_started.wait()
             second = await client.send_goal(Goal(order=2))
             with pytest.raises(GoalCanceled):
                 await first.result()
@@ -301,12 +305,15 @@ async def test_queue_runs_goals_one_at_a_time_in_order() -> None:
 
 
 async def test_task_group_cancelled_during_send_goal() -> None:
-    started = anyio.Event()
+    started, release, decided = anyio.Event(), anyio.Event(), anyio.Event()
     async with Node("n") as node:
 
         async def accept(goal: Any) -> bool:
             started.set()
-            await anyio.sleep(0.05)
+            try:
+                await release.wait()  # still deciding when the client gives up
+            finally:
+                decided.set()
             return True
 
         server = node.create_action_server(Fibonacci, "f", gate()[1], accept=accept)
@@ -315,7 +322,9 @@ async def test_task_group_cancelled_during_send_goal() -> None:
             tg.start_soon(client._send, Goal(order=1), None)
             await started.wait()
             tg.cancel_scope.cancel()
-        await anyio.sleep(0.1)
+        release.set()
+        await decided.wait()
+        await anyio.wait_all_tasks_blocked()  # whatever the server does with it is done
         # the request was withdrawn: no goal runs on the server, no handle is left
         assert all(g.state.terminal for g in server.goals)
         assert client._handles == {}
@@ -325,10 +334,12 @@ async def test_handler_that_ignores_cancellation_for_a_while(
     caplog: pytest.LogCaptureFixture,
 ) -> None:
     async with Node("n") as node:
+        running: list[int] = []
 
         async def stubborn(goal: Any) -> AsyncIterator[Any]:
+            running.append(goal.order)
             try:
-                await anyio.sleep(10)
+                await anyio.sleep_forever()
             except anyio.get_cancelled_exc_class():
                 with anyio.CancelScope(shield=True):
                     await anyio.sleep(goal.order / 100)
@@ -338,15 +349,14 @@ async def test_handler_that_ignores_cancellation_for_a_while(
         client = node.create_action_client(Fibonacci, "f")
         quick = await client.send_goal(Goal(order=2))  # finishes within the grace period
         slow = await client.send_goal(Goal(order=30))  # overruns it
-        await anyio.sleep(0.01)
-        with anyio.fail_after(2):
+        await wait_until(lambda: len(running) == 2)
+        with anyio.fail_after(30):
             await client.cancel_all_goals()
             assert list((await quick.result()).sequence) == [2]  # CANCELING -> SUCCEEDED
             with pytest.raises(GoalCanceled):
                 await slow.result()
-            await anyio.sleep(0.3)
-        assert "ignored its cancellation" in caplog.text
-        assert "dropped" in caplog.text
+        await wait_until(lambda: "ignored its cancellation" in caplog.text)
+        await wait_until(lambda: "dropped" in caplog.text)
 
 
 async def test_server_going_away_makes_result_raise_promptly() -> None:
@@ -356,8 +366,8 @@ async def test_server_going_away_makes_result_raise_promptly() -> None:
         async with server_node:
             server_node.create_action_server(Fibonacci, "f", gate()[1])
             handle = await client.send_goal(Goal(order=1))
-            await anyio.sleep(0.01)
-        with anyio.fail_after(0.5):
+            await anyio.wait_all_tasks_blocked()  # the goal is executing
+        with anyio.fail_after(10):  # promptly: not after a service timeout
             with pytest.raises(ServiceUnavailable):
                 await handle.result()
             assert [fb async for fb in handle] == []  # the feedback iterator ends too
@@ -370,7 +380,7 @@ async def test_status_array_contents() -> None:
         client = node.create_action_client(Fibonacci, "f")
         a = await client.send_goal(Goal(order=1))
         b = await client.send_goal(Goal(order=2))
-        await anyio.sleep(0.01)
+        await anyio.wait_all_tasks_blocked()  # the status array is published
         # a late subscriber gets the latest array (transient local)
         async with node.create_subscription(
             GoalStatusArray,
@@ -386,7 +396,7 @@ async def test_status_array_contents() -> None:
             assert stamp.sec == a.stamp.sec and stamp.nanosec == a.stamp.nanosec
             release.set()
             await b.result()
-            seen = []
+            seen = []  # type: ignore[var-annotated]
             while not seen or seen[-1] != [4, 4]:
                 seen.append([s.status for s in (await status.receive()).status_list])
         assert a.status is GoalState.SUCCEEDED and b.status is GoalState.SUCCEEDED
@@ -440,8 +450,7 @@ async def test_result_timeout_expires_goals() -> None:
         handle = await client.send_goal(Goal(order=1))
         await handle.result()
         assert len(server.goals) == 1
-        await anyio.sleep(0.15)
-        assert server.goals == []
+        await wait_until(lambda: server.goals == [])  # forgotten after result_timeout
         assert server.status_array().status_list == []
 
 

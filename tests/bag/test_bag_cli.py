@@ -5,10 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import anyio
-from bag_helpers import record_traffic
 from typer.testing import CliRunner
 
 from aiorobo.cli import app
+from tests.bag.bag_helpers import record_traffic
 
 runner = CliRunner()
 

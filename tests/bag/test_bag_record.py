@@ -8,7 +8,6 @@ from pathlib import Path
 import anyio
 import pytest
 import yaml
-from bag_helpers import record_traffic, sample_messages
 from mcap.reader import make_reader
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import Reader as Rosbag2Reader
@@ -18,6 +17,7 @@ import aiorobo
 from aiorobo import Node, QoS
 from aiorobo.bag import BagError, read, read_raw, record
 from interfaces.std_msgs.msg import String
+from tests.bag.bag_helpers import record_traffic, sample_messages
 
 pytestmark = pytest.mark.anyio
 
@@ -46,7 +46,7 @@ async def test_recorded_bag_reads_back_with_rosbags(tmp_path: Path) -> None:
     _, sent = await record_traffic(tmp_path / "bag")
     with Rosbag2Reader(tmp_path / "bag") as reader:
         assert reader.message_count == sum(len(m) for m in sent.values())
-        qos = {c.topic: c.ext.offered_qos_profiles for c in reader.connections}
+        qos = {c.topic: c.ext.offered_qos_profiles for c in reader.connections}  # type: ignore[union-attr]
         assert qos["/chatter"][0].depth == 10
         assert qos["/chatter"][0].reliability.name == "RELIABLE"
     store = get_typestore(Stores.ROS2_JAZZY)
@@ -54,11 +54,11 @@ async def test_recorded_bag_reads_back_with_rosbags(tmp_path: Path) -> None:
         got: dict[str, list[object]] = {}
         for conn, _, raw in reader.messages():
             got.setdefault(conn.topic, []).append(reader.deserialize(raw, conn.msgtype))
-    assert [m.data for m in got["/chatter"]] == [m.data for m in sent["/chatter"]]
-    assert [(p.x, p.y, p.z) for p in got["/robot/point"]] == [
+    assert [m.data for m in got["/chatter"]] == [m.data for m in sent["/chatter"]]  # type: ignore[attr-defined]
+    assert [(p.x, p.y, p.z) for p in got["/robot/point"]] == [  # type: ignore[attr-defined]
         (p.x, p.y, p.z) for p in sent["/robot/point"]
     ]
-    assert [bytes(i.data) for i in got["/camera/image"]] == [
+    assert [bytes(i.data) for i in got["/camera/image"]] == [  # type: ignore[attr-defined]
         bytes(i.data) for i in sent["/camera/image"]
     ]
 

@@ -11,10 +11,10 @@ import time
 from pathlib import Path
 
 import pytest
-from bag_helpers import record_traffic, sample_messages
 from mcap.reader import make_reader
 
 from aiorobo.bag import BagError, info, read, read_raw, reindex
+from tests.bag.bag_helpers import record_traffic, sample_messages
 
 pytestmark = pytest.mark.anyio
 

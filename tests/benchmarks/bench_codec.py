@@ -9,9 +9,11 @@ memoryview, so it does not copy the buffer either).
 
 from __future__ import annotations
 
+import importlib.util
 import sys
 import timeit
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -19,8 +21,20 @@ from rosbags.typesys import Stores, get_typestore
 
 from aiorobo.codec import deserialize, serialize
 
-sys.path.insert(0, str(__import__("pathlib").Path(__file__).resolve().parents[1] / "codec"))
-from codec_helpers import message_class, to_rosbags
+
+def _codec_helpers() -> Any:
+    """tests/codec/codec_helpers.py, loaded by path (a benchmark is a script, not a test)."""
+    path = Path(__file__).resolve().parents[1] / "codec" / "codec_helpers.py"
+    spec = importlib.util.spec_from_file_location("codec_helpers", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["codec_helpers"] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+_helpers = _codec_helpers()
+message_class, to_rosbags = _helpers.message_class, _helpers.to_rosbags
 
 STORE = get_typestore(Stores.ROS2_JAZZY)
 C = message_class
@@ -97,10 +111,10 @@ def main() -> None:
         data = serialize(msg)
         their_data = STORE.serialize_cdr(theirs, name)
         assert bytes(their_data) == data, label
-        ser = best_us(lambda m=msg: serialize(m))
-        ser_rb = best_us(lambda t=theirs, n=name: STORE.serialize_cdr(t, n))
-        de = best_us(lambda d=data, c=cls: deserialize(d, c))
-        de_rb = best_us(lambda d=their_data, n=name: STORE.deserialize_cdr(d, n))
+        ser = best_us(lambda m=msg: serialize(m))  # type: ignore[misc]
+        ser_rb = best_us(lambda t=theirs, n=name: STORE.serialize_cdr(t, n))  # type: ignore[misc]
+        de = best_us(lambda d=data, c=cls: deserialize(d, c))  # type: ignore[misc]
+        de_rb = best_us(lambda d=their_data, n=name: STORE.deserialize_cdr(d, n))  # type: ignore[misc]
         worst = min(worst, ser_rb / ser, de_rb / de)
         print(
             f"{label:30s} {len(data):9d} | {ser:8.2f} {ser_rb:8.2f} {ser_rb / ser:6.2f} |"
@@ -124,7 +138,7 @@ def main() -> None:
         data = serialize(msg)
         decoded = deserialize(data, type(msg))
         shared = np.shares_memory(decoded.data, np.frombuffer(data, np.uint8))
-        t = best_us(lambda d=data, c=type(msg): deserialize(d, c))
+        t = best_us(lambda d=data, c=type(msg): deserialize(d, c))  # type: ignore[misc]
         print(f"  {w}x{h} rgb8 ({len(data):>8d} B): {t:7.2f} us, shares memory: {shared}")
 
     print(
@@ -133,11 +147,11 @@ def main() -> None:
     )
     for label, msg in cases().items():
         data = serialize(msg)
-        full = best_us(lambda d=data, c=type(msg): deserialize(d, c))
-        bare = best_us(lambda d=data, f=_without_messages(type(msg)): f(d))
+        full = best_us(lambda d=data, c=type(msg): deserialize(d, c))  # type: ignore[misc]
+        bare = best_us(lambda d=data, f=_without_messages(type(msg)): f(d))  # type: ignore[misc]
         their_data = STORE.serialize_cdr(to_rosbags(msg, STORE), type(msg).__ros_spec__.name)
         de_rb = best_us(
-            lambda d=their_data, n=type(msg).__ros_spec__.name: STORE.deserialize_cdr(d, n)
+            lambda d=their_data, n=type(msg).__ros_spec__.name: STORE.deserialize_cdr(d, n)  # type: ignore[misc]
         )
         print(
             f"  {label:30s} full {full:7.2f} us, codec only {bare:7.2f} us"

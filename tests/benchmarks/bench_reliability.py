@@ -14,8 +14,8 @@ import time
 
 import anyio
 
+from aiorobo.testing.zenoh_router import router_process, zenoh_options
 from aiorobo.tools.reliability import fuzz_cdr, fuzz_msg_parser, run_overload, run_soak
-from aiorobo.tools.reliability.soak import router_process, zenoh_options
 
 
 def main() -> None:
@@ -26,7 +26,7 @@ def main() -> None:
     with router_process() as endpoint:
         for options in ({"transport": "memory"}, zenoh_options(endpoint)):
             for keep_all in (False, True):
-                r = anyio.run(lambda o=options, k=keep_all: run_overload(o, keep_all=k))
+                r = anyio.run(lambda o=options, k=keep_all: run_overload(o, keep_all=k))  # type: ignore[misc]
                 if keep_all:
                     print(f"overload {r.transport} KEEP_ALL: publisher/reader rate "
                           f"{r.slow_reader_rate / max(r.reader_rate, 1):.2f}")  # fmt: skip

@@ -136,11 +136,11 @@ async def bench_slow_reader(items: list[object], with_reader: bool) -> float:
 
 
 def best_of(fn: Callable[[], Awaitable[float]]) -> float:
-    times = []
+    times = []  # type: ignore[var-annotated]
     for _ in range(REPEATS):
         gc.collect()
-        times.append(asyncio.run(fn()))
-    return min(times)
+        times.append(asyncio.run(fn()))  # type: ignore[arg-type]
+    return min(times)  # type: ignore[no-any-return]
 
 
 def rss_kib() -> int:

@@ -62,7 +62,7 @@ def _payload(size: str) -> tuple[str, bytes, str]:
     else:
         from interfaces.std_msgs.msg import UInt8MultiArray as T  # type: ignore[assignment]
 
-        msg = T(data=bytes(1_000_000))  # type: ignore[call-arg]
+        msg = T(data=bytes(1_000_000))  # type: ignore[arg-type, call-arg]
     name = T.__ros_type__
     return data_key(0, "/bench", dds_type_name(name), T.__ros_hash__), serialize(msg), name
 
@@ -89,7 +89,7 @@ def receiver(kind: str, size: str, port: int, count: int) -> None:
                 history=History.KEEP_LAST if "--keep-last" in sys.argv else History.KEEP_ALL,
             )
             opts = {"connect": [], "listen": listen, "config": {"scouting/delay": 0}}
-            async with Context("zenoh", **opts) as ctx, Node("sink", context=ctx) as node:
+            async with Context("zenoh", **opts) as ctx, Node("sink", context=ctx) as node:  # type: ignore[arg-type]
                 sub = node.create_subscription(get_interface(type_name), "bench", qos=qos)
                 print("ready", flush=True)
                 n, last = 0, [time.perf_counter()]
@@ -167,7 +167,7 @@ def echo(kind: str, port: int) -> None:
         pong = session.declare_publisher("pong")
         _sub = session.declare_subscriber(
             "ping",
-            zenoh.handlers.Callback(
+            zenoh.handlers.Callback(  # type: ignore[arg-type]
                 lambda s: pong.put(s.payload, attachment=s.attachment), indirect=False
             ),
         )
@@ -185,7 +185,7 @@ def echo(kind: str, port: int) -> None:
 
     async def run() -> None:
         opts = {"connect": [], "listen": [f"tcp/127.0.0.1:{port}"], "config": {"scouting/delay": 0}}
-        async with Context("zenoh", **opts, **poll) as ctx, Node("echo", context=ctx) as node:
+        async with Context("zenoh", **opts, **poll) as ctx, Node("echo", context=ctx) as node:  # type: ignore[arg-type]
             pub = node.create_publisher(String, "pong", qos=10)
             sub = node.create_subscription(String, "ping", qos=10)
             print("ready", flush=True)
@@ -301,7 +301,8 @@ def ping(kind: str, rounds: int) -> float:
             session = zenoh.open(_config([f"tcp/127.0.0.1:{_port()}"], [f"tcp/127.0.0.1:{port}"]))
             got = threading.Event()
             _sub = session.declare_subscriber(
-                "pong", zenoh.handlers.Callback(lambda s: got.set(), indirect=False)
+                "pong",
+                zenoh.handlers.Callback(lambda s: got.set(), indirect=False),  # type: ignore[arg-type]
             )
             pub = session.declare_publisher("ping")
             time.sleep(0.5)

@@ -4,8 +4,6 @@ processes (a loopback router on a free port; multicast scouting off, as every se
 from __future__ import annotations
 
 import os
-import signal
-import socket
 import subprocess
 import sys
 import time
@@ -16,20 +14,20 @@ from pathlib import Path
 
 import pytest
 
+from aiorobo.testing.processes import free_port, interrupt_process, wait_for_port
+
 SAMPLES = Path(__file__).resolve().parent / "sample_nodes.py"
 COMMAND = [sys.executable, "-m", "aiorobo.cli"]
 #: commands run at once by run_many (each is a Python process with a Zenoh session)
 PARALLEL_COMMANDS = 4
 
 
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
+#: per command: generous, because a loaded machine starts Python processes slowly
+CLI_TIMEOUT = 120.0
 
 
 def run_cli(
-    args: Sequence[str], env: dict[str, str] | None = None, timeout: float = 120
+    args: Sequence[str], env: dict[str, str] | None = None, timeout: float = CLI_TIMEOUT
 ) -> subprocess.CompletedProcess[str]:
     """``aiorobo ARGS`` to its end (bounded by ``timeout``)."""
     return subprocess.run(
@@ -57,15 +55,9 @@ def start(args: Sequence[str], env: dict[str, str] | None = None) -> subprocess.
     )
 
 
-def stop(process: subprocess.Popen[str], timeout: float = 10) -> tuple[str, str]:
+def stop(process: subprocess.Popen[str], timeout: float = 20) -> tuple[str, str]:
     """SIGINT, then kill if it does not end; returns (stdout, stderr)."""
-    if process.poll() is None:
-        process.send_signal(signal.SIGINT)
-    try:
-        return process.communicate(timeout=timeout)
-    except subprocess.TimeoutExpired:
-        process.kill()
-        return process.communicate()
+    return interrupt_process(process, timeout)
 
 
 def zenoh_available() -> bool:
@@ -95,7 +87,7 @@ def zenoh_graph() -> Iterator[ZenohGraph]:
     router = start(["router", "--listen", endpoint], env)
     processes = [router]
     try:
-        _wait_for_port(int(endpoint.rsplit(":", 1)[1]))
+        wait_for_port(int(endpoint.rsplit(":", 1)[1]), process=router)
         processes.append(start(["run", f"{SAMPLES}:talker", "-p", "rate:=20.0"], env))
         processes.append(start(["run", f"{SAMPLES}:servers"], env))
         graph = ZenohGraph(endpoint, env)
@@ -104,16 +96,6 @@ def zenoh_graph() -> Iterator[ZenohGraph]:
     finally:
         for process in reversed(processes):
             stop(process)
-
-
-def _wait_for_port(port: int, timeout: float = 10) -> None:
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        with socket.socket() as s:
-            if s.connect_ex(("127.0.0.1", port)) == 0:
-                return
-        time.sleep(0.05)
-    raise RuntimeError(f"the router did not listen on port {port}")
 
 
 def _wait_for_nodes(graph: ZenohGraph, names: set[str], timeout: float = 60) -> None:

@@ -2,6 +2,6 @@
 
 from __future__ import annotations
 
-from cli_helpers import zenoh_graph
+from tests.cli.cli_helpers import zenoh_graph
 
 __all__ = ["zenoh_graph"]

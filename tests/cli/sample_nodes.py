@@ -64,7 +64,7 @@ def servers() -> Node:
     @node.publisher(PointStamped, "point")
     async def point():  # type: ignore[no-untyped-def]
         async for _ in node.rate(20.0):
-            yield PointStamped(header={"stamp": node.clock.now(), "frame_id": "map"})
+            yield PointStamped(header={"stamp": node.clock.now(), "frame_id": "map"})  # type: ignore[arg-type]
 
     @node.service(AddTwoInts, "add_two_ints")
     async def add(request):  # type: ignore[no-untyped-def]

@@ -6,7 +6,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-from cli_helpers import run_cli
+from tests.cli.cli_helpers import run_cli
 
 MEMORY = dict(os.environ, AIOROBO_TRANSPORT="memory")
 

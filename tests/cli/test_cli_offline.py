@@ -11,10 +11,10 @@ from typing import Any
 
 import pytest
 import typer.main
-from cli_helpers import SAMPLES, run_cli, start, stop
 from typer.testing import CliRunner
 
 from aiorobo.cli import app
+from tests.cli.cli_helpers import SAMPLES, run_cli, start, stop
 
 MEMORY = dict(os.environ, AIOROBO_TRANSPORT="memory")
 runner = CliRunner()

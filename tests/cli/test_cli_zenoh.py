@@ -12,7 +12,9 @@ from pathlib import Path
 
 import pytest
 import yaml
-from cli_helpers import SAMPLES, ZenohGraph, free_port, run_cli, run_many, start, stop
+
+from aiorobo.testing.processes import free_port
+from tests.cli.cli_helpers import SAMPLES, ZenohGraph, run_cli, run_many, start, stop
 
 FIB = "action_tutorials_interfaces/action/Fibonacci"
 ADD = "example_interfaces/srv/AddTwoInts"
@@ -54,7 +56,7 @@ READ_ONLY = {
 
 @pytest.fixture(scope="module")
 def results(zenoh_graph: ZenohGraph) -> dict[str, subprocess.CompletedProcess[str]]:
-    return run_many(READ_ONLY, zenoh_graph.env)
+    return run_many(READ_ONLY, zenoh_graph.env)  # type: ignore[arg-type]
 
 
 def ok(results: dict[str, subprocess.CompletedProcess[str]], name: str) -> str:

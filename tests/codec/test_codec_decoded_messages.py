@@ -14,11 +14,11 @@ from typing import Any
 
 import numpy as np
 import pytest
-from codec_helpers import message_class
 
 from aiorobo._errors import SealedMessageError
 from aiorobo._message import SealedList
 from aiorobo.codec import deserialize, serialize
+from tests.codec.codec_helpers import message_class
 
 
 def _pose_stamped() -> Any:

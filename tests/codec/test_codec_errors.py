@@ -7,8 +7,6 @@ from typing import Any
 
 import numpy as np
 import pytest
-from codec_helpers import adhoc_class, message_class, same_message
-from codec_strategies import messages
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -16,6 +14,8 @@ from aiorobo import DecodeError
 from aiorobo.codec import EncodeError, deserialize, serialize
 from aiorobo.codec._api import _plan
 from aiorobo.codec._checked import CheckedReader
+from tests.codec.codec_helpers import adhoc_class, message_class, same_message
+from tests.codec.codec_strategies import messages
 
 String = message_class("std_msgs/msg/String")
 Header = message_class("std_msgs/msg/Header")
@@ -184,7 +184,7 @@ FUZZ_TYPES = [
 def _fast_and_checked_agree(data: bytes, cls: type) -> None:
     """deserialize raises only DecodeError, and the checking reader agrees with the fast path."""
     try:
-        fast = deserialize(data, cls)
+        fast = deserialize(data, cls)  # type: ignore[var-annotated]
     except DecodeError:
         fast = None
     if len(data) < 4 or data[:2] not in (b"\x00\x00", b"\x00\x01") or data[2] or data[3] > 3:

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from codec_helpers import adhoc_class, message_class, same_message
 
 from aiorobo.codec import deserialize, serialize
+from tests.codec.codec_helpers import adhoc_class, message_class, same_message
 
 LE = "00 01 00 00"
 
@@ -133,7 +133,7 @@ def test_big_endian_input() -> None:
         "00 00 00 00 07 00 00 00 00 00 00 03 61 62 00 00 00 00 00 02"
         " 3f f0 00 00 00 00 00 00 40 00 00 00 00 00 00 00 ff fe 00 05"
     )
-    msg = deserialize(data, cls)
+    msg = deserialize(data, cls)  # type: ignore[var-annotated]
     assert msg.a == 7 and msg.s == "ab"
     assert msg.d.tolist() == [1.0, 2.0] and msg.d.dtype == np.dtype("<f8")
     assert msg.w.tolist() == [-2, 5]

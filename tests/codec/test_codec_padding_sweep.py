@@ -10,10 +10,10 @@ from typing import Any
 
 import numpy as np
 import pytest
-from codec_helpers import message_class, to_rosbags
 from rosbags.typesys import Stores, get_typestore
 
 from aiorobo.codec import deserialize, serialize
+from tests.codec.codec_helpers import message_class, to_rosbags
 
 STORE = get_typestore(Stores.ROS2_JAZZY)
 C = message_class

@@ -6,13 +6,13 @@ from typing import Any
 
 import numpy as np
 import pytest
-from codec_helpers import message_class, message_names, same_message, to_rosbags
-from codec_strategies import has_wstring, messages
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from rosbags.typesys import Stores, get_typestore
 
 from aiorobo.codec import deserialize, serialize
+from tests.codec.codec_helpers import message_class, message_names, same_message, to_rosbags
+from tests.codec.codec_strategies import has_wstring, messages
 
 STORE = get_typestore(Stores.ROS2_JAZZY)
 COMMON = [n for n in message_names() if n in STORE.types]

@@ -7,9 +7,9 @@ from typing import Any
 
 import numpy as np
 import pytest
-from codec_helpers import adhoc_class, message_class
 
 from aiorobo.codec import deserialize, serialize
+from tests.codec.codec_helpers import adhoc_class, message_class
 
 
 def _image(height: int, width: int) -> Any:
@@ -40,7 +40,7 @@ def test_float32_arrays_are_views_too() -> None:
     scan_cls = message_class("sensor_msgs/msg/LaserScan")
     scan = scan_cls(ranges=np.linspace(0, 1, 100, dtype=np.float32))
     data = serialize(scan)
-    decoded = deserialize(data, scan_cls)
+    decoded = deserialize(data, scan_cls)  # type: ignore[var-annotated]
     assert np.shares_memory(decoded.ranges, np.frombuffer(data, np.uint8))
     assert decoded.ranges.dtype == np.float32
 
@@ -49,7 +49,7 @@ def test_misaligned_views_are_copied() -> None:
     cls = adhoc_class("float64[] d")
     data = serialize(cls(d=[1.0, 2.0]))
     # In a bytes object the payload sits at 4 mod 8: the float64s would be misaligned.
-    decoded = deserialize(data, cls)
+    decoded = deserialize(data, cls)  # type: ignore[var-annotated]
     assert decoded.d.flags.aligned
     assert decoded.d.tolist() == [1.0, 2.0]
 
@@ -66,6 +66,6 @@ def test_decode_time_does_not_grow_with_payload() -> None:
     times = []
     for msg in (small, large):
         data = serialize(msg)
-        times.append(min(timeit.repeat(lambda d=data: deserialize(d, cls), number=50, repeat=5)))
+        times.append(min(timeit.repeat(lambda d=data: deserialize(d, cls), number=50, repeat=5)))  # type: ignore[misc]
     # A copy of the 6 MB payload would cost >20x the small decode; views cost the same.
     assert times[1] < 5 * times[0]

@@ -1,34 +1,30 @@
-"""The transport conformance suite runs every test on each transport (memory and zenoh).
+"""The transport conformance suite (:mod:`aiorobo.testing.transport_conformance`) runs on each
+of aiorobo's transports.
 
 ``pair()`` opens two contexts: on memory the same one twice (one process, one transport), on
-zenoh two sessions of a loopback router, so that every message crosses the network.
+zenoh two sessions of a loopback router, on dds two loopback-only participants, so that every
+message crosses the network.
 """
 
 from __future__ import annotations
 
-import sys
-from collections.abc import AsyncIterator, Callable, Iterator
-from contextlib import AbstractAsyncContextManager, asynccontextmanager
-from pathlib import Path
+from collections.abc import AsyncIterator, Iterator
+from contextlib import asynccontextmanager
 
 import pytest
 
 from aiorobo import Context
-
-sys.path.insert(0, str(Path(__file__).parent.parent / "zenoh"))
-sys.path.insert(0, str(Path(__file__).parent.parent / "dds"))
-from dds_helpers import dds_options, guard_participants, isolate_network
-from zenoh_helpers import router_process, zenoh_options
+from aiorobo.testing.transport_conformance import ContextPair, memory_pair, zenoh_pair
+from aiorobo.testing.zenoh_router import router_process
+from tests.dds.dds_helpers import dds_options, guard_participants, isolate_network
 
 # before any test opens a socket: the processes and sessions of every test then share one
 # private network namespace (holding only lo) where the machine allows it
 isolate_network()
 
-Pair = Callable[[], AbstractAsyncContextManager[tuple[Context, Context]]]
-
 
 @pytest.fixture(scope="session")
-def zenoh_router() -> Iterator[str]:
+def conformance_router() -> Iterator[str]:
     """One loopback router for the whole conformance run."""
     with router_process() as endpoint:
         yield endpoint
@@ -44,22 +40,18 @@ def transport_name(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPat
     return str(request.param)
 
 
+@asynccontextmanager
+async def dds_pair() -> AsyncIterator[tuple[Context, Context]]:
+    """Two loopback-only DDS participants of the session's domain."""
+    async with Context("dds", **dds_options()) as a, Context("dds", **dds_options()) as b:
+        yield a, b
+
+
 @pytest.fixture
-def pair(transport_name: str, request: pytest.FixtureRequest) -> Pair:
+def pair(transport_name: str, request: pytest.FixtureRequest) -> ContextPair:
     """A factory of two contexts that reach each other on the transport under test."""
-
-    @asynccontextmanager
-    async def open_pair() -> AsyncIterator[tuple[Context, Context]]:
-        if transport_name == "memory":
-            async with Context("memory") as ctx:
-                yield ctx, ctx
-            return
-        if transport_name == "dds":
-            async with Context("dds", **dds_options()) as a, Context("dds", **dds_options()) as b:
-                yield a, b
-            return
-        options = zenoh_options(request.getfixturevalue("zenoh_router"))
-        async with Context("zenoh", **options) as a, Context("zenoh", **options) as b:
-            yield a, b
-
-    return open_pair
+    if transport_name == "memory":
+        return memory_pair
+    if transport_name == "dds":
+        return dds_pair
+    return zenoh_pair(request.getfixturevalue("conformance_router"))

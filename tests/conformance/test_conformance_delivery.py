@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import anyio
 import pytest
-from conftest import Pair
+from aiorobo.testing.transport_conformance import ContextPair as Pair
 
 from aiorobo import History, Node, QoS, WouldBlock
 from interfaces.std_msgs.msg import String

@@ -41,8 +41,7 @@ async def test_keep_all_put_waits_for_room() -> None:
 
     async with anyio.create_task_group() as tg:
         tg.start_soon(producer)
-        for _ in range(5):
-            await anyio.sleep(0)
+        await anyio.wait_all_tasks_blocked()  # the producer waits for room
         assert len(channel) == 2 and done == [0, 1]
         got = [await channel.get() for _ in range(6)]
     assert got == list(range(6))
@@ -58,7 +57,7 @@ async def test_get_waits_then_receives() -> None:
 
     async with anyio.create_task_group() as tg:
         tg.start_soon(reader)
-        await anyio.sleep(0.01)
+        await anyio.wait_all_tasks_blocked()  # the reader waits on the empty channel
         channel.push("x")
     assert result == ["x"]
 
@@ -72,7 +71,7 @@ async def test_close_wakes_reader_with_closed_error() -> None:
 
     async with anyio.create_task_group() as tg:
         tg.start_soon(reader)
-        await anyio.sleep(0.01)
+        await anyio.wait_all_tasks_blocked()  # the reader waits on the empty channel
         channel.close()
 
 

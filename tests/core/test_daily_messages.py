@@ -24,7 +24,7 @@ def test_service_type_built_like_a_message() -> None:
 
 async def test_publisher_types() -> None:
     async with Context() as ctx, Node("types", context=ctx) as node:
-        by_name = node.create_publisher("std_msgs/msg/String", "chatter")  # type: ignore[arg-type]
+        by_name = node.create_publisher("std_msgs/msg/String", "chatter")  # type: ignore[arg-type, var-annotated]
         assert by_name.msg_type is String
         with pytest.raises(TypeError, match=r"service type: use AddTwoInts.Request or"):
             node.create_publisher(AddTwoInts, "chatter")  # type: ignore[arg-type]

@@ -7,10 +7,10 @@ import logging
 from typing import Any
 
 import pytest
-from _msgs import Text as String
 
 from aiorobo import Context, Node
 from aiorobo.testing import VirtualClock
+from tests.core._msgs import Text as String
 
 pytestmark = pytest.mark.anyio
 

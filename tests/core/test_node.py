@@ -10,14 +10,15 @@ import sys
 import textwrap
 
 import anyio
+import anyio.lowlevel
 import pytest
-from _msgs import Count, Text
 
 import aiorobo
 from aiorobo import Context, Node, ParameterError, QoS
 from aiorobo._context import default_context
 from aiorobo.graph import GraphEventKind
-from aiorobo.testing import VirtualClock
+from aiorobo.testing import VirtualClock, wait_until
+from tests.core._msgs import Count, Text
 
 pytestmark = pytest.mark.anyio
 
@@ -149,9 +150,7 @@ async def test_sim_time_follows_clock_topic() -> None:
         pub = source.create_publisher(ClockMsg, "/clock", qos=QoS.clock())
         assert node.clock.now_ns() == 0
         await pub.publish(ClockMsg(clock=Time(sec=42, nanosec=5)))
-        with anyio.fail_after(1):
-            while node.clock.now_ns() == 0:
-                await anyio.sleep(0.001)
+        await wait_until(lambda: node.clock.now_ns() != 0)
         assert node.clock.now_ns() == 42_000_000_005
 
 
@@ -196,9 +195,12 @@ async def test_failing_handler_is_logged_and_others_keep_running(
 
     with caplog.at_level(logging.ERROR):
         async with node:
-            await anyio.sleep(0.05)
+            await wait_until(
+                lambda: beats > 3
+                and any("broken" in r.getMessage() and "/robust" in r.getMessage()
+                        for r in caplog.records)
+            )  # fmt: skip
     assert beats > 3
-    assert any("broken" in r.getMessage() and "/robust" in r.getMessage() for r in caplog.records)
 
 
 async def test_on_error_raise_cancels_node_and_reraises() -> None:
@@ -206,12 +208,12 @@ async def test_on_error_raise_cancels_node_and_reraises() -> None:
 
     @node.task()
     async def broken() -> None:
-        await anyio.sleep(0.01)
+        await anyio.lowlevel.checkpoint()
         raise RuntimeError("boom")
 
     with pytest.raises(RuntimeError, match="boom"):
         async with node:
-            await anyio.sleep(5)
+            await anyio.sleep_forever()
 
 
 async def test_generic_subscription_gets_cdr_bytes() -> None:

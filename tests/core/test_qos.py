@@ -42,7 +42,7 @@ def test_frozen() -> None:
 
 
 def test_durations_accept_timedelta_and_reject_nonpositive() -> None:
-    assert QoS(deadline=datetime.timedelta(milliseconds=250)).deadline == 0.25
+    assert QoS(deadline=datetime.timedelta(milliseconds=250)).deadline == 0.25  # type: ignore[arg-type]
     assert QoS(lifespan=float("inf")).lifespan is None
     with pytest.raises(QoSError):
         QoS(deadline=0)

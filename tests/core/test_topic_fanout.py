@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import anyio
 import pytest
-from _msgs import Count
 
 from aiorobo import Node, QoS
 from aiorobo._channel import Channel
+from tests.core._msgs import Count
 
 pytestmark = pytest.mark.anyio
 
@@ -67,7 +67,7 @@ async def test_waiting_readers_are_woken_on_every_path() -> None:
         with anyio.fail_after(5):
             async with anyio.create_task_group() as tg:
                 tg.start_soon(read, "lone", lone, 10)
-                await anyio.sleep(0.01)  # the reader waits on an empty queue
+                await anyio.wait_all_tasks_blocked()  # the reader waits on an empty queue
                 for i in range(10):
                     await pub.publish(Count(n=i))
             lone.close()
@@ -77,7 +77,7 @@ async def test_waiting_readers_are_woken_on_every_path() -> None:
                 tg.start_soon(read, "a", a, 5)
                 tg.start_soon(read, "b", b, 5)
                 for i in range(5):
-                    await anyio.sleep(0.005)  # both readers wait before each message
+                    await anyio.wait_all_tasks_blocked()  # both readers wait for each message
                     await pub.publish(Count(n=i))
         assert got == {"lone": list(range(10)), "a": list(range(5)), "b": list(range(5))}
 
@@ -112,13 +112,13 @@ def test_channel_counters_are_derived_on_the_consumer_side() -> None:
     assert channel.last is None and channel.received == 0
     for i in range(5):
         channel.push(i)
-    assert (channel.received, channel.evicted, channel.taken, channel.last) == (5, 2, 0, 4)
+    assert (channel.received, channel.evicted, channel.taken, channel.last) == (5, 2, 0, 4)  # type: ignore[comparison-overlap]
     assert channel.get_nowait() == 2
     assert channel.drain() == [3, 4]
-    assert (channel.received, channel.taken, len(channel), channel.last) == (5, 3, 0, 4)
+    assert (channel.received, channel.taken, len(channel), channel.last) == (5, 3, 0, 4)  # type: ignore[comparison-overlap]
     channel.close()
     channel.push(9)  # discarded, not counted
-    assert (channel.received, channel.last) == (5, 4)
+    assert (channel.received, channel.last) == (5, 4)  # type: ignore[comparison-overlap]
 
 
 async def test_a_cancelled_reader_does_not_stall_producers() -> None:

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import anyio
 import pytest
-from _msgs import Count, Text
 
 from aiorobo import (
     Context,
@@ -19,7 +18,8 @@ from aiorobo import (
     SealedMessageError,
     WouldBlock,
 )
-from aiorobo.testing import VirtualClock
+from aiorobo.testing import VirtualClock, wait_until
+from tests.core._msgs import Count, Text
 
 pytestmark = pytest.mark.anyio
 
@@ -104,7 +104,7 @@ async def test_keep_all_backpressure_reaches_publisher() -> None:
 
         async with anyio.create_task_group() as tg:
             tg.start_soon(producer)
-            await anyio.sleep(0.01)
+            await anyio.wait_all_tasks_blocked()
             assert published == []  # blocked: the queue is full
             received = [(await sub.receive()).n for _ in range(10)]
         assert received == list(range(10))
@@ -220,7 +220,7 @@ async def test_closed_subscription_ends_iteration() -> None:
             tg.start_soon(reader)
             pub = node.create_publisher(Text, "t")
             await pub.publish(Text(data="one"))
-            await anyio.sleep(0.01)
+            await wait_until(lambda: got == ["one"])
             sub.close()
     assert got == ["one"]
 

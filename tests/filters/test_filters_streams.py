@@ -95,12 +95,12 @@ async def test_cache_queries() -> None:
         assert widths(cache.get_interval(21, 39)) == [30]
         assert widths(cache.get_surrounding_interval(25, 35)) == [20, 30, 40]
         assert widths(cache.get_surrounding_interval(0, 100)) == [20, 30, 40, 50]
-        assert cache.get_elem_before(35).width == 30
-        assert cache.get_elem_before(30).width == 30
-        assert cache.get_elem_after(31).width == 40
+        assert cache.get_elem_before(35).width == 30  # type: ignore[union-attr]
+        assert cache.get_elem_before(30).width == 30  # type: ignore[union-attr]
+        assert cache.get_elem_after(31).width == 40  # type: ignore[union-attr]
         assert cache.get_elem_after(51) is None
-        assert cache.get_elem_before(20e-9).width == 20  # float seconds
-        assert cache.get_elem_before(Time(sec=0, nanosec=45)).width == 40
+        assert cache.get_elem_before(20e-9).width == 20  # type: ignore[union-attr]  # float seconds
+        assert cache.get_elem_before(Time(sec=0, nanosec=45)).width == 40  # type: ignore[arg-type, union-attr]
 
 
 async def test_cache_run_feeds_it_in_the_background() -> None:

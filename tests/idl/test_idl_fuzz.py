@@ -96,7 +96,7 @@ def check(text: str) -> None:
         (parse_definition, "p/srv/T_Event"),
     ]:
         try:
-            parse(text, name)
+            parse(text, name)  # type: ignore[operator]
         except InterfaceError as exc:
             assert str(exc)
 

@@ -169,7 +169,7 @@ def test_duplicates(tmp_path: Path, shipped: InterfaceSet) -> None:
     assert len(interfaces) == 1
     with pytest.raises(InterfaceError, match=r"p/msg/T is defined twice \(one.msg and two.msg\)"):
         interfaces.add(parse_message("int16 x\n", "p/msg/T", path="two.msg"))
-    merged = InterfaceSet(shipped)
+    merged = InterfaceSet(shipped)  # type: ignore[arg-type]
     assert set(merged) == set(shipped)
 
 

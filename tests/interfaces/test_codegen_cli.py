@@ -86,7 +86,7 @@ def test_build_classes_at_runtime() -> None:
     Thing = classes["pkg/msg/Thing"]
     t = Thing(tag="abc")
     assert t.x == 7 and t.header.frame_id == ""
-    assert Thing.__ros_hash__.startswith("RIHS01_")
+    assert Thing.__ros_hash__.startswith("RIHS01_")  # type: ignore[attr-defined]
     from interfaces.std_msgs.msg import Header
 
-    assert Thing._nested_classes() == {"header": Header}  # reuses the shipped class
+    assert Thing._nested_classes() == {"header": Header}  # type: ignore[attr-defined]  # reuses the shipped class

@@ -30,7 +30,7 @@ from interfaces.std_msgs.msg import Header
 )
 def test_image_round_trip_zero_copy(encoding: str, dtype: type, channels: int) -> None:
     shape = (4, 5) if channels == 1 else (4, 5, channels)
-    pixels = (np.arange(np.prod(shape)) % 200).astype(dtype).reshape(shape)
+    pixels = (np.arange(np.prod(shape)) % 200).astype(dtype).reshape(shape)  # type: ignore[var-annotated]
     img = numpy_to_image(pixels, encoding, header=Header(frame_id="cam"))
     assert (img.height, img.width, img.encoding) == (4, 5, encoding)
     assert img.step == 5 * channels * np.dtype(dtype).itemsize

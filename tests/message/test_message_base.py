@@ -7,11 +7,11 @@ import timeit
 
 import numpy as np
 import pytest
-from handmade_types import Everything, Holder, Point
 from pydantic import ValidationError
 
 from aiorobo._errors import SealedMessageError
 from aiorobo._message import Message, SealedList
+from tests.message.handmade_types import Everything, Holder, Point
 
 
 @pytest.mark.parametrize(
@@ -72,10 +72,10 @@ def test_arrays_keep_dtype_and_identity() -> None:
     assert Everything(u8s=np.arange(3, dtype=np.int64)).u8s.dtype == np.uint8
     assert Everything().fixed3.tolist() == [0.0, 0.0, 0.0]
     assert Everything().fixed3 is not Everything().fixed3  # fresh default per instance
-    m.u8s = [7, 8]  # assignment validates and converts
+    m.u8s = [7, 8]  # type: ignore[assignment]  # assignment validates and converts
     assert m.u8s.dtype == np.uint8 and m.u8s.tolist() == [7, 8]
     with pytest.raises(ValidationError):
-        m.fixed3 = [1.0]
+        m.fixed3 = [1.0]  # type: ignore[assignment]
 
 
 def test_seal_is_recursive_and_blocks_mutation() -> None:
@@ -147,7 +147,7 @@ def test_equality_with_arrays() -> None:
     a = Everything(u8s=[1, 2, 3], points=[Point(x=1.0)])
     b = Everything(u8s=np.array([1, 2, 3], np.uint8), points=[Point(x=1.0)])
     assert a == b
-    b.u8s = [1, 2, 4]
+    b.u8s = [1, 2, 4]  # type: ignore[assignment]
     assert a != b
     assert Everything(u8s=[1, 2]) != Everything(u8s=[1, 2, 3])
     assert Point(x=1.0) != Holder()

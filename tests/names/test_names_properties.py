@@ -64,7 +64,7 @@ def test_fast_paths_accept_only_what_the_full_checks_accept(text: str) -> None:
         try:
             check(text)
             accepted = True
-        except names.InvalidNameError:
+        except names.InvalidNameError:  # type: ignore[attr-defined]
             accepted = False
         if fast.fullmatch(text):
             assert accepted, text

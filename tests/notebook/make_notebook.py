@@ -127,7 +127,7 @@ def build() -> nbformat.NotebookNode:
     nb.cells = [
         new_markdown_cell(src) if kind == "md" else new_code_cell(src) for kind, src in CELLS
     ]
-    return nb
+    return nb  # type: ignore[no-any-return]
 
 
 def main() -> None:

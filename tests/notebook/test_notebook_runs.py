@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -13,7 +14,7 @@ nbformat = pytest.importorskip("nbformat")
 nbclient = pytest.importorskip("nbclient")
 pytest.importorskip("ipykernel")
 
-from make_notebook import NOTEBOOK, build  # noqa: E402
+from tests.notebook.make_notebook import NOTEBOOK, build  # noqa: E402
 
 KERNEL = "aiorobo-test"
 
@@ -31,7 +32,7 @@ def kernel_name(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> str:
     return KERNEL
 
 
-def _outputs(cell: dict, stream: str = "stdout") -> str:
+def _outputs(cell: dict[str, Any], stream: str = "stdout") -> str:
     parts = []
     for out in cell["outputs"]:
         if out["output_type"] == "stream" and out["name"] == stream:

@@ -132,7 +132,7 @@ def test_set_checks_type_readonly_range_and_declaration(store: ParameterStore) -
 
 def test_integer_ranges_apply_to_arrays_element_by_element(store: ParameterStore) -> None:
     store.declare("ids", [2], range=IntegerRange(0, 10, 2))
-    assert not store.declare("even", 4, range=(0, 10, 2)) % 2
+    assert not store.declare("even", 4, range=(0, 10, 2)) % 2  # type: ignore[arg-type, operator]
     assert store.set("ids", [0, 2, 10])
     result = store.set("ids", [0, 3])
     assert not result and "3 is outside the range [0, 10] step 2" in result.reason

@@ -22,8 +22,8 @@ from typer.testing import CliRunner
 import aiorobo
 from aiorobo import AioroboError, Context, Node
 from aiorobo.cli._app import app
+from aiorobo.testing.zenoh_router import router_process, zenoh_options
 from aiorobo.tools.reliability.fuzz import CDR_TYPES, fuzz_cdr, fuzz_msg_parser
-from aiorobo.tools.reliability.soak import router_process, zenoh_options
 from aiorobo.transport.zenoh._keys import data_key, dds_type_name
 from interfaces.std_msgs.msg import String
 

@@ -14,8 +14,9 @@ import anyio
 import pytest
 
 from aiorobo import Node
+from aiorobo.testing.processes import free_port, stop_process
+from aiorobo.testing.zenoh_router import start_router
 from aiorobo.tools.reliability.faults import FAULTS, fault_router
-from aiorobo.tools.reliability.soak import free_port, start_router, stop_process
 
 
 @pytest.mark.parametrize("kind", list(FAULTS))

@@ -7,8 +7,8 @@ from typing import Any
 
 import pytest
 
+from aiorobo.testing.zenoh_router import router_process, zenoh_options
 from aiorobo.tools.reliability.overload import DEPTH, run_overload
-from aiorobo.tools.reliability.soak import router_process, zenoh_options
 
 pytestmark = pytest.mark.anyio
 

@@ -15,13 +15,13 @@ from typing import Any
 import anyio
 import pytest
 import zenoh
-from security_helpers import access_control, make_certs, tls_settings
 
 import aiorobo
 from aiorobo import Context, Node
-from aiorobo.tools.reliability.soak import free_port, stop_process
+from aiorobo.testing.processes import free_port, stop_process
 from aiorobo.transport.zenoh._keys import data_key, dds_type_name
 from interfaces.std_msgs.msg import String
+from tests.reliability.security_helpers import access_control, make_certs, tls_settings
 
 pytestmark = pytest.mark.anyio
 NO_MULTICAST = {"scouting/multicast/enabled": False}

@@ -352,7 +352,7 @@ async def test_mismatched_types_do_not_connect() -> None:
         node.create_service(Trigger, "t", lambda r: Trigger.Response(success=True))
         cli = node.create_client(AddTwoInts, "t")
         assert not cli.service_is_ready()
-        assert cli.incompatible and cli.incompatible[0].remote.type_name == "std_srvs/srv/Trigger"
+        assert cli.incompatible and cli.incompatible[0].remote.type_name == "std_srvs/srv/Trigger"  # type: ignore[union-attr]
 
 
 async def test_closed_client_and_node_cleanup() -> None:

@@ -9,7 +9,6 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-import sample_nodes
 
 from aiorobo import Context, Node, RemoteParameters
 from aiorobo.tools import param_tools
@@ -23,15 +22,19 @@ from aiorobo.tools.introspection import (
     service_names_and_types,
     topic_names_and_types,
 )
+from aiorobo.tools.node_loader import load_nodes
 
 pytestmark = pytest.mark.anyio
+#: the sample nodes the CLI tests run in other processes
+SAMPLE_NODES = ("talker", "listener", "servers")
+SAMPLES = Path(__file__).resolve().parents[1] / "cli" / "sample_nodes.py"
 
 
 @pytest.fixture
 async def graph_node() -> AsyncIterator[Node]:
     """A hidden CLI-like node beside a talker, a listener and the servers node."""
     async with Context(transport="memory") as ctx:
-        nodes = [sample_nodes.talker(), sample_nodes.listener(), sample_nodes.servers()]
+        nodes = [n for name in SAMPLE_NODES for n in load_nodes(f"{SAMPLES}:{name}")]
         for node in nodes:
             node.bind(ctx)
         cli_node = Node("_cli", context=ctx, parameter_services=False)

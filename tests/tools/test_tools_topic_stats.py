@@ -67,7 +67,7 @@ def test_delay_from_header_stamps() -> None:
     summary = meter.summary()
     assert summary is not None
     assert summary.mean_s == pytest.approx(0.2)
-    assert (summary.min_s, summary.max_s) == (pytest.approx(0.1), pytest.approx(0.3))
+    assert (summary.min_s, summary.max_s) == (pytest.approx(0.1), pytest.approx(0.3))  # type: ignore[comparison-overlap]
     assert meter.without_header == 1 and meter.count == 3
 
 
@@ -91,8 +91,8 @@ async def test_measure_counts_live_messages_on_memory(decoded: bool) -> None:
                 await anyio.sleep(0.002)
         assert meters["hz"].count == 20
         rate = meters["hz"].summary()
-        assert rate is not None and 50 < rate.rate_hz < 600
+        assert rate is not None and 50 < rate.rate_hz < 600  # type: ignore[union-attr]
         bw = meters["bw"].summary()
         # CDR: 4-byte header, uint32 length, "mN" and its NUL
-        assert bw is not None and bw.min_size == 4 + 4 + 3
+        assert bw is not None and bw.min_size == 4 + 4 + 3  # type: ignore[union-attr]
         assert cli.graph.count_subscribers("/chatter") == 0  # closed when done

@@ -5,7 +5,8 @@ from __future__ import annotations
 from collections.abc import Iterator
 
 import pytest
-from zenoh_helpers import router_process
+
+from aiorobo.testing.zenoh_router import router_process
 
 
 @pytest.fixture(scope="module")

@@ -11,7 +11,12 @@ import time
 
 import anyio
 import pytest
-from zenoh_helpers import (
+
+from aiorobo import Context, Node, ServiceUnavailable
+from interfaces.action_tutorials_interfaces.action import Fibonacci
+from interfaces.example_interfaces.srv import AddTwoInts
+from interfaces.std_msgs.msg import String
+from tests.zenoh.zenoh_helpers import (
     LineReader,
     free_port,
     start_peer,
@@ -19,11 +24,6 @@ from zenoh_helpers import (
     stop,
     zenoh_options,
 )
-
-from aiorobo import Context, Node, ServiceUnavailable
-from interfaces.action_tutorials_interfaces.action import Fibonacci
-from interfaces.example_interfaces.srv import AddTwoInts
-from interfaces.std_msgs.msg import String
 
 pytestmark = pytest.mark.anyio
 WAIT = 5.0

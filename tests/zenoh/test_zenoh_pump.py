@@ -9,11 +9,11 @@ from typing import Any
 
 import anyio
 import pytest
-from zenoh_helpers import zenoh_options
 
 from aiorobo import Context, History, Node, QoS, TransportError
 from aiorobo.transport.zenoh._pump import HandlerPump
 from interfaces.std_msgs.msg import String
+from tests.zenoh.zenoh_helpers import zenoh_options
 
 pytestmark = pytest.mark.anyio
 WAIT = 5.0

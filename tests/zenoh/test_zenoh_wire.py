@@ -9,13 +9,13 @@ from collections.abc import Iterator
 import anyio
 import pytest
 import zenoh
-from zenoh_helpers import zenoh_options
 
 from aiorobo import Context, Node, serialize
 from aiorobo.transport.zenoh._attachment import pack_attachment
 from aiorobo.transport.zenoh._config import session_config
 from aiorobo.transport.zenoh._tokens import gid_of
 from interfaces.std_msgs.msg import String
+from tests.zenoh.zenoh_helpers import zenoh_options
 
 pytestmark = pytest.mark.anyio
 DOMAIN = 7

@@ -1,4 +1,5 @@
-"""Helpers for Zenoh tests: free loopback ports, a router subprocess, child processes."""
+"""Helpers for Zenoh tests: the peer processes of zenoh_peer.py, over aiorobo.testing's port,
+router and process helpers."""
 
 from __future__ import annotations
 
@@ -6,11 +7,12 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
-# the router and port helpers are the reliability tools' own
-from aiorobo.tools.reliability.soak import free_port, router_process, start_router
-from aiorobo.tools.reliability.soak import stop_process as stop
-from aiorobo.tools.reliability.soak import zenoh_options as soak_options
+from aiorobo.testing.processes import LineReader, free_port
+from aiorobo.testing.processes import stop_process as stop
+from aiorobo.testing.zenoh_router import router_process, start_router
+from aiorobo.testing.zenoh_router import zenoh_options as context_options
 
 __all__ = [
     "LineReader",
@@ -26,10 +28,10 @@ PYTHON = sys.executable
 HERE = Path(__file__).parent
 
 
-def zenoh_options(endpoint: str) -> dict[str, object]:
+def zenoh_options(endpoint: str) -> dict[str, Any]:
     """Transport options for a peer of the router at ``endpoint`` (loopback only, multicast
     scouting off), for ``Context("zenoh", **options)``."""
-    options = soak_options(endpoint)
+    options = context_options(endpoint)
     del options["transport"]
     return options
 
@@ -51,37 +53,3 @@ def start_peer(role: str, endpoint: str, *args: str) -> subprocess.Popen[str]:
             return proc
     stop(proc)
     raise AssertionError(f"peer {role} did not start")
-
-
-class LineReader:
-    """Reads a child's stdout on a thread of its own; ``wait_for`` a line with a prefix."""
-
-    def __init__(self, proc: subprocess.Popen[str]) -> None:
-        import queue
-        import threading
-
-        self.lines: queue.Queue[str] = queue.Queue()
-        assert proc.stdout is not None
-        stdout = proc.stdout
-
-        def pump() -> None:
-            for line in stdout:
-                self.lines.put(line.rstrip("\n"))
-
-        threading.Thread(target=pump, daemon=True).start()
-
-    def wait_for(self, prefix: str, timeout: float) -> str:
-        """The next line starting with ``prefix``; AssertionError after ``timeout`` s."""
-        import queue
-
-        deadline = time.monotonic() + timeout
-        while True:
-            left = deadline - time.monotonic()
-            if left <= 0:
-                raise AssertionError(f"no line starting with {prefix!r} within {timeout} s")
-            try:
-                line = self.lines.get(timeout=left)
-            except queue.Empty:
-                continue
-            if line.startswith(prefix):
-                return line

@@ -8,12 +8,14 @@ Roles: ``talker`` (String on /chatter at 50 Hz), ``listener`` (prints ``got <dat
 from __future__ import annotations
 
 import sys
+from collections.abc import AsyncIterator
+from typing import Any
 
 import anyio
 
 from aiorobo import Context, Node
-from interfaces.action_tutorials_interfaces.action import Fibonacci
-from interfaces.example_interfaces.srv import AddTwoInts
+from interfaces.action_tutorials_interfaces.action import Fibonacci, Fibonacci_Goal
+from interfaces.example_interfaces.srv import AddTwoInts, AddTwoInts_Request, AddTwoInts_Response
 from interfaces.std_msgs.msg import String
 
 LIFETIME = 60.0
@@ -36,14 +38,14 @@ async def listener(node: Node) -> None:
 
 
 async def server(node: Node) -> None:
-    async def add(request: AddTwoInts.Request) -> AddTwoInts.Response:
+    async def add(request: AddTwoInts_Request) -> AddTwoInts_Response:
         return AddTwoInts.Response(sum=request.a + request.b)
 
-    async def slow(request: AddTwoInts.Request) -> AddTwoInts.Response:
+    async def slow(request: AddTwoInts_Request) -> AddTwoInts_Response:
         await anyio.sleep(30)
         return AddTwoInts.Response(sum=0)
 
-    async def fibonacci(goal: Fibonacci.Goal):  # type: ignore[no-untyped-def]
+    async def fibonacci(goal: Fibonacci_Goal) -> AsyncIterator[Any]:
         for _ in range(goal.order):
             yield Fibonacci.Feedback(partial_sequence=[0, 1])
             await anyio.sleep(1.0)
@@ -57,7 +59,7 @@ async def server(node: Node) -> None:
 
 
 async def main(role: str, endpoint: str, lease_ms: int | None) -> None:
-    options: dict[str, object] = {"connect": [endpoint], "listen": ["tcp/127.0.0.1:0"]}
+    options: dict[str, Any] = {"connect": [endpoint], "listen": ["tcp/127.0.0.1:0"]}
     if lease_ms:
         options["lease_ms"] = lease_ms
     run = {"talker": talker, "listener": listener, "server": server}[role]
