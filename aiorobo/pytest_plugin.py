@@ -196,6 +196,20 @@ def node_factory(make_node: Callable[..., Node]) -> Callable[..., Node]:
 # -- Zenoh ---------------------------------------------------------------------------------------
 
 
+def __getattr__(name: str) -> Any:
+    """The old names of the router helpers, now in :mod:`aiorobo.testing.zenoh_router` and
+    :mod:`aiorobo.testing.processes` (imported on use: loading the plugin stays light)."""
+    if name == "free_tcp_port":
+        from aiorobo.testing.processes import free_port
+
+        return free_port
+    if name == "ROUTER_START_TIMEOUT":
+        from aiorobo.testing.zenoh_router import ROUTER_START_TIMEOUT
+
+        return ROUTER_START_TIMEOUT
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 @pytest.fixture(scope="session")
 def zenoh_router() -> Iterator[str]:
     """A Zenoh router listening on ``tcp/127.0.0.1:<free port>`` (multicast scouting off), for

@@ -1,8 +1,7 @@
 """Helpers for tests that start other processes: free loopback ports, waiting for a port to
 listen, stopping a process for sure.
 
-Every wait is bounded and fails with a message that says what did not happen; nothing here
-imports aiorobo's runtime, so the pytest plugin can use it at collection time.
+Every wait is bounded and fails with a message that says what did not happen.
 """
 
 from __future__ import annotations

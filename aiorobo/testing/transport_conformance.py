@@ -53,6 +53,7 @@ from aiorobo import (
 from aiorobo._context import Context
 from aiorobo._message import Message
 from aiorobo.graph import GraphEventKind
+from aiorobo.testing._waiting import wait_until
 from aiorobo.testing.zenoh_router import zenoh_options
 from aiorobo.transport._base import IncompatibleQoS, Matched
 from interfaces.action_tutorials_interfaces.action import Fibonacci, Fibonacci_Goal
@@ -201,9 +202,9 @@ async def check_keep_last_keeps_the_newest_and_counts_drops(pair: ContextPair) -
         assert await pub.wait_for_subscribers(1, timeout=WAIT)
         for n in range(10):
             await pub.publish(String(data=str(n)))
-        with anyio.fail_after(WAIT):
-            while sub.statistics().received + sub.statistics().dropped < 10:
-                await anyio.sleep(0.02)
+        await wait_until(
+            lambda: sub.statistics().received + sub.statistics().dropped >= 10, timeout=WAIT
+        )
         got = [sub.receive_nowait().data for _ in range(sub.statistics().queued)]
         assert got == ["8", "9"]
         assert sub.statistics().dropped == 8
@@ -400,9 +401,7 @@ async def check_graph_sees_remote_nodes_endpoints_and_their_departure(pair: Cont
             talker.create_service(AddTwoInts, "add", _add)
             assert await graph.wait_for_node("/robot1/talker", timeout=WAIT)
             assert await graph.wait_for_publishers("/robot1/chatter", timeout=WAIT)
-            with anyio.fail_after(WAIT):
-                while not graph.services("/robot1/add"):
-                    await anyio.sleep(0.02)
+            await wait_until(lambda: graph.services("/robot1/add"), timeout=WAIT)
             (pub,) = graph.publishers("/robot1/chatter")
             assert pub.type_name == "std_msgs/msg/String"
             assert pub.qos.depth == 7
@@ -411,9 +410,13 @@ async def check_graph_sees_remote_nodes_endpoints_and_their_departure(pair: Cont
             assert graph.service_names_and_types()["/robot1/add"] == [
                 "example_interfaces/srv/AddTwoInts"
             ]
-        with anyio.fail_after(WAIT):
-            while "/robot1/talker" in graph.node_names() or graph.publishers("/robot1/chatter"):
-                await anyio.sleep(0.02)
+        await wait_until(
+            lambda: (
+                "/robot1/talker" not in graph.node_names()
+                and not graph.publishers("/robot1/chatter")
+            ),
+            timeout=WAIT,
+        )
         kinds = set()
         with anyio.fail_after(WAIT):
             async for event in changes:

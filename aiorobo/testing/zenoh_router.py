@@ -7,7 +7,7 @@ it, so that no test ever sends traffic anywhere else::
     with router_process() as endpoint:
         async with Context(**zenoh_options(endpoint)) as ctx: ...
 
-Nothing here imports aiorobo's runtime (the router runs in the subprocess).
+The router runs in the subprocess: this process needs no Zenoh binding to start it.
 """
 
 from __future__ import annotations

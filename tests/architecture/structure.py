@@ -94,6 +94,8 @@ def _imports(module: Module, modules: dict[str, Module]) -> Iterator[str]:
 
 
 def _known(name: str, modules: dict[str, Module]) -> str | None:
+    if any(name == g or name.startswith(g + ".") for g in GENERATED):
+        return None  # generated code is not counted (nor its parent package as imported)
     while name and name not in modules:
         name = name.rpartition(".")[0]
     return name or None

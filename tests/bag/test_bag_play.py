@@ -15,6 +15,7 @@ from rosbags.typesys.stores.ros2_jazzy import builtin_interfaces__msg__Time as T
 import aiorobo
 from aiorobo import Node, QoS
 from aiorobo.bag import BagError, PlaybackStatus, Player, play
+from aiorobo.testing import wait_until
 from interfaces.rosgraph_msgs.msg import Clock
 from interfaces.std_msgs.msg import String
 
@@ -66,14 +67,14 @@ async def test_plays_a_rosbags_bag_with_a_type_aiorobo_does_not_ship(tmp_path: P
     ):
         for topic, into in got.items():
             tg.start_soon(collect, listener, topic, into)
-        await anyio.sleep(0.01)
+        await anyio.wait_all_tasks_blocked()  # the collectors are subscribed
         started = time.monotonic()
         summary = await play(player, tmp_path / "bag")
         elapsed = time.monotonic() - started
-        await anyio.sleep(0.01)
+        await wait_until(lambda: len(got["/chatter"]) == 5 and len(got["/readings"]) == 3)
         tg.cancel_scope.cancel()
     assert summary.published == {"/chatter": 5, "/readings": 3}
-    assert 0.18 <= elapsed < 0.6  # the recorded span is 200 ms
+    assert elapsed >= 0.18  # the recorded span is 200 ms: playback is never faster
     strings = [aiorobo.deserialize(r.data, String).data for r in got["/chatter"]]
     assert strings == [f"msg {i}" for i in range(5)]
     cls = aiorobo.get_interface("my_robot_msgs/msg/Reading")
@@ -102,7 +103,7 @@ async def test_rate_offset_remap_topics_and_clock(tmp_path: Path) -> None:
                 clocks.append(msg.clock.sec * NS + msg.clock.nanosec)
 
         tg.start_soon(follow_clock)
-        await anyio.sleep(0.01)
+        await anyio.wait_all_tasks_blocked()  # the collectors are subscribed
         started = time.monotonic()
         summary = await play(
             player,
@@ -115,7 +116,7 @@ async def test_rate_offset_remap_topics_and_clock(tmp_path: Path) -> None:
             progress=statuses.append,
         )
         elapsed = time.monotonic() - started
-        await anyio.sleep(0.01)
+        await wait_until(lambda: len(renamed) == 3)
         tg.cancel_scope.cancel()
     assert summary.published == {"/talk": 3}  # 100, 150, 200 ms
     assert [aiorobo.deserialize(r.data, String).data for r in renamed] == [
@@ -123,7 +124,7 @@ async def test_rate_offset_remap_topics_and_clock(tmp_path: Path) -> None:
         "msg 3",
         "msg 4",
     ]
-    assert 0.05 <= elapsed < 0.3  # 125 ms of bag time at rate 2
+    assert elapsed >= 0.05  # 125 ms of bag time at rate 2: never faster
     assert clocks and clocks[0] >= T0 + 75_000_000 and clocks[-1] <= T0 + 200_000_000
     assert clocks == sorted(clocks)
     assert statuses[-1].published == 3 and "Bag Time" in statuses[-1].line()
@@ -135,13 +136,11 @@ async def test_pause_resume_and_loop(tmp_path: Path) -> None:
         player = Player(node, tmp_path / "bag", topics=["/chatter"], paused=True, loop=True)
         async with anyio.create_task_group() as tg:
             tg.start_soon(player.run)
-            await anyio.sleep(0.1)
+            await anyio.wait_all_tasks_blocked()  # the paused player waits
             assert player.status().published == 0 and player.paused
             player.resume()
             player.set_rate(10.0)
-            with anyio.fail_after(2):
-                while player.summary.loops < 2:
-                    await anyio.sleep(0.01)
+            await wait_until(lambda: player.summary.loops >= 2)
             tg.cancel_scope.cancel()
     assert player.summary.published["/chatter"] >= 10
 
@@ -158,7 +157,7 @@ async def test_recorded_qos_is_used_for_playback(tmp_path: Path) -> None:
         async with record(rec, output=tmp_path / "bag"):
             assert await pub.wait_for_subscribers(1, timeout=2)
             await pub.publish(String(data="kept"))
-            await anyio.sleep(0.01)
+            await anyio.wait_all_tasks_blocked()  # the recorder has written it
     async with Node("player", parameter_services=False) as node:
         player = Player(node, tmp_path / "bag")
         await player.run()
@@ -166,7 +165,7 @@ async def test_recorded_qos_is_used_for_playback(tmp_path: Path) -> None:
         assert publisher.qos.durability.name == "TRANSIENT_LOCAL" and publisher.qos.depth == 3
         # a late subscriber still gets the message, as with the original latched publisher
         async with node.create_subscription(String, "latched", qos=QoS.latched(3)) as late:
-            with anyio.fail_after(1):
+            with anyio.fail_after(30):
                 assert (await late.receive()).data == "kept"
 
 

@@ -135,7 +135,7 @@ async def test_new_topics_are_picked_up_and_excludes_apply(tmp_path: Path) -> No
             assert await pub.wait_for_subscribers(1, timeout=2)
             await pub.publish(String(data="caught"))
             await hidden.publish(String(data="not recorded"))
-            await anyio.sleep(0.01)
+            await anyio.wait_all_tasks_blocked()  # the recorder has taken what it gets
         assert recorder.recorded_topics == ["/appears_later"]
     assert [(t, m.data) for t, m, _ in read(tmp_path / "bag")] == [("/appears_later", "caught")]
 
@@ -152,7 +152,7 @@ async def test_explicit_topics_and_recorded_qos(tmp_path: Path) -> None:
             assert await a.wait_for_subscribers(1, timeout=2)
             await a.publish(String(data="x"))
             await b.publish(String(data="y"))
-            await anyio.sleep(0.01)
+            await anyio.wait_all_tasks_blocked()  # the recorder has taken what it gets
         assert recorder.recorded_topics == ["/a"]
     raw = list(read_raw(tmp_path / "bag"))
     assert [r.topic for r in raw] == ["/a"]

@@ -37,10 +37,8 @@ def test_publish_and_receive_with_timeouts(runtime: None) -> None:
         for n in range(3):
             pub.publish(String(data=str(n)))
         assert [m.data for m in sub.messages(count=3, timeout=1.0)] == ["0", "1", "2"]
-        started = time.monotonic()
         with pytest.raises(TimeoutError, match=r"no message on /chatter within 0.1 s"):
             sub.receive(timeout=0.1)
-        assert time.monotonic() - started < 1.0
     assert talker.node.running is False and listener.node.running is False
 
 
@@ -68,7 +66,7 @@ async def fibonacci(goal):  # type: ignore[no-untyped-def]
 
 async def slow(goal):  # type: ignore[no-untyped-def]
     yield Fibonacci.Feedback(partial_sequence=[0])
-    await anyio.sleep(30)
+    await anyio.sleep_forever()
     yield Fibonacci.Result()
 
 

@@ -70,7 +70,7 @@ async def test_waiting_synchronizer_ends_when_a_subscription_closes() -> None:
         sub_b = node.create_subscription(Image, "b")
 
         async def close_later() -> None:
-            await anyio.sleep(0.05)
+            await anyio.wait_all_tasks_blocked()  # the synchronizer waits
             sub_a.close()
 
         with anyio.fail_after(2):

@@ -13,6 +13,7 @@ from websockets.exceptions import InvalidStatus
 
 import aiorobo
 from aiorobo import Node
+from aiorobo.testing import wait_until
 from aiorobo.tools.foxglove import FoxgloveBridge
 from interfaces.geometry_msgs.msg import Point
 from interfaces.std_msgs.msg import String
@@ -89,11 +90,8 @@ async def test_client_subscribes_and_decodes_cdr(subprotocol: str) -> None:
 
 
 async def _wait_for(check: Any) -> bool:
-    with anyio.move_on_after(2):
-        while not check():
-            await anyio.sleep(0.01)
-        return True
-    return False
+    await wait_until(check)
+    return True
 
 
 async def test_unknown_subprotocol_is_refused_and_binds_loopback() -> None:

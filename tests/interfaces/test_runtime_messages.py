@@ -73,8 +73,8 @@ def test_generated_code_imports_only_the_runtime_module() -> None:
 
 
 def test_the_runtime_imports_no_generated_interfaces() -> None:
-    # tools/ and cli/ sit above the generated packages and may use any of them
-    above = ("tools", "cli", "_msgs")
+    # tools/, testing/ and cli/ sit above the generated packages and may use any of them
+    above = ("tools", "testing", "cli", "_msgs")
     offenders = []
     for path in sorted(AIOROBO.rglob("*.py")):
         relative = path.relative_to(AIOROBO)

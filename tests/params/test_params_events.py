@@ -54,10 +54,10 @@ async def test_a_waiting_iterator_wakes_when_another_task_sets() -> None:
     with anyio.fail_after(2):
         async with anyio.create_task_group() as group:
             group.start_soon(consume)
-            await anyio.sleep(0.01)  # let the consumer wait on an empty buffer
+            await anyio.wait_all_tasks_blocked()  # the consumer waits on an empty buffer
             for value in (1.0, 2.0, 3.0):
                 store.set("speed", value)
-                await anyio.sleep(0)
+                await anyio.wait_all_tasks_blocked()  # it took that one
     assert [event.changed for event in received] == [
         (("speed", 1.0),),
         (("speed", 2.0),),
@@ -131,7 +131,7 @@ async def test_closing_wakes_a_waiting_consumer() -> None:
     with anyio.fail_after(2):
         async with anyio.create_task_group() as group:
             group.start_soon(consume)
-            await anyio.sleep(0.01)
+            await anyio.wait_all_tasks_blocked()  # the consumer waits for an event
             events.close()
             await done.wait()
 

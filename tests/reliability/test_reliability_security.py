@@ -18,6 +18,7 @@ import zenoh
 
 import aiorobo
 from aiorobo import Context, Node
+from aiorobo.testing import wait_until
 from aiorobo.testing.processes import free_port, stop_process
 from aiorobo.transport.zenoh._keys import data_key, dds_type_name
 from interfaces.std_msgs.msg import String
@@ -89,10 +90,8 @@ class Intruder:
         self.session.close()
 
 
-async def _wait(predicate: Any, timeout: float = 5.0) -> None:
-    with anyio.fail_after(timeout):
-        while not predicate():
-            await anyio.sleep(0.05)
+async def _wait(predicate: Any, timeout: float = 30.0) -> None:
+    await wait_until(predicate, timeout=timeout)
 
 
 async def test_untrusted_session_can_neither_publish_nor_read(tmp_path: Path) -> None:

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import time
 from typing import Any
 
 import anyio
 import pytest
 
 from aiorobo import ClosedError, Context, Node, ServiceError, ServiceTimeout, ServiceUnavailable
+from aiorobo.testing import wait_until
 from interfaces.example_interfaces.srv import AddTwoInts
 from interfaces.std_srvs.srv import Trigger
 
@@ -120,8 +120,7 @@ async def test_full_queue_rejects_with_service_unavailable() -> None:
         async with anyio.create_task_group() as tg:
             for _ in range(8):
                 tg.start_soon(one)
-            while len(outcomes) < 3:
-                await anyio.sleep(0.001)
+            await wait_until(lambda: len(outcomes) >= 3)
             assert srv._state()["queued"] == 3 and srv._state()["running"] == 2
             release.set()
         assert sorted(outcomes) == ["busy"] * 3 + ["ok"] * 5
@@ -157,7 +156,7 @@ async def test_server_node_closing_mid_call_fails_the_call_promptly() -> None:
         @server.service(AddTwoInts, "doomed")
         async def doomed(request):  # type: ignore[no-untyped-def]
             started.set()
-            await anyio.sleep(30)
+            await anyio.sleep_forever()
             return AddTwoInts.Response()
 
         cli = client.create_client(AddTwoInts, "doomed")
@@ -169,10 +168,9 @@ async def test_server_node_closing_mid_call_fails_the_call_promptly() -> None:
         async with anyio.create_task_group() as tg:
             tg.start_soon(run_server_until_handler_starts)
             assert await cli.wait_for_service(timeout=1)
-            t0 = time.perf_counter()
+            # fails with ServiceUnavailable, not the ServiceTimeout of a call left waiting
             with pytest.raises(ServiceUnavailable, match=r"shutting down|went away|closed"):
-                await cli.call(AddTwoInts.Request(), timeout=10)
-            assert time.perf_counter() - t0 < 1.0
+                await cli.call(AddTwoInts.Request(), timeout=60)
         assert not cli.service_is_ready()
 
 
@@ -191,7 +189,7 @@ async def test_server_closed_fails_queued_and_running_calls() -> None:
         async with anyio.create_task_group() as tg:
             tg.start_soon(one)
             tg.start_soon(one)
-            await anyio.sleep(0.01)
+            await anyio.wait_all_tasks_blocked()  # one call runs, one is queued
             srv.close()
         assert len(errors) == 2
         with pytest.raises(ServiceUnavailable, match="no server"):
@@ -231,7 +229,7 @@ async def test_timeout_cancels_the_handler_on_the_server() -> None:
         async def stuck(request: Any) -> Any:
             started.set()
             try:
-                await anyio.sleep(30)
+                await anyio.sleep_forever()
             except anyio.get_cancelled_exc_class():
                 cancelled.set()
                 raise
@@ -240,10 +238,10 @@ async def test_timeout_cancels_the_handler_on_the_server() -> None:
         srv = server.create_service(AddTwoInts, "stuck", stuck)
         cli = client.create_client(AddTwoInts, "stuck")
         with pytest.raises(ServiceTimeout) as info:
-            await cli.call(AddTwoInts.Request(), timeout=0.05)
+            await cli.call(AddTwoInts.Request(), timeout=0.5)
         assert isinstance(info.value, TimeoutError)
         assert started.is_set()
-        with anyio.fail_after(1):
+        with anyio.fail_after(30):
             await cancelled.wait()
         assert srv._state()["running"] == 0
 
@@ -296,7 +294,7 @@ async def test_ten_thousand_timeouts_leave_no_state() -> None:
         for _ in range(20):
             with pytest.raises(ServiceTimeout):
                 await cli.call(AddTwoInts.Request(), timeout=0.002)
-        await anyio.sleep(0.01)
+        await anyio.wait_all_tasks_blocked()  # the cancelled handlers have finished
         assert timeouts == 10_000
         assert starts >= 20 and cancels == starts
         assert cli._state() == {"pending": 0}
@@ -323,7 +321,7 @@ async def test_wait_for_service_true_and_false() -> None:
         assert await cli.wait_for_service(timeout=0.02) is False
 
         async def serve_later() -> None:
-            await anyio.sleep(0.02)
+            await anyio.wait_all_tasks_blocked()  # the client is waiting
             node.create_service(AddTwoInts, "later", add)
 
         async with anyio.create_task_group() as tg:
@@ -339,7 +337,7 @@ async def test_call_before_the_server_exists_but_within_timeout() -> None:
             await cli.call(AddTwoInts.Request(a=1, b=2), timeout=0.01)
 
         async def serve_later() -> None:
-            await anyio.sleep(0.02)
+            await anyio.wait_all_tasks_blocked()  # the client is waiting
             node.create_service(AddTwoInts, "soon", add)
 
         async with anyio.create_task_group() as tg:

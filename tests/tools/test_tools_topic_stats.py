@@ -3,6 +3,7 @@ the memory transport."""
 
 from __future__ import annotations
 
+import itertools
 import math
 from functools import partial
 
@@ -80,18 +81,20 @@ async def test_measure_counts_live_messages_on_memory(decoded: bool) -> None:
         msg_type = String if decoded else None
         async with anyio.create_task_group() as group:
             for meter in meters.values():
-                group.start_soon(
-                    partial(measure, cli, "/chatter", meter, count=20, msg_type=msg_type)
+                # each meter reads a clock on which messages arrive every 2 ms exactly
+                clock = itertools.count(start=0, step=2_000_000).__next__
+                measure_it = partial(
+                    measure, cli, "/chatter", meter, count=20, msg_type=msg_type, now_ns=clock
                 )
+                group.start_soon(measure_it)
             assert await cli.graph.wait_for_subscribers("/chatter", 2, timeout=5)
             pub = talker.create_publisher(String, "/chatter")
             assert await pub.wait_for_subscribers(2, timeout=5)
             for n in range(50):
                 await pub.publish(String(data=f"m{n}"))
-                await anyio.sleep(0.002)
         assert meters["hz"].count == 20
         rate = meters["hz"].summary()
-        assert rate is not None and 50 < rate.rate_hz < 600  # type: ignore[union-attr]
+        assert rate is not None and rate.rate_hz == pytest.approx(500)  # type: ignore[union-attr]
         bw = meters["bw"].summary()
         # CDR: 4-byte header, uint32 length, "mN" and its NUL
         assert bw is not None and bw.min_size == 4 + 4 + 3  # type: ignore[union-attr]

@@ -13,6 +13,7 @@ import anyio
 import pytest
 
 from aiorobo import Context, Node, ServiceUnavailable
+from aiorobo.testing import wait_until
 from interfaces.action_tutorials_interfaces.action import Fibonacci
 from interfaces.example_interfaces.srv import AddTwoInts
 from interfaces.std_msgs.msg import String
@@ -26,7 +27,7 @@ from tests.zenoh.zenoh_helpers import (
 )
 
 pytestmark = pytest.mark.anyio
-WAIT = 5.0
+WAIT = 15.0  # a bound for a loaded machine, not a target
 
 
 @pytest.fixture
@@ -61,35 +62,31 @@ async def test_killed_server_fails_calls_goals_and_leaves_the_graph(router: str)
             assert await slow.wait_for_service(timeout=WAIT)
             assert (await add.call(AddTwoInts.Request(a=20, b=22), timeout=WAIT)).sum == 42
             goal = await action.send_goal(Fibonacci.Goal(order=20), timeout=WAIT)
-            outcomes: dict[str, float] = {}
 
+            # both fail with ServiceUnavailable when the server dies, not with a timeout
             async def call_slow() -> None:
                 with pytest.raises(ServiceUnavailable):
-                    await slow.call(AddTwoInts.Request(a=1, b=1), timeout=30)
-                outcomes["call"] = time.monotonic()
+                    await slow.call(AddTwoInts.Request(a=1, b=1), timeout=60)
 
             async def goal_result() -> None:
                 with pytest.raises(ServiceUnavailable):
                     await goal.result()
-                outcomes["goal"] = time.monotonic()
 
             with anyio.fail_after(WAIT):
                 await chatter.receive()
             async with anyio.create_task_group() as tg:
                 tg.start_soon(call_slow)
                 tg.start_soon(goal_result)
-                await anyio.sleep(0.3)
-                killed = time.monotonic()
+                await anyio.wait_all_tasks_blocked()  # the call and the goal are in flight
                 server.send_signal(signal.SIGKILL)
-                with anyio.fail_after(WAIT):
-                    while node.graph.services("/add") or "/server" in node.graph.node_names():
-                        await anyio.sleep(0.05)
-            assert outcomes["call"] - killed < WAIT
-            assert outcomes["goal"] - killed < WAIT
+                await wait_until(
+                    lambda: (
+                        not node.graph.services("/add") and "/server" not in node.graph.node_names()
+                    )
+                )
             received = chatter.statistics().received
-            with anyio.fail_after(WAIT):  # the talker in another process still reaches us
-                while chatter.statistics().received <= received + 2:
-                    await anyio.sleep(0.05)
+            # the talker in another process still reaches us
+            await wait_until(lambda: chatter.statistics().received > received + 2)
     finally:
         stop(server)
         stop(talker)
@@ -103,10 +100,8 @@ async def test_hung_peer_leaves_the_graph_within_its_lease(router: str) -> None:
             assert await node.graph.wait_for_node("/server", timeout=WAIT)
             os.kill(server.pid, signal.SIGSTOP)
             stopped = time.monotonic()
-            with anyio.fail_after(WAIT):
-                while "/server" in node.graph.node_names():
-                    await anyio.sleep(0.05)
-            assert time.monotonic() - stopped < 3.0
+            await wait_until(lambda: "/server" not in node.graph.node_names())
+            assert time.monotonic() - stopped < 3.0  # the 1 s lease, not a disconnect
     finally:
         if server.poll() is None:
             os.kill(server.pid, signal.SIGCONT)

@@ -11,6 +11,7 @@ import anyio
 import pytest
 
 from aiorobo import Context, History, Node, QoS, TransportError
+from aiorobo.testing import wait_until
 from aiorobo.transport.zenoh._pump import HandlerPump
 from interfaces.std_msgs.msg import String
 from tests.zenoh.zenoh_helpers import zenoh_options
@@ -28,12 +29,12 @@ async def sessions(router: str, **extra: Any) -> AsyncIterator[tuple[Context, Co
 
 async def settle(sub: Any, total: int) -> None:
     """Wait until each of ``total`` messages is taken, queued or counted as dropped."""
-    with anyio.fail_after(WAIT):
-        while True:
-            stats = sub.statistics()
-            if stats.taken + stats.queued + stats.dropped >= total:
-                return
-            await anyio.sleep(0.02)
+
+    def settled() -> bool:
+        stats = sub.statistics()
+        return bool(stats.taken + stats.queued + stats.dropped >= total)
+
+    await wait_until(settled)
 
 
 async def test_a_burst_in_one_session_is_counted_exactly(router: str) -> None:
@@ -144,9 +145,7 @@ async def test_closing_a_subscription_ends_its_waiter_thread(router: str) -> Non
         assert all(isinstance(p, HandlerPump) and p.alive for p in pumps)
         for s in subs:
             s.close()
-        with anyio.fail_after(WAIT):
-            while any(p.alive for p in pumps):
-                await anyio.sleep(0.02)
+        await wait_until(lambda: not any(p.alive for p in pumps))
         assert threading.active_count() <= before
 
 
@@ -168,9 +167,7 @@ async def test_busy_poll_delivers_in_order_and_parks_again(router: str) -> None:
                 await pub.publish(String(data=str(n)))
                 got.append((await sub.receive()).data)
         assert got == [str(n) for n in range(20)]
-        with anyio.fail_after(WAIT):
-            while not pump._resume.is_set():  # the waiter was let go: back in recv()
-                await anyio.sleep(0.01)
+        await wait_until(pump._resume.is_set)  # the waiter was let go: back in recv()
         await pub.publish(String(data="after"))
         with anyio.fail_after(WAIT):
             assert (await sub.receive()).data == "after"

@@ -11,6 +11,7 @@ import pytest
 import zenoh
 
 from aiorobo import Context, Node, serialize
+from aiorobo.testing import wait_until
 from aiorobo.transport.zenoh._attachment import pack_attachment
 from aiorobo.transport.zenoh._config import session_config
 from aiorobo.transport.zenoh._tokens import gid_of
@@ -100,9 +101,7 @@ async def test_aiorobo_publisher_sample_key_attachment_and_token(
         before = time.time_ns()
         await pub.publish(msg)
         await pub.publish(msg)
-        with anyio.fail_after(WAIT):
-            while len(samples) < 2:
-                await anyio.sleep(0.01)
+        await wait_until(lambda: len(samples) >= 2)
     raw_sub.undeclare()  # type: ignore[no-untyped-call]
     first, second = samples
     assert str(first.key_expr) == KEY
