@@ -87,9 +87,9 @@ async def test_subclass_methods_are_hooks(ctx: Context) -> None:
 
     async with Camera() as camera:
         await camera.configure()
-        assert camera.device == "/dev/video0"
+        assert camera.device == "/dev/video0"  # type: ignore[attr-defined]
         await camera.cleanup()
-        assert camera.device is None and camera.state is State.UNCONFIGURED
+        assert camera.device is None and camera.state is State.UNCONFIGURED  # type: ignore[attr-defined]
 
 
 @pytest.mark.parametrize("how", ["raise", "false"])
@@ -247,7 +247,8 @@ async def test_a_second_transition_while_one_runs_is_refused(ctx: Context) -> No
                 await node.trigger("shutdown")
             change = client.create_client(ChangeState, "/camera/change_state")
             reply = await change.call(
-                ChangeState.Request(transition={"id": 0, "label": "shutdown"}), timeout=5
+                ChangeState.Request(transition={"id": 0, "label": "shutdown"}),  # type: ignore[arg-type]
+                timeout=5,
             )
             assert reply.success is False
             state = await client.create_client(GetState, "/camera/get_state").call(
@@ -261,7 +262,7 @@ async def test_a_second_transition_while_one_runs_is_refused(ctx: Context) -> No
 async def test_hooks_must_be_async(ctx: Context) -> None:
     node = LifecycleNode("camera", context=ctx)
     with pytest.raises(TypeError, match="async"):
-        node.on_configure(lambda: None)  # type: ignore[arg-type,return-value]
+        node.on_configure(lambda: None)  # type: ignore[arg-type,return-value, type-var]
     with pytest.raises(ValueError, match="timeout"):
         LifecycleNode("x", context=ctx, transition_timeout=0)
 

@@ -42,7 +42,7 @@ async def test_raw_services(ctx: Context) -> None:
             return reply.current_state.id, reply.current_state.label
 
         async def change(id: int = 0, label: str = "") -> bool:
-            request = ChangeState.Request(transition={"id": id, "label": label})
+            request = ChangeState.Request(transition={"id": id, "label": label})  # type: ignore[arg-type]
             return bool((await changer.call(request, timeout=5)).success)
 
         assert await state() == (1, "unconfigured")

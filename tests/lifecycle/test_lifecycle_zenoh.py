@@ -101,7 +101,7 @@ async def test_raw_services_and_transition_events(node: Node) -> None:
         return str((await get.call(GetState.Request(), timeout=10)).current_state.label)
 
     async def set_state(label: str = "", id: int = 0) -> bool:
-        request = ChangeState.Request(transition={"id": id, "label": label})
+        request = ChangeState.Request(transition={"id": id, "label": label})  # type: ignore[arg-type]
         return bool((await change.call(request, timeout=10)).success)
 
     assert await state() == "unconfigured"
