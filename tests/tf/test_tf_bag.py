@@ -83,12 +83,12 @@ def write_tf_bag(path: Path) -> None:
             typestore=store,
             offered_qos_profiles=[qos(1, QosDurability.TRANSIENT_LOCAL)],
         )
-        message = TFMessage(transforms=[stamped(T0, "base_link", "laser", 0.25)])
+        message = TFMessage(transforms=[stamped(T0, "base_link", "laser", 0.25)])  # type: ignore[arg-type]
         writer.write(static, T0, store.serialize_cdr(message, "tf2_msgs/msg/TFMessage"))
         for i in range(10):
             stamp = T0 + i * STEP
             message = TFMessage(
-                transforms=[
+                transforms=[  # type: ignore[arg-type]
                     stamped(stamp, "odom", "base_link", 0.1 * i),
                     stamped(stamp, "map", "odom", 5.0),
                 ]

@@ -142,7 +142,11 @@ def test_old_and_repeated_data_are_refused_with_a_log_and_nothing_lost(
     ],
 )
 def test_bad_transforms_are_refused_logged_once_per_source_and_lose_nothing(
-    caplog: pytest.LogCaptureFixture, parent: str, child: str, pose: tuple, code: str
+    caplog: pytest.LogCaptureFixture,
+    parent: str,
+    child: str,
+    pose: tuple[float, ...],
+    code: str,
 ) -> None:
     buffer = Buffer()
     buffer.set_pose("b", "a", 1 * NS, (1.0, 0, 0, *UNIT), authority="good")

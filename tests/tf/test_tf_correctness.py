@@ -8,9 +8,9 @@ import random
 
 import numpy as np
 import pytest
-from tf_reference import Tree, errors, expected, path_to_root
 
 from aiorobo.tf import Buffer, ExtrapolationError
+from tests.tf.tf_reference import Tree, errors, expected, path_to_root
 
 pytest.importorskip("scipy")
 
@@ -125,7 +125,7 @@ def test_a_chain_in_both_directions_is_inverse() -> None:
             time = hi if hi != 1 << 62 else 5 * NS
             forward, _ = buffer.lookup_pose(frame, other, time)
             backward, _ = buffer.lookup_pose(other, frame, time)
-            from tf_reference import matrix
+            from tests.tf.tf_reference import matrix
 
             product = matrix(forward) @ matrix(backward)
             assert np.allclose(product, np.eye(4), atol=1e-9)

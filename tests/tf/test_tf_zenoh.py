@@ -90,7 +90,7 @@ class Started:
                 lambda: any(text in line for line in self.lines) or "" in self.lines, timeout
             )
         if not ok or not any(text in line for line in self.lines):
-            raise AssertionError(f"no {text!r} from {self.process.args}: {''.join(self.lines)}")
+            raise AssertionError(f"no {text!r} from {self.process.args}: {''.join(self.lines)}")  # type: ignore[str-bytes-safe]
 
     def stop(self) -> None:
         if self.process.poll() is None:
