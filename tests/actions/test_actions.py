@@ -465,4 +465,4 @@ async def test_bad_arguments() -> None:
             node.create_action_server(Fibonacci, "f", fibonacci, policy="sometimes")
         client = node.create_action_client(Fibonacci, "f")
         with pytest.raises(TypeError, match="Fibonacci_Goal"):
-            client.send_goal(Result())
+            client.send_goal(Result())  # type: ignore[arg-type]

@@ -14,8 +14,8 @@ def gid(n: int) -> bytes:
     return bytes([n]) * 16
 
 
-def table_with(policy: GoalPolicy, *stamps: int) -> tuple[GoalTable, list[GoalRecord]]:
-    table = GoalTable(policy, result_timeout=10.0)
+def table_with(policy: GoalPolicy, *stamps: int) -> tuple[GoalTable, list[GoalRecord]]:  # type: ignore[type-arg]
+    table = GoalTable(policy, result_timeout=10.0)  # type: ignore[var-annotated]
     goals = [GoalRecord(gid(i + 1), stamp) for i, stamp in enumerate(stamps)]
     for goal in goals:
         table.admit(goal)
@@ -101,7 +101,7 @@ def test_cancel_of_ended_goals_only_is_goal_terminated() -> None:
 
 
 def test_cancel_with_no_goals_at_all_names_none() -> None:
-    table = GoalTable(GoalPolicy.PARALLEL, 1.0)
+    table = GoalTable(GoalPolicy.PARALLEL, 1.0)  # type: ignore[var-annotated]
     plan = table.plan_cancel(NO_GOAL_ID, 0)
     assert plan.code is CancelCode.NONE and plan.candidates == ()
 
@@ -121,5 +121,5 @@ def test_record_state_follows_its_machine() -> None:
     goal = GoalRecord(gid(1), 0)
     assert goal.state is GoalState.ACCEPTED
     goal.fsm.apply(GoalEvent.CANCEL_GOAL)
-    assert goal.state is GoalState.CANCELING
+    assert goal.state is GoalState.CANCELING  # type: ignore[comparison-overlap]
     assert "CANCELING" in repr(goal)

@@ -7,7 +7,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-import structure  # beside this file (pytest puts the test's folder on the path)
+
+from tests.architecture import structure
 
 ROOT = Path(__file__).resolve().parents[2]
 #: what the hot paths read of the channel (aiorobo._channel documents these inlined copies)

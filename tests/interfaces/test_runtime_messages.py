@@ -72,8 +72,10 @@ def test_generated_code_imports_only_the_runtime_module() -> None:
     assert "class " not in shim and "aiorobo._msgs.builtin_interfaces.msg._time" in shim
 
 
-def test_the_runtime_imports_no_generated_interfaces() -> None:
-    # tools/, testing/ and cli/ sit above the generated packages and may use any of them
+def test_the_runtime_imports_its_own_messages_from_msgs() -> None:
+    # the runtime's own packages come from aiorobo._msgs (the layers keep everything below
+    # the generated packages from importing interfaces at all); tools/, testing/ and cli/ sit
+    # above them and may use the public interfaces package
     above = ("tools", "testing", "cli", "_msgs")
     offenders = []
     for path in sorted(AIOROBO.rglob("*.py")):
@@ -81,7 +83,8 @@ def test_the_runtime_imports_no_generated_interfaces() -> None:
         if relative.parts[0] in above:
             continue
         for module in _imported_modules(path):
-            if module == "interfaces" or module.startswith("interfaces."):
+            parts = module.split(".")
+            if parts[0] == "interfaces" and len(parts) > 1 and parts[1] in RUNTIME_PACKAGES:
                 offenders.append(f"{relative}: {module}")
     assert offenders == []
 

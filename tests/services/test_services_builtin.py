@@ -88,8 +88,8 @@ async def test_parameter_services_driven_from_another_node() -> None:
         response = await client.call(GetParameters.Request(names=["rate"]), timeout=1)
         assert response.values[0].type == 2 and response.values[0].integer_value == 30
         lister = other.create_client(ListParameters, "/robot1/talker/list_parameters")
-        response = await lister.call(ListParameters.Request(depth=1), timeout=1)
-        assert list(response.result.names) == ["name", "rate", "use_sim_time"]
+        response = await lister.call(ListParameters.Request(depth=1), timeout=1)  # type: ignore[assignment]
+        assert list(response.result.names) == ["name", "rate", "use_sim_time"]  # type: ignore[attr-defined]
 
 
 async def test_parameter_events_are_published() -> None:

@@ -309,7 +309,7 @@ async def test_wrong_request_type_is_a_type_error() -> None:
         node.create_service(AddTwoInts, "add", add)
         cli = node.create_client(AddTwoInts, "add")
         with pytest.raises(TypeError, match="sends example_interfaces/srv/AddTwoInts_Request"):
-            await cli.call(AddTwoInts.Response(sum=1), timeout=1)
+            await cli.call(AddTwoInts.Response(sum=1), timeout=1)  # type: ignore[arg-type]
         with pytest.raises(TypeError, match="not a service type"):
             node.create_client(AddTwoInts.Request, "add")  # type: ignore[type-var]
 

@@ -145,7 +145,7 @@ def test_bad_transforms_are_refused_logged_once_per_source_and_lose_nothing(
     caplog: pytest.LogCaptureFixture,
     parent: str,
     child: str,
-    pose: tuple[float, ...],
+    pose: tuple[float, float, float, float, float, float, float],
     code: str,
 ) -> None:
     buffer = Buffer()
