@@ -30,6 +30,7 @@ from interfaces.std_msgs.msg import String
 
 FUZZ_INPUTS = int(os.environ.get("AIOROBO_RELIABILITY_FUZZ_INPUTS", "3000"))
 PEAK_LIMIT = 16 << 20
+BLOCK = zenoh.CongestionControl.BLOCK
 
 
 @pytest.mark.parametrize("loop", [fuzz_cdr, fuzz_msg_parser])
@@ -128,8 +129,9 @@ async def test_forged_samples_are_dropped_and_counted(router: str) -> None:
                 (good_key, b"", _attachment(4)),  # empty payload
             ]
             for key, payload, attachment in forged:
-                raw.put(key, payload, attachment=attachment)
-            raw.put(good_key, valid, attachment=_attachment(5))
+                # BLOCK: a loaded machine must not lose a forged sample on the way (4 MB)
+                raw.put(key, payload, attachment=attachment, congestion_control=BLOCK)
+            raw.put(good_key, valid, attachment=_attachment(5), congestion_control=BLOCK)
             with anyio.fail_after(60):  # generous: a loaded machine decodes 4 MB slowly
                 warmups = 0
                 while (msg := await sub.receive()).data == "warmup":
