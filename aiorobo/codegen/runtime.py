@@ -7,7 +7,7 @@ runtime can move its internals without regenerating anyone's code. What it offer
 
 - the bases :class:`Message`, :class:`Service`, :class:`Action`;
 - the field annotations of the primitive types (``Int32``, ``Float64``, ``Str`` ...) and the
-  helpers ``array_of``, ``array_default``, ``bounded_str``;
+  helpers ``array_of``, ``array_default``, ``bounded_str``, ``bounded_wstr``;
 - the spec classes that ``__ros_spec__`` is built from (``MessageSpec``, ``Field``, ...);
 - :class:`TimeMixin` and :class:`DurationMixin`, the helpers of ``builtin_interfaces``' Time
   and Duration.
@@ -36,6 +36,7 @@ from aiorobo._message_fields import (
     array_default,
     array_of,
     bounded_str,
+    bounded_wstr,
 )
 from aiorobo._stamp import DurationMixin, TimeMixin
 from aiorobo.idl._spec import (
@@ -78,4 +79,5 @@ __all__ = (
     "array_default",
     "array_of",
     "bounded_str",
+    "bounded_wstr",
 )

@@ -11,14 +11,14 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from codec_helpers import same_message, to_rosbags
-from codec_strategies import has_wstring, messages
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from aiorobo import idl
 from aiorobo.codec import deserialize, serialize
 from aiorobo.codegen import build_classes
+from tests.codec.codec_helpers import same_message, to_rosbags
+from tests.codec.codec_strategies import has_wstring, messages
 
 TEST_FILES = Path("/usr/share/test_interface_files")
 PACKAGE = "test_interface_files"

@@ -5,12 +5,12 @@ from __future__ import annotations
 import struct
 
 import pytest
-from codec_helpers import adhoc_class
 
 import aiorobo
 from aiorobo import DecodeError
 from aiorobo.codec import EncodeError, deserialize, serialize
 from interfaces.std_msgs.msg import Float32
+from tests.codec.codec_helpers import adhoc_class
 
 HEADER = bytes.fromhex("00010000")
 

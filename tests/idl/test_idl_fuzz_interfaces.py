@@ -13,11 +13,11 @@ from pathlib import Path
 
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from idl_probes import PROBES
 
 import aiorobo
 from aiorobo import InterfaceError, idl
 from aiorobo.codegen import build_classes
+from tests.idl.idl_probes import PROBES
 
 TEST_FILES = Path("/usr/share/test_interface_files/msg")
 SHIPPED = Path(__file__).resolve().parents[2] / "interfaces"

@@ -17,9 +17,9 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from idl_probes import PROBES
 
 from aiorobo import InterfaceError, idl
+from tests.idl.idl_probes import PROBES
 
 SYSTEM_PYTHON = "/usr/bin/python3"
 TEST_FILES = Path("/usr/share/test_interface_files")
@@ -113,7 +113,7 @@ def _aiorobo(case: Case) -> dict[str, Any]:
     name = f"{case['package']}/{case['kind']}/{case['name']}"
     parse = {"msg": idl.parse_message, "srv": idl.parse_service, "action": idl.parse_action}
     spec = parse[case["kind"]](case["text"], name)  # type: ignore[operator]
-    messages = [spec] if isinstance(spec, idl.MessageSpec) else spec.messages()
+    messages = [spec] if isinstance(spec, idl.MessageSpec) else spec.messages()  # type: ignore[attr-defined]
     return {m.name: _message_record(m) for m in messages}
 
 

@@ -65,7 +65,7 @@ def test_top_level_specs_keeps_derived_types_given_alone() -> None:
     assert "example_interfaces/srv/AddTwoInts_Request" in names
     service = AddTwoInts.__ros_spec__
     with_parent = {service.name: service, **{m.name: m for m in service.messages()}}
-    assert [s.name for s in top_level_specs(with_parent)] == [service.name]
+    assert [s.name for s in top_level_specs(with_parent)] == [service.name]  # type: ignore[arg-type]
 
 
 def test_uint64_list_on_both_sides_of_2_63() -> None:

@@ -5,9 +5,8 @@ from typing import TYPE_CHECKING, ClassVar
 
 import pydantic
 
-from aiorobo._message import Message
-from aiorobo._message_fields import Str
-from aiorobo.idl import _spec as _s
+from aiorobo.codegen import runtime as _s
+from aiorobo.codegen.runtime import Message, Str
 from interfaces.builtin_interfaces.msg._time import Time
 
 __all__ = ["GoalID"]

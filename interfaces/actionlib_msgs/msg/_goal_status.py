@@ -5,9 +5,8 @@ from typing import TYPE_CHECKING, ClassVar
 
 import pydantic
 
-from aiorobo._message import Message
-from aiorobo._message_fields import Str, UInt8
-from aiorobo.idl import _spec as _s
+from aiorobo.codegen import runtime as _s
+from aiorobo.codegen.runtime import Message, Str, UInt8
 from interfaces.actionlib_msgs.msg._goal_id import GoalID
 
 __all__ = ["GoalStatus"]

@@ -5,8 +5,8 @@ from typing import TYPE_CHECKING, ClassVar
 
 import pydantic
 
-from aiorobo._message import Message
-from aiorobo.idl import _spec as _s
+from aiorobo.codegen import runtime as _s
+from aiorobo.codegen.runtime import Message
 from interfaces.actionlib_msgs.msg._goal_status import GoalStatus
 from interfaces.std_msgs.msg._header import Header
 

@@ -5,9 +5,14 @@ from typing import TYPE_CHECKING, ClassVar, TypeAlias
 
 import pydantic
 
-from aiorobo._message import Message, Service
-from aiorobo._message_fields import Bool, Str, UInt64
-from aiorobo.idl import _spec as _s
+from aiorobo.codegen import runtime as _s
+from aiorobo.codegen.runtime import (
+    Message,
+    Service,
+    Bool,
+    Str,
+    UInt64,
+)
 from interfaces.service_msgs.msg._service_event_info import ServiceEventInfo
 
 if TYPE_CHECKING:
