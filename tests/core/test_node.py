@@ -51,7 +51,7 @@ async def test_endpoint_before_start_is_a_clear_error() -> None:
         pub.publish_nowait(Text(data="early"))
     with pytest.raises(AttributeError):
         async with Node("m") as other:
-            _ = other.create_publisher(Text, "t").no_such_attribute
+            _ = other.create_publisher(Text, "t").no_such_attribute  # type: ignore[attr-defined]
 
 
 async def test_node_binds_at_start_not_construction() -> None:

@@ -7,11 +7,11 @@ from typing import Any
 
 import anyio
 import pytest
-from _msgs import Text
 
 import aiorobo
 from aiorobo import ClosedError, Context, Node, NotStartedError
 from interfaces.example_interfaces.srv import AddTwoInts
+from tests.core._msgs import Text
 
 pytestmark = pytest.mark.anyio
 
@@ -24,7 +24,7 @@ class Talker(Node):
         self.pub = self.create_publisher(Text, "chatter", 10)
         self.echo = self.create_subscription(Text, "chatter", 10)
         self.ticks = 0
-        self.timer = self.create_timer(0.1, self.tick)
+        self.timer = self.create_timer(0.1, self.tick)  # type: ignore[assignment, method-assign]
         self.server = self.create_service(AddTwoInts, "add_two_ints", self.add)
         self.client = self.create_client(AddTwoInts, "add_two_ints")
 
@@ -86,10 +86,10 @@ async def test_endpoints_created_in_init_come_up_when_the_node_starts() -> None:
 async def test_decorated_methods_of_a_node_class() -> None:
     async with Context() as ctx, Decorated(context=ctx) as node:
         with anyio.fail_after(10):
-            await node.got.wait()
+            await node.got.wait()  # type: ignore[attr-defined]
         client = node.create_client(AddTwoInts, "double")
         assert (await client.call(AddTwoInts.Request(a=4), timeout=5)).sum == 8
-    assert node.heard == ["a", "b"]
+    assert node.heard == ["a", "b"]  # type: ignore[attr-defined]
 
 
 def test_decorated_method_shapes_are_checked_at_class_definition() -> None:
