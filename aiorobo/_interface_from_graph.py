@@ -183,7 +183,7 @@ async def get_interface_from_graph(
     from it, registered for :func:`aiorobo.get_interface` from then on. Raises
     :class:`~aiorobo.InterfaceError` when no node can describe it.
     """
-    from interfaces.type_description_interfaces.srv import GetTypeDescription
+    from aiorobo._msgs.type_description_interfaces.srv import GetTypeDescription
 
     known = find_interface(type_name)
     if known is not None:

@@ -61,7 +61,7 @@ def _defaults(name: str) -> dict[str, str]:
 
 def describe(type_name: str) -> Any:
     """The ``type_description_interfaces/msg/TypeDescription`` of ``type_name``."""
-    from interfaces.type_description_interfaces.msg import (
+    from aiorobo._msgs.type_description_interfaces.msg import (
         Field,
         FieldType,
         IndividualTypeDescription,
@@ -103,7 +103,7 @@ def _file_of(name: str) -> str:
 def type_sources(type_name: str) -> list[Any]:
     """``TypeSource`` messages (file text) of ``type_name`` and every type it refers to, one
     per interface file (a service's request and response come with its ``.srv``)."""
-    from interfaces.type_description_interfaces.msg import TypeSource
+    from aiorobo._msgs.type_description_interfaces.msg import TypeSource
 
     plain = _plain(type_name)
     names = [plain["type_description"]["type_name"]]
@@ -131,7 +131,7 @@ def _types_of(node: Supervisor) -> set[str]:
 
 def start_type_description_service(node: Supervisor) -> None:
     """Serve ``<node>/get_type_description`` (called by the node when it starts)."""
-    from interfaces.type_description_interfaces.srv import GetTypeDescription
+    from aiorobo._msgs.type_description_interfaces.srv import GetTypeDescription
 
     Response = GetTypeDescription.Response
 

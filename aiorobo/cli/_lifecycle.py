@@ -83,7 +83,7 @@ def lifecycle_get(
 
     Example: aiorobo lifecycle get /camera
     """
-    from interfaces.lifecycle_msgs.srv import GetState
+    from aiorobo._msgs.lifecycle_msgs.srv import GetState
 
     async def main() -> int:
         async with introspection_node() as node:
@@ -124,7 +124,7 @@ def lifecycle_list(
 
     Example: aiorobo lifecycle list /camera
     """
-    from interfaces.lifecycle_msgs.srv import GetAvailableTransitions
+    from aiorobo._msgs.lifecycle_msgs.srv import GetAvailableTransitions
 
     async def main() -> int:
         async with introspection_node() as node:
@@ -165,7 +165,7 @@ def lifecycle_set(
 
     Example: aiorobo lifecycle set /camera configure
     """
-    from interfaces.lifecycle_msgs.srv import ChangeState, GetAvailableTransitions
+    from aiorobo._msgs.lifecycle_msgs.srv import ChangeState, GetAvailableTransitions
 
     async def main() -> int:
         async with introspection_node() as node:

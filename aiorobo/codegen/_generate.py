@@ -136,6 +136,7 @@ RUNTIME_PACKAGES: Final = frozenset(
         "builtin_interfaces",
         "lifecycle_msgs",
         "rcl_interfaces",
+        "rmw_dds_common",
         "rosgraph_msgs",
         "service_msgs",
         "type_description_interfaces",

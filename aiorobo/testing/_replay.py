@@ -72,8 +72,8 @@ async def _replay(
     rate: float,
     publish_clock: bool,
 ) -> ReplaySummary:
-    from interfaces.builtin_interfaces.msg import Time
-    from interfaces.rosgraph_msgs.msg import Clock as ClockMessage
+    from aiorobo._msgs.builtin_interfaces.msg import Time
+    from aiorobo._msgs.rosgraph_msgs.msg import Clock as ClockMessage
 
     summary = ReplaySummary()
     publishers: dict[str, Any] = {}

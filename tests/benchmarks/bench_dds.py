@@ -17,7 +17,6 @@ Run: python tests/benchmarks/bench_dds.py [--quick]
 from __future__ import annotations
 
 import json
-import os
 import statistics
 import subprocess
 import sys
@@ -37,8 +36,7 @@ def _config() -> str:
 
 def _isolate() -> str:
     """A private network namespace with only lo up, where the machine allows it."""
-    sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "dds"))
-    from dds_helpers import isolate_network
+    from tests.dds.dds_helpers import isolate_network
 
     return isolate_network()
 
@@ -59,7 +57,7 @@ def _binding_types() -> tuple[Any, Any]:
         "Image_",
         "sensor_msgs::msg::dds_::Image_",
         {"header": header, "height": t.uint32, "width": t.uint32, "encoding": str,
-         "is_bigendian": t.byte, "step": t.uint32, "data": t.sequence[t.byte]},
+         "is_bigendian": t.byte, "step": t.uint32, "data": t.sequence[t.byte]},  # type: ignore[misc]
     )  # fmt: skip
     _classes["Time_"], _classes["Header_"] = time_, header
     return string, image
@@ -68,7 +66,9 @@ def _binding_types() -> tuple[Any, Any]:
 _classes: dict[str, Any] = {}
 
 
-def _binding_entities(topic_name: str, size: str, reader: bool, writer: bool) -> dict[str, Any]:
+def _binding_entities(
+    topic_name: list[tuple[str, str]], size: str, reader: bool, writer: bool
+) -> dict[str, Any]:
     from cyclonedds.core import (
         InstanceState,
         Policy,
@@ -173,12 +173,12 @@ def binding_ping(size: str, n: int) -> None:
 
 def _message(size: str) -> Any:
     from interfaces.sensor_msgs.msg import Image
-    from interfaces.std_msgs.msg import String
+    from interfaces.std_msgs.msg import Header, String
 
     if size == "64B":
         return String, String(data=SMALL_TEXT)
     return Image, Image(height=1, width=1_000_000, encoding="mono8", step=1_000_000,
-                        data=bytes(1_000_000), header={"frame_id": "bench"})  # fmt: skip
+                        data=bytes(1_000_000), header=Header(frame_id="bench"))  # fmt: skip
 
 
 def _qos() -> Any:

@@ -353,10 +353,7 @@ def main() -> None:
     quick = "--quick" in sys.argv
     small_n, large_n = (SMALL_N // 5, LARGE_N // 5) if quick else (SMALL_N, LARGE_N)
     runs = 1 if quick else RUNS
-    import os
-
-    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-    import zenoh_both_ends
+    from tests.benchmarks import zenoh_both_ends
 
     if "--both-ends" in sys.argv:
         zenoh_both_ends.run(runs, small_n, large_n)

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import anyio
 import pytest
-from aiorobo.testing.transport_conformance import ContextPair as Pair
 
 from aiorobo import History, Node, QoS, WouldBlock
+from aiorobo.testing.transport_conformance import ContextPair as Pair
 from interfaces.std_msgs.msg import String
 
 pytestmark = pytest.mark.anyio

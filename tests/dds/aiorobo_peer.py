@@ -9,9 +9,9 @@ from __future__ import annotations
 import sys
 
 import anyio
-from dds_helpers import loopback_config
 
 from aiorobo import Context, Node
+from aiorobo.transport.dds import loopback_config
 from interfaces.action_tutorials_interfaces.action import Fibonacci
 from interfaces.example_interfaces.srv import AddTwoInts
 from interfaces.std_msgs.msg import String

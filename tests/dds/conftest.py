@@ -3,14 +3,11 @@ private network namespace holding only ``lo`` where the machine allows it."""
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Iterator
-from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).parent))
-from dds_helpers import guard_participants, isolate_network
+from tests.dds.dds_helpers import guard_participants, isolate_network
 
 # at collection, before any test opens a socket (see dds_helpers.isolate_network)
 isolate_network()

@@ -15,7 +15,8 @@ from pathlib import Path
 import anyio
 import anyio.abc
 import pytest
-from dds_helpers import loopback_config
+
+from tests.dds.dds_helpers import loopback_config
 
 PEERS = Path(__file__).parent / "peers"
 

@@ -10,14 +10,14 @@ from pathlib import Path
 import anyio
 import numpy as np
 import pytest
-from dds_helpers import dds_options, session_domain
-from peer_process import build_cyclone_peer, run_peer
 
 from aiorobo import Context, Node, QoS, ServiceUnavailable
 from aiorobo.transport._base import IncompatibleQoS
 from interfaces.example_interfaces.srv import AddTwoInts
 from interfaces.sensor_msgs.msg import Image
-from interfaces.std_msgs.msg import String
+from interfaces.std_msgs.msg import Header, String
+from tests.dds.dds_helpers import dds_options, session_domain
+from tests.dds.peer_process import build_cyclone_peer, run_peer
 
 pytestmark = pytest.mark.anyio
 WAIT = 10.0
@@ -108,7 +108,7 @@ async def test_images_both_ways(peer_binary: Path) -> None:
                     encoding="rgb8",
                     step=1920,
                     data=pixels,
-                    header={"frame_id": "from_aiorobo"},
+                    header=Header(frame_id="from_aiorobo"),
                 )
             )
             line = await peer.line()
@@ -126,7 +126,7 @@ async def test_best_effort_writer_and_reliable_reader_do_not_connect(peer_binary
             async for event in sub.events():
                 if isinstance(event, IncompatibleQoS):
                     break
-        assert event.policy.name == "RELIABILITY"
+        assert isinstance(event, IncompatibleQoS) and event.policy.name == "RELIABILITY"
         line = await peer.expect("incompatible")
         assert line.split()[3] == "11" and line.endswith("matched 0")  # RELIABILITY_QOS_POLICY_ID
         assert sub.statistics().received == 0 and sub.publisher_count == 0
@@ -209,7 +209,7 @@ def test_the_cli_lists_and_echoes_the_peer_topic_over_dds(peer_binary: Path) -> 
     import subprocess
     import sys
 
-    from dds_helpers import loopback_config
+    from tests.dds.dds_helpers import loopback_config
 
     env = dict(
         os.environ,

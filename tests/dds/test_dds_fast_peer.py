@@ -8,12 +8,12 @@ from __future__ import annotations
 import anyio
 import numpy as np
 import pytest
-from dds_helpers import dds_options, session_domain
-from peer_process import build_fast_peer, fast_profile, run_peer
 
 from aiorobo import Context, Node
 from interfaces.sensor_msgs.msg import Image
-from interfaces.std_msgs.msg import String
+from interfaces.std_msgs.msg import Header, String
+from tests.dds.dds_helpers import dds_options, session_domain
+from tests.dds.peer_process import build_fast_peer, fast_profile, run_peer
 
 pytestmark = pytest.mark.anyio
 WAIT = 15.0
@@ -87,7 +87,7 @@ async def test_images_both_ways_with_fast_dds(fast_peer: list[str]) -> None:
                     encoding="rgb8",
                     step=1920,
                     data=flipped,
-                    header={"frame_id": "from_aiorobo"},
+                    header=Header(frame_id="from_aiorobo"),
                 )
             )
             weights = (np.arange(flipped.size) % 7 + 1).astype(np.uint64)

@@ -9,13 +9,13 @@ from pathlib import Path
 
 import anyio
 import pytest
-from dds_helpers import dds_options, session_domain
-from peer_process import run_peer
 
 from aiorobo import Context, Node, ServiceUnavailable
 from interfaces.action_tutorials_interfaces.action import Fibonacci
 from interfaces.example_interfaces.srv import AddTwoInts
 from interfaces.std_msgs.msg import String
+from tests.dds.dds_helpers import dds_options, session_domain
+from tests.dds.peer_process import run_peer
 
 pytestmark = pytest.mark.anyio
 WAIT = 15.0

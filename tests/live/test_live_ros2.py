@@ -7,7 +7,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from live_ros2 import aiorobo_command, run_isolated
+from tests.live.live_ros2 import aiorobo_command, run_isolated
 
 HERE = Path(__file__).parent
 AIOROBO = HERE / "aiorobo_side.py"

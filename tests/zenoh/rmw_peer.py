@@ -72,6 +72,7 @@ def main(endpoint: str, domain: int, describe: bool) -> None:
 
         def on_query(query: zenoh.Query) -> None:
             # the reply carries the request's sequence number and the client's GID
+            assert query.attachment is not None
             seq, _stamp, client = unpack_attachment(query.attachment.to_bytes())
             response = GetTypeDescription.Response(
                 successful=True,
@@ -85,7 +86,12 @@ def main(endpoint: str, domain: int, describe: bool) -> None:
         queryable = session.declare_queryable(key, on_query, complete=True)
     print("ready", flush=True)
     stop = threading.Event()
-    threading.Thread(target=lambda: (sys.stdin.read(), stop.set()), daemon=True).start()
+
+    def stop_at_eof() -> None:
+        sys.stdin.read()
+        stop.set()
+
+    threading.Thread(target=stop_at_eof, daemon=True).start()
     seq = 0
     deadline = time.monotonic() + 60
     while not stop.wait(0.05) and time.monotonic() < deadline:

@@ -6,15 +6,16 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+from typing import Any
 
 import anyio
 import pytest
-from zenoh_helpers import free_port, start_peer, start_router, stop, zenoh_options
 
 from aiorobo import Context, Node, ServiceUnavailable
 from interfaces.action_tutorials_interfaces.action import Fibonacci
 from interfaces.example_interfaces.srv import AddTwoInts
 from interfaces.std_msgs.msg import String
+from tests.zenoh.zenoh_helpers import free_port, start_peer, start_router, stop, zenoh_options
 
 WAIT = 20.0
 
@@ -83,5 +84,6 @@ async def test_meshed_routers_span_one_graph_and_survive_a_restart() -> None:
                         await node.graph.wait_for_node("/server", timeout=WAIT)
             assert response.sum == 9
     finally:
-        for proc in (*reversed(peers), edge, middle):
+        procs: list[subprocess.Popen[Any]] = [*reversed(peers), edge, middle]
+        for proc in procs:
             stop(proc)

@@ -7,11 +7,11 @@ import json
 import anyio
 import numpy as np
 import pytest
-from zenoh_helpers import zenoh_options
 
 from aiorobo import Context, History, Node, QoS, TransportError
 from aiorobo.transport.zenoh._config import router_config, shm_options
 from interfaces.sensor_msgs.msg import Image
+from tests.zenoh.zenoh_helpers import zenoh_options
 
 pytestmark = pytest.mark.anyio
 

@@ -15,12 +15,12 @@ from pathlib import Path
 
 import anyio
 import pytest
-from zenoh_helpers import zenoh_options
 
 from aiorobo import Context, Node, TransportError, get_interface_from_graph
-from aiorobo.tools.reliability.soak import free_port
+from aiorobo.testing.processes import free_port
 from interfaces.geometry_msgs.msg import PoseStamped
 from interfaces.type_description_interfaces.srv import GetTypeDescription
+from tests.zenoh.zenoh_helpers import zenoh_options
 
 pytestmark = pytest.mark.anyio
 HERE = Path(__file__).parent

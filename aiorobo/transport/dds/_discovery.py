@@ -26,6 +26,7 @@ from cyclonedds.pub import DataWriter
 from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 
+from aiorobo._msgs.rmw_dds_common.msg import Gid, NodeEntitiesInfo, ParticipantEntitiesInfo
 from aiorobo.codec import deserialize, serialize
 from aiorobo.transport._graph import EndpointInfo, EndpointKind, NodeInfo
 from aiorobo.transport.dds._names import (
@@ -37,7 +38,6 @@ from aiorobo.transport.dds._names import (
 )
 from aiorobo.transport.dds._qos import from_dds_qos
 from aiorobo.transport.dds._types import topic_type
-from interfaces.rmw_dds_common.msg import Gid, NodeEntitiesInfo, ParticipantEntitiesInfo
 
 if TYPE_CHECKING:
     from aiorobo.transport.dds._transport import DdsTransport
