@@ -38,6 +38,8 @@ async def run_stats(
         if kind == "delay" and msg_type is None:
             # delay must decode: the graph describes a type unknown here, or a clear error
             msg_type = await interface_on_graph(node, types[0])
+        elif msg_type is None and len(types) == 1:
+            msg_type = await _described_type(node, name, types[0])
         started = time.monotonic()
         say(f"subscribed to {name}")
         live = _Display(sys.stdout.isatty())
@@ -70,6 +72,35 @@ def _local_type(type_name: str) -> Any:
         return get_interface(type_name)
     except InterfaceError:
         return None
+
+
+#: how long hz/bw wait for a publishing node to describe a type unknown here
+DESCRIBE_TIMEOUT = 10.0
+
+
+async def _described_type(node: Any, topic: str, type_name: str) -> Any:
+    """hz/bw on a type unknown here: the class described by a publishing node (its
+    ``~/get_type_description``), as echo builds it; None (raw messages are counted, which
+    rate and bandwidth need no decoding for) when no publisher of ``topic`` serves one or
+    the description fails."""
+    from aiorobo.cli._common import CliError
+
+    services = node.graph.service_names_and_types()
+    describers = {
+        p.node_fqn
+        for p in node.graph.publishers(topic)
+        if f"{p.node_fqn}/get_type_description" in services
+    }
+    if not describers:
+        say(f"{type_name} is unknown here and no publisher describes it: counting raw messages")
+        return None
+    try:
+        found = await interface_on_graph(node, type_name, timeout=DESCRIBE_TIMEOUT)
+    except CliError as error:
+        say(f"{error}: counting raw messages")
+        return None
+    say(f"{type_name} is unknown here: built from the description the graph served")
+    return found
 
 
 async def _refresh(live: _Display, meter: Any) -> None:

@@ -68,6 +68,23 @@ def test_topic_echo_builds_a_type_it_lacks_from_an_rmw_peer_description(
     assert "value: " in result.stdout and "label: reading " in result.stdout
 
 
+def test_topic_hz_decodes_a_type_it_lacks_with_the_publishers_description(
+    router: str, rmw_peer: None
+) -> None:
+    result = _echo(router, "topic", "hz", "/readings", "--count", "5", "--timeout", "15")
+    assert result.returncode == 0, result.stderr
+    assert "zt_pkg/msg/Reading is unknown here: built from the description" in result.stderr
+    assert "summary: 5 messages" in result.stdout and "average rate: " in result.stdout
+
+
+@pytest.mark.parametrize("rmw_peer", [False], indirect=True)
+def test_topic_bw_without_a_description_counts_raw_messages(router: str, rmw_peer: None) -> None:
+    result = _echo(router, "topic", "bw", "/readings", "--count", "5", "--timeout", "15")
+    assert result.returncode == 0, result.stderr
+    assert "no publisher describes it: counting raw messages" in result.stderr
+    assert "summary: 5 messages" in result.stdout and "Message size mean: " in result.stdout
+
+
 @pytest.mark.parametrize("rmw_peer", [False], indirect=True)
 def test_interfaces_option_and_path_variable_decode_a_users_type(
     router: str, rmw_peer: None, tmp_path: Path
