@@ -22,6 +22,7 @@ to an aiorobo subscription, through a loopback router), against zenoh-python pai
 are printed after the receive-side ones (``--both-ends``: only those).
 
 Run: python tests/benchmarks/bench_zenoh.py [--quick] [--keep-last] [--both-ends | --shm]
+(``--help``: this text)
 """
 
 from __future__ import annotations
@@ -350,6 +351,9 @@ def ping(kind: str, rounds: int) -> float:
 
 
 def main() -> None:
+    if "--help" in sys.argv or "-h" in sys.argv:
+        print(__doc__)
+        return
     quick = "--quick" in sys.argv
     small_n, large_n = (SMALL_N // 5, LARGE_N // 5) if quick else (SMALL_N, LARGE_N)
     runs = 1 if quick else RUNS

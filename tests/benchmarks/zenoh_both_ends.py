@@ -85,6 +85,13 @@ def _key(msg: Any) -> str:
     return data_key(0, "/bench", dds_type_name(msg.__ros_type__), msg.__ros_hash__)
 
 
+def _usage() -> tuple[float, int]:
+    """This process's CPU seconds and minor page faults so far."""
+    import resource
+
+    return time.process_time(), resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+
+
 # -- child processes ---------------------------------------------------------------------------
 
 
@@ -93,6 +100,7 @@ def receive(kind: str, size: str, endpoint: str, count: int, keep_last: bool) ->
 
     msg = _message(size)
     stamps: list[float] = []
+    cpu: list[tuple[float, int]] = []  # (CPU s, page faults) at the first sample and the last
     result = {"count": 0, "dropped": 0}
     if kind == "aiorobo":
         import anyio
@@ -119,6 +127,7 @@ def receive(kind: str, size: str, endpoint: str, count: int, keep_last: bool) ->
                         now = seen[0] = time.perf_counter()
                         if n == 1:
                             stamps.append(now)
+                            cpu.append(_usage())
                         if keep_last and got.data[:1] == "y":  # the tail: not timed
                             tail_count[0] += 1
                         else:
@@ -127,6 +136,7 @@ def receive(kind: str, size: str, endpoint: str, count: int, keep_last: bool) ->
                             break
                     tg.cancel_scope.cancel()
                 stamps.append(last[0])
+                cpu.append(_usage())
                 result["count"], result["dropped"] = n, sub.statistics().dropped
                 result["timed"] = n - tail_count[0]
 
@@ -151,8 +161,10 @@ def receive(kind: str, size: str, endpoint: str, count: int, keep_last: bool) ->
             n[0] += 1
             if n[0] == 1:
                 stamps.append(time.perf_counter())
+                cpu.append(_usage())
             if n[0] == count:
                 stamps.append(time.perf_counter())
+                cpu.append(_usage())
                 done.set()
 
         sub = session.declare_subscriber(
@@ -163,7 +175,8 @@ def receive(kind: str, size: str, endpoint: str, count: int, keep_last: bool) ->
         result["count"] = n[0]
         del sub
     seconds = stamps[-1] - stamps[0] if len(stamps) == 2 else float("inf")
-    print(json.dumps({"seconds": seconds, **result}), flush=True)
+    used = (cpu[-1][0] - cpu[0][0], cpu[-1][1] - cpu[0][1]) if len(cpu) == 2 else (0.0, 0)
+    print(json.dumps({"seconds": seconds, "cpu": used[0], "faults": used[1], **result}), flush=True)
 
 
 def send(kind: str, size: str, endpoint: str, count: int, keep_last: bool) -> None:
@@ -174,17 +187,18 @@ def send(kind: str, size: str, endpoint: str, count: int, keep_last: bool) -> No
 
         from aiorobo import Context, Node
 
-        async def run() -> float:
+        async def run() -> tuple[float, int]:
             ctx = Context("zenoh", **_context(endpoint))
             async with ctx, Node("src", context=ctx) as node:
                 pub = node.create_publisher(type(msg), "bench", qos=_qos(keep_last))
                 if endpoint_has_peer():
                     await pub.wait_for_subscribers(1, timeout=30)
                 await anyio.sleep(0.3)
-                cpu = time.process_time()
+                start = _usage()
                 for _ in range(count):
                     await pub.publish(msg)
-                cpu = time.process_time() - cpu
+                end = _usage()
+                usage = (end[0] - start[0], end[1] - start[1])
                 if keep_last and endpoint_has_peer():
                     # a loss is seen as a gap in the sequence numbers once a later sample
                     # arrives: a few slow ones after the burst reveal losses at its tail
@@ -193,9 +207,9 @@ def send(kind: str, size: str, endpoint: str, count: int, keep_last: bool) -> No
                     for _ in range(TAIL):
                         await pub.publish(tail)
                         await anyio.sleep(0.05)
-                return cpu
+                return usage
 
-        cpu = anyio.run(run)
+        cpu, faults = anyio.run(run)
         count += TAIL if keep_last and endpoint_has_peer() else 0
     else:
         import zenoh
@@ -210,7 +224,7 @@ def send(kind: str, size: str, endpoint: str, count: int, keep_last: bool) -> No
         pack = __import__("struct").Struct("<qqB16s").pack
         gid = bytes(16)
         put = pub.put
-        cpu = time.process_time()
+        start = _usage()
         if kind == "raw":
             from aiorobo import serialize
 
@@ -234,10 +248,11 @@ def send(kind: str, size: str, endpoint: str, count: int, keep_last: bool) -> No
                     bytes(store.serialize_cdr(value, name)),
                     attachment=pack(seq, time.time_ns(), 16, gid),
                 )
-        cpu = time.process_time() - cpu
+        end = _usage()
+        cpu, faults = end[0] - start[0], end[1] - start[1]
         time.sleep(1.0)
         session.close()
-    print(json.dumps({"sent": count, "cpu": cpu}), flush=True)
+    print(json.dumps({"sent": count, "cpu": cpu, "faults": faults}), flush=True)
 
 
 def serve(kind: str, endpoint: str) -> None:
