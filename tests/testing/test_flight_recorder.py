@@ -8,6 +8,7 @@ from __future__ import annotations
 import re
 import subprocess
 import sys
+from typing import Any
 
 import pytest
 from rosbags.highlevel import AnyReader
@@ -87,7 +88,7 @@ def test_a_failing_test_shows_its_faults_and_writes_a_bag(pytester: pytest.Pytes
     seen: dict[str, list[str]] = {}
     with AnyReader([bag], default_typestore=typestore) as reader:
         for connection, _, raw in reader.messages():
-            msg = reader.deserialize(raw, connection.msgtype)
+            msg: Any = reader.deserialize(raw, connection.msgtype)
             seen.setdefault(connection.topic, []).append(msg.data)
     assert seen["/scan"] == ["scan 0", "scan 1", "scan 2", "scan 3", "unseen"]
     rule = "topic /scan loss=1 seed=3"
