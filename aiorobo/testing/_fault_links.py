@@ -16,13 +16,14 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import anyio
 
 from aiorobo._channel import Channel, DirectLink
 from aiorobo._errors import ServiceUnavailable, WouldBlock
 from aiorobo.qos import Reliability
+from aiorobo.testing._fault_protocols import ViewProtocol
 from aiorobo.transport._base import (
     ClientLink,
     EndpointEvent,
@@ -35,9 +36,6 @@ from aiorobo.transport._base import (
     SubscriptionLink,
 )
 from aiorobo.transport._graph import EndpointInfo
-
-if TYPE_CHECKING:
-    from aiorobo.testing._fault_transport import FaultTransport
 
 __all__ = [
     "FaultClient",
@@ -106,7 +104,7 @@ class FaultLink:
 
     inner: Any
 
-    def __init__(self, view: FaultTransport, spec: EndpointSpec) -> None:
+    def __init__(self, view: ViewProtocol, spec: EndpointSpec) -> None:
         self.view = view
         self.spec = spec
         self.info: EndpointInfo = spec.info
@@ -251,7 +249,7 @@ class FaultSubscription(FaultLink, SubscriptionLink):
     """A subscription whose samples pass through a :class:`FaultSink`."""
 
     def __init__(
-        self, view: FaultTransport, spec: EndpointSpec, channel: Channel[Any], raw: bool
+        self, view: ViewProtocol, spec: EndpointSpec, channel: Channel[Any], raw: bool
     ) -> None:
         super().__init__(view, spec)
         self.raw = raw
@@ -283,7 +281,7 @@ class FaultPublisher(FaultLink, PublisherLink, DirectLink):
     through :meth:`send_nowait` once).
     """
 
-    def __init__(self, view: FaultTransport, spec: EndpointSpec) -> None:
+    def __init__(self, view: ViewProtocol, spec: EndpointSpec) -> None:
         super().__init__(view, spec)
         self.topic = spec.info.name
         self.inner: PublisherLink | None = None
@@ -358,7 +356,7 @@ class FaultPublisher(FaultLink, PublisherLink, DirectLink):
 class FaultServer(FaultLink, ServiceLink):
     """A service server; while its node is crashed it does not exist for anyone."""
 
-    def __init__(self, view: FaultTransport, spec: EndpointSpec, handler: RequestHandler) -> None:
+    def __init__(self, view: ViewProtocol, spec: EndpointSpec, handler: RequestHandler) -> None:
         super().__init__(view, spec)
         self.handler = handler
         self.inner: ServiceLink | None = None
@@ -388,7 +386,7 @@ class FaultClient(FaultLink, ClientLink):
     """A service client: its calls fail with ServiceUnavailable when a fault cuts them off
     from every server, and service rules delay or lose its requests."""
 
-    def __init__(self, view: FaultTransport, spec: EndpointSpec) -> None:
+    def __init__(self, view: ViewProtocol, spec: EndpointSpec) -> None:
         super().__init__(view, spec)
         self.calls: set[_Call] = set()
         self.inner: ClientLink | None = None

@@ -11,8 +11,6 @@ come back when the partition heals.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
 from aiorobo._channel import Channel
 from aiorobo.testing._fault_links import (
     FaultClient,
@@ -21,6 +19,7 @@ from aiorobo.testing._fault_links import (
     FaultServer,
     FaultSubscription,
 )
+from aiorobo.testing._fault_protocols import PlaneProtocol
 from aiorobo.transport._base import (
     ClientLink,
     EndpointSpec,
@@ -33,9 +32,6 @@ from aiorobo.transport._base import (
 )
 from aiorobo.transport._graph import GraphEvent, GraphEventKind, NodeInfo
 
-if TYPE_CHECKING:
-    from aiorobo.testing._fault_plane import Faults
-
 __all__ = ["FaultTransport"]
 
 
@@ -44,7 +40,7 @@ class FaultTransport(Transport):
 
     name = "faults"
 
-    def __init__(self, plane: Faults) -> None:
+    def __init__(self, plane: PlaneProtocol) -> None:
         super().__init__()
         self.plane = plane
         self.inner: Transport = plane.inner
