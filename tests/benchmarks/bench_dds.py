@@ -16,10 +16,12 @@ Run: python tests/benchmarks/bench_dds.py [--quick]
 
 from __future__ import annotations
 
+import ctypes
 import json
 import statistics
 import subprocess
 import sys
+import threading
 import time
 from typing import Any
 
@@ -168,6 +170,73 @@ def binding_ping(size: str, n: int) -> None:
     print(json.dumps({"rtt": statistics.median(rtts)}), flush=True)
 
 
+# -- the asyncio floor: the binding's listener and raw bytes, no aiorobo ------------------------
+
+
+def _floor_entities(names: list[tuple[str, str]]) -> tuple[dict[str, Any], Any]:
+    """Binding entities taking and writing raw CDR bytes; a listener wakes the asyncio loop."""
+    import asyncio
+
+    from cyclonedds.core import Listener
+
+    e = _binding_entities(names, "64B", reader=True, writer=True)
+    loop = asyncio.get_running_loop()
+    arrived: asyncio.Queue[None] = asyncio.Queue()
+
+    kept: set[int] = set()
+
+    def on_data(_reader: Any) -> None:
+        if os.environ.get("FLOOR_KEEP_STATE", "1") == "1" and threading.get_ident() not in kept:
+            ctypes.pythonapi.PyGILState_Ensure()  # keep this Cyclone thread's thread state
+            kept.add(threading.get_ident())
+        loop.call_soon_threadsafe(arrived.put_nowait, None)
+
+    e["reader"].set_listener(Listener(on_data_available=on_data))
+    return e, arrived
+
+
+async def _floor_echo(size: str, n: int) -> None:
+    from cyclonedds._clayer import ddspy_take, ddspy_write_ts
+    from cyclonedds.core import InstanceState, SampleState, ViewState
+
+    mask = SampleState.Any | ViewState.Any | InstanceState.Any
+    e, arrived = _floor_entities([("rt/ping", "r"), ("rt/pong", "w")])
+    print("READY", flush=True)
+    reader, writer = e["reader"]._ref, e["writer"]._ref
+    done = 0
+    while done < n:
+        await arrived.get()
+        for data, info in ddspy_take(reader, mask, 16):
+            ddspy_write_ts(writer, data, info.source_timestamp)
+            done += 1
+
+
+async def _floor_ping(size: str, n: int) -> None:
+    import asyncio
+
+    from cyclonedds._clayer import ddspy_take, ddspy_write_ts
+    from cyclonedds.core import InstanceState, SampleState, ViewState
+
+    mask = SampleState.Any | ViewState.Any | InstanceState.Any
+    e, arrived = _floor_entities([("rt/pong", "r"), ("rt/ping", "w")])
+    while not e["writer"].get_matched_subscriptions() or not e["reader"].get_matched_publications():
+        await asyncio.sleep(0.01)
+    await asyncio.sleep(0.3)
+    from aiorobo import serialize
+    from interfaces.std_msgs.msg import String
+
+    data = serialize(String(data=SMALL_TEXT))
+    reader, writer = e["reader"]._ref, e["writer"]._ref
+    rtts = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        ddspy_write_ts(writer, data, time.time_ns())
+        while not ddspy_take(reader, mask, 1):
+            await arrived.get()
+        rtts.append(time.perf_counter() - t0)
+    print(json.dumps({"rtt": statistics.median(rtts)}), flush=True)
+
+
 # -- aiorobo at both ends -----------------------------------------------------------------------
 
 
@@ -273,6 +342,8 @@ ASYNC_ROLES = {
     "aiorobo_send": _aiorobo_send,
     "aiorobo_echo": _aiorobo_echo,
     "aiorobo_ping": _aiorobo_ping,
+    "floor_echo": _floor_echo,
+    "floor_ping": _floor_ping,
 }
 
 
@@ -298,17 +369,30 @@ def _pair(kind: str, size: str, n: int, waiter: str, driver: str, key: str) -> f
     return float(result)
 
 
+def _interleaved(kinds: tuple[str, ...], runs: int, measure: Any) -> dict[str, float]:
+    """The median of ``runs`` measurements of each kind, the kinds taking turns."""
+    seen: dict[str, list[float]] = {kind: [] for kind in kinds}
+    for _ in range(runs):
+        for kind in kinds:
+            seen[kind].append(measure(kind))
+    return {kind: statistics.median(values) for kind, values in seen.items()}
+
+
 def main() -> None:
     quick = "--quick" in sys.argv
     runs = 1 if quick else RUNS
     how = _isolate()
-    print(f"DDS benchmark, two processes, loopback unicast only ({how}); best of {runs}")
+    print(f"DDS benchmark, two processes, loopback unicast only ({how}); "
+          f"medians of {runs} interleaved runs")  # fmt: skip
     for size, n in (
         ("64B", SMALL_N // (5 if quick else 1)),
         ("1MB", LARGE_N // (5 if quick else 1)),
     ):
-        rates = {kind: max(_pair(kind, size, n, "recv", "send", "rate") for _ in range(runs))
-                 for kind in ("binding", "aiorobo")}  # fmt: skip
+        rates = _interleaved(
+            ("binding", "aiorobo"),
+            runs,
+            lambda kind, size=size, n=n: _pair(kind, size, n, "recv", "send", "rate"),
+        )
         ratio = rates["aiorobo"] / rates["binding"]
         target = 1.0 if size == "64B" else 0.8
         print(
@@ -316,11 +400,16 @@ def main() -> None:
             f"{rates['binding']:10.0f} msg/s, ratio {ratio:.2f}x (target >= {target}x)"
         )
     n = RTT_N // (5 if quick else 1)
-    rtts = {kind: min(_pair(kind, "64B", n, "echo", "ping", "rtt") for _ in range(runs))
-            for kind in ("binding", "aiorobo")}  # fmt: skip
+    rtts = _interleaved(("binding", "floor", "aiorobo"), runs,
+                        lambda kind: _pair(kind, "64B", n, "echo", "ping", "rtt"))  # fmt: skip
     ratio = rtts["aiorobo"] / rtts["binding"]
     print(f"round trip  64B: aiorobo {rtts['aiorobo'] * 1e6:8.0f} us, binding IDL pair "
           f"{rtts['binding'] * 1e6:8.0f} us, ratio {ratio:.2f}x (target <= 1.3x)")  # fmt: skip
+    print(
+        f"  asyncio floor (the binding's listener waking an asyncio loop, raw bytes, no "
+        f"aiorobo): {rtts['floor'] * 1e6:8.0f} us, {rtts['floor'] / rtts['binding']:.2f}x "
+        f"the binding pair; aiorobo {rtts['aiorobo'] / rtts['floor']:.2f}x the floor"
+    )
 
 
 if __name__ == "__main__":

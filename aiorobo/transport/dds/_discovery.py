@@ -29,6 +29,7 @@ from cyclonedds.topic import Topic
 from aiorobo._msgs.rmw_dds_common.msg import Gid, NodeEntitiesInfo, ParticipantEntitiesInfo
 from aiorobo.codec import deserialize, serialize
 from aiorobo.transport._graph import EndpointInfo, EndpointKind, NodeInfo
+from aiorobo.transport.dds._loop import on_dds_thread
 from aiorobo.transport.dds._names import (
     DISCOVERY_TOPIC,
     TopicRole,
@@ -88,7 +89,7 @@ class Discovery:
 
         def listener(take: Any) -> Listener:
             run = self._guarded(take)
-            return Listener(on_data_available=lambda _reader: caller.call_soon(run))  # type: ignore[no-untyped-call]
+            return Listener(on_data_available=on_dds_thread(lambda _reader: caller.call_soon(run)))  # type: ignore[no-untyped-call]
 
         self._participants = BuiltinDataReader(
             dp, BuiltinTopicDcpsParticipant, listener=listener(self._take_participants)

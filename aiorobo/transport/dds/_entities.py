@@ -21,6 +21,7 @@ from aiorobo.transport._base import (
     Matched,
 )
 from aiorobo.transport._graph import EndpointInfo, EndpointKind
+from aiorobo.transport.dds._loop import on_dds_thread
 from aiorobo.transport.dds._qos import POLICY_IDS
 
 if TYPE_CHECKING:
@@ -183,4 +184,4 @@ def event_listener(
         kwargs["on_liveliness_changed"] = on_liveliness
         if on_data is not None:
             kwargs["on_data_available"] = on_data
-    return Listener(**kwargs)  # type: ignore[no-untyped-call]
+    return Listener(**{key: on_dds_thread(fn) for key, fn in kwargs.items()})  # type: ignore[no-untyped-call]

@@ -4,21 +4,56 @@ Cyclone calls listeners on its own threads (the binding takes the GIL for them);
 queue a callable here. The loop runs everything queued so far in one go: a steady stream costs
 one cross-thread wake-up per batch, not one per sample. Works on asyncio and trio, whichever
 runs the code that creates the :class:`LoopCaller`.
+
+Cyclone's threads are not Python's: each listener call through the binding creates a Python
+thread state and deletes it on return, which costs more than the listener itself and stalls the
+loop's wake-up behind it (a third of a round trip). :func:`on_dds_thread` wraps a listener so
+that its thread keeps one thread state for good (one per Cyclone thread).
 """
 
 from __future__ import annotations
 
+import ctypes
+import functools
 import logging
 import threading
 from collections import deque
 from collections.abc import Callable
+from typing import Any, TypeVar
 
 import sniffio
 
-__all__ = ["LoopCaller"]
+__all__ = ["LoopCaller", "keep_thread_state", "on_dds_thread"]
 
 _log = logging.getLogger("aiorobo.transport.dds")
 Call = Callable[[], None]
+F = TypeVar("F", bound=Callable[..., Any])
+_kept = threading.local()
+
+
+def keep_thread_state() -> None:
+    """Keep the calling thread's Python thread state after the current call returns.
+
+    Called on a thread that Python did not start (a Cyclone thread, inside a listener call):
+    one more ``PyGILState_Ensure`` that is never released keeps the thread state, so that
+    later calls from this thread reuse it instead of creating and deleting one each time.
+    A thread state lives in its own thread-local storage, so this runs once per thread.
+    """
+    if not getattr(_kept, "kept", False):
+        _kept.kept = True
+        ctypes.pythonapi.PyGILState_Ensure()
+
+
+def on_dds_thread(fn: F) -> F:
+    """``fn`` as a listener callback for the binding: it keeps its thread's state first."""
+
+    @functools.wraps(fn)
+    def listener(*args: Any) -> Any:
+        if not getattr(_kept, "kept", False):
+            keep_thread_state()
+        return fn(*args)
+
+    return listener  # type: ignore[return-value]
 
 
 class LoopCaller:

@@ -41,6 +41,7 @@ from aiorobo.transport._base import (
     ServiceLink,
 )
 from aiorobo.transport.dds._entities import MatchState, delete_entity, event_listener
+from aiorobo.transport.dds._loop import on_dds_thread
 from aiorobo.transport.dds._names import (
     REQUEST_HEADER,
     format_user_data,
@@ -428,7 +429,7 @@ class ErrorChannel:
             transport.dds_subscriber,
             topic,
             qos,
-            listener=Listener(on_data_available=self._on_data),  # type: ignore[no-untyped-call]
+            listener=Listener(on_data_available=on_dds_thread(self._on_data)),  # type: ignore[no-untyped-call]
         )
 
     def add_client(self, client: DdsClient) -> None:
