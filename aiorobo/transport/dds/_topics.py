@@ -81,6 +81,16 @@ class DdsPublisher(PublisherLink):
                 raise WouldBlock("a KEEP_ALL subscription of this publisher is full")
             raise TransportError(f"DDS refused the sample on {self.info.name} (error {ret})")
 
+    def try_send(self, sample: Sample) -> bool:
+        msg, stamp, _seq, _origin = sample
+        data = msg if isinstance(msg, bytes | bytearray | memoryview) else serialize(msg)
+        ret = ddspy_write_ts(self._ref, data, stamp)
+        if ret >= 0:
+            return True
+        if ret == _TIMEOUT:
+            return False
+        raise TransportError(f"DDS refused the sample on {self.info.name} (error {ret})")
+
     async def send(self, sample: Sample) -> None:
         msg, stamp, _seq, _origin = sample
         data = msg if isinstance(msg, bytes | bytearray | memoryview) else serialize(msg)
@@ -196,13 +206,16 @@ class DdsSubscription(SubscriptionLink):
                     self._retry_due = True
                     self.transport.caller.call_later(RETRY, self._retry)
                 return
-            taken = ddspy_take(self._ref, _ANY, min(room, BATCH))
+            wanted = min(room, BATCH)
+            taken = ddspy_take(self._ref, _ANY, wanted)
             if not isinstance(taken, list) or not taken:
                 return
             for data, sample_info in taken:
                 item = self._item(data, sample_info)
                 if item is not None:
                     channel.offer(item)
+            if len(taken) < wanted:
+                return  # the reader is empty: what arrives next calls the listener again
 
     def _retry(self) -> None:
         self._retry_due = False
