@@ -13,6 +13,13 @@ from tests.dds.dds_helpers import guard_participants, isolate_network
 isolate_network()
 
 
+@pytest.fixture
+def anyio_backend() -> str:
+    """The interop tests here run on asyncio (websockets needs it); the conformance suite runs
+    the DDS transport on both loops."""
+    return "asyncio"
+
+
 @pytest.fixture(autouse=True)
 def loopback_only(monkeypatch: pytest.MonkeyPatch) -> Iterator[list[str]]:
     """Fail any participant that is not loopback-only; isolate the network first."""

@@ -31,11 +31,6 @@ WAIT = 60.0
 COMMAND = [sys.executable, "-m", "aiorobo.cli", "--transport", "dds"]
 
 
-@pytest.fixture
-def anyio_backend() -> str:
-    return "asyncio"  # (websockets runs on asyncio only)
-
-
 def _env() -> dict[str, str]:
     """What a user sets to put the CLI on this test's DDS domain, loopback only."""
     env = dict(

@@ -23,11 +23,6 @@ pytestmark = pytest.mark.anyio
 WAIT = 10.0
 
 
-@pytest.fixture
-def anyio_backend() -> str:
-    return "asyncio"
-
-
 @pytest.fixture(scope="session")
 def peer_binary() -> Path:
     return build_cyclone_peer()

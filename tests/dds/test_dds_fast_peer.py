@@ -19,11 +19,6 @@ pytestmark = pytest.mark.anyio
 WAIT = 15.0
 
 
-@pytest.fixture
-def anyio_backend() -> str:
-    return "asyncio"
-
-
 @pytest.fixture(scope="session")
 def fast_peer() -> list[str]:
     binary = build_fast_peer()

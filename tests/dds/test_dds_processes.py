@@ -22,11 +22,6 @@ WAIT = 15.0
 PEER = Path(__file__).parent / "aiorobo_peer.py"
 
 
-@pytest.fixture
-def anyio_backend() -> str:
-    return "asyncio"  # (both loops run the conformance suite on DDS)
-
-
 def _peer(role: str) -> list[str]:
     return [sys.executable, str(PEER), role, str(session_domain())]
 

@@ -78,13 +78,33 @@ static void wait_matched_writer(dds_entity_t wr)
   do { dds_sleepfor(DDS_MSECS(10)); CHECK(dds_get_publication_matched_status(wr, &st)); } while (st.current_count == 0);
 }
 
+/* a writer (or reader) of the topic NAME of type DESC with the QoS Q, which it deletes */
+static dds_entity_t endpoint(const dds_topic_descriptor_t *desc, const char *name, int writer, dds_qos_t *q)
+{
+  dds_entity_t topic = dds_create_topic(pp, desc, name, NULL, NULL);
+  CHECK(topic);
+  dds_entity_t e = writer ? dds_create_writer(pp, topic, q, NULL) : dds_create_reader(pp, topic, q, NULL);
+  CHECK(e);
+  dds_delete_qos(q);
+  return e;
+}
+
+/* the next valid sample RD takes (polling every 5 ms); hand it back with dds_return_loan */
+static void *take_next(dds_entity_t rd, void **samples)
+{
+  for (;;) {
+    dds_sample_info_t info;
+    samples[0] = NULL;
+    int n = dds_take(rd, samples, &info, 1, 1);
+    CHECK(n);
+    if (n == 1 && info.valid_data) return samples[0];
+    if (n > 0) dds_return_loan(rd, samples, n); else dds_sleepfor(DDS_MSECS(5));
+  }
+}
+
 static void talker(void)
 {
-  dds_entity_t topic = dds_create_topic(pp, &std_msgs_msg_dds__String__desc, "rt/chatter", NULL, NULL);
-  CHECK(topic);
-  dds_qos_t *q = ros_qos(1, 10, STRING_HASH);
-  dds_entity_t wr = dds_create_writer(pp, topic, q, NULL);
-  CHECK(wr);
+  dds_entity_t wr = endpoint(&std_msgs_msg_dds__String__desc, "rt/chatter", 1, ros_qos(1, 10, STRING_HASH));
   int w = 1;
   announce_node("c_peer", &wr, 1, &w);
   printf("ready\n"); fflush(stdout);
@@ -101,35 +121,20 @@ static void talker(void)
 
 static void listener(int count)
 {
-  dds_entity_t topic = dds_create_topic(pp, &std_msgs_msg_dds__String__desc, "rt/chatter", NULL, NULL);
-  CHECK(topic);
-  dds_qos_t *q = ros_qos(1, 10, STRING_HASH);
-  dds_entity_t rd = dds_create_reader(pp, topic, q, NULL);
-  CHECK(rd);
+  dds_entity_t rd = endpoint(&std_msgs_msg_dds__String__desc, "rt/chatter", 0, ros_qos(1, 10, STRING_HASH));
   int w = 0;
   announce_node("c_listener", &rd, 1, &w);
   printf("ready\n"); fflush(stdout);
-  int got = 0;
-  while (got < count) {
-    void *samples[1] = { NULL };
-    dds_sample_info_t info;
-    int n = dds_take(rd, samples, &info, 1, 1);
-    CHECK(n);
-    if (n == 1 && info.valid_data) {
-      printf("%s\n", ((std_msgs_msg_dds__String_ *)samples[0])->data); fflush(stdout);
-      got++;
-    }
-    if (n > 0) dds_return_loan(rd, samples, n); else dds_sleepfor(DDS_MSECS(5));
+  for (int got = 0; got < count; got++) {
+    void *samples[1];
+    printf("%s\n", ((std_msgs_msg_dds__String_ *)take_next(rd, samples))->data); fflush(stdout);
+    dds_return_loan(rd, samples, 1);
   }
 }
 
 static void image_talker(int count)
 {
-  dds_entity_t topic = dds_create_topic(pp, &sensor_msgs_msg_dds__Image__desc, "rt/image", NULL, NULL);
-  CHECK(topic);
-  dds_qos_t *q = ros_qos(1, 5, NULL);
-  dds_entity_t wr = dds_create_writer(pp, topic, q, NULL);
-  CHECK(wr);
+  dds_entity_t wr = endpoint(&sensor_msgs_msg_dds__Image__desc, "rt/image", 1, ros_qos(1, 5, NULL));
   printf("ready\n"); fflush(stdout);
   wait_matched_writer(wr);
   dds_sleepfor(DDS_MSECS(500)); /* a reader that matched late still gets every image */
@@ -151,36 +156,23 @@ static void image_talker(int count)
 
 static void image_listener(int count)
 {
-  dds_entity_t topic = dds_create_topic(pp, &sensor_msgs_msg_dds__Image__desc, "rt/image", NULL, NULL);
-  CHECK(topic);
-  dds_entity_t rd = dds_create_reader(pp, topic, ros_qos(1, 5, NULL), NULL);
-  CHECK(rd);
+  dds_entity_t rd = endpoint(&sensor_msgs_msg_dds__Image__desc, "rt/image", 0, ros_qos(1, 5, NULL));
   printf("ready\n"); fflush(stdout);
-  int got = 0;
-  while (got < count) {
-    void *samples[1] = { NULL };
-    dds_sample_info_t info;
-    int n = dds_take(rd, samples, &info, 1, 1);
-    CHECK(n);
-    if (n == 1 && info.valid_data) {
-      sensor_msgs_msg_dds__Image_ *im = samples[0];
-      uint64_t sum = 0;
-      for (uint32_t i = 0; i < im->data._length; i++) sum += im->data._buffer[i] * (uint64_t)(i % 7 + 1);
-      printf("%ux%u %s %s %u %llu\n", im->width, im->height, im->encoding, im->header.frame_id,
-             im->data._length, (unsigned long long)sum);
-      fflush(stdout);
-      got++;
-    }
-    if (n > 0) dds_return_loan(rd, samples, n); else dds_sleepfor(DDS_MSECS(5));
+  for (int got = 0; got < count; got++) {
+    void *samples[1];
+    sensor_msgs_msg_dds__Image_ *im = take_next(rd, samples);
+    uint64_t sum = 0;
+    for (uint32_t i = 0; i < im->data._length; i++) sum += im->data._buffer[i] * (uint64_t)(i % 7 + 1);
+    printf("%ux%u %s %s %u %llu\n", im->width, im->height, im->encoding, im->header.frame_id,
+           im->data._length, (unsigned long long)sum);
+    fflush(stdout);
+    dds_return_loan(rd, samples, 1);
   }
 }
 
 static void lossy_talker(void)
 {
-  dds_entity_t topic = dds_create_topic(pp, &std_msgs_msg_dds__String__desc, "rt/lossy", NULL, NULL);
-  CHECK(topic);
-  dds_entity_t wr = dds_create_writer(pp, topic, ros_qos(0, 5, STRING_HASH), NULL);
-  CHECK(wr);
+  dds_entity_t wr = endpoint(&std_msgs_msg_dds__String__desc, "rt/lossy", 1, ros_qos(0, 5, STRING_HASH));
   CHECK(dds_set_status_mask(wr, DDS_OFFERED_INCOMPATIBLE_QOS_STATUS));
   printf("ready\n"); fflush(stdout);
   dds_offered_incompatible_qos_status_t st;
@@ -197,47 +189,36 @@ static void lossy_talker(void)
   dds_sleepfor(DDS_SECS(30));
 }
 
+static const dds_topic_descriptor_t *const REQUEST = &example_interfaces_srv_dds__AddTwoInts_Request__desc;
+static const dds_topic_descriptor_t *const REPLY = &example_interfaces_srv_dds__AddTwoInts_Response__desc;
+
 static void server(int silent)
 {
-  dds_entity_t rq = dds_create_topic(pp, &example_interfaces_srv_dds__AddTwoInts_Request__desc, "rq/add_two_intsRequest", NULL, NULL);
-  dds_entity_t rr = dds_create_topic(pp, &example_interfaces_srv_dds__AddTwoInts_Response__desc, "rr/add_two_intsReply", NULL, NULL);
-  CHECK(rq); CHECK(rr);
-  dds_entity_t rd = dds_create_reader(pp, rq, ros_qos(1, 10, "serviceid=c.1;"), NULL);
-  dds_entity_t wr = dds_create_writer(pp, rr, ros_qos(1, 10, "serviceid=c.1;"), NULL);
-  CHECK(rd); CHECK(wr);
+  dds_entity_t rd = endpoint(REQUEST, "rq/add_two_intsRequest", 0, ros_qos(1, 10, "serviceid=c.1;"));
+  dds_entity_t wr = endpoint(REPLY, "rr/add_two_intsReply", 1, ros_qos(1, 10, "serviceid=c.1;"));
   dds_entity_t ents[2] = { rd, wr }; int w[2] = { 0, 1 };
   announce_node("c_server", ents, 2, w);
   printf("ready\n"); fflush(stdout);
   for (;;) {
-    void *samples[1] = { NULL };
-    dds_sample_info_t info;
-    int n = dds_take(rd, samples, &info, 1, 1);
-    CHECK(n);
-    if (n == 1 && info.valid_data) {
-      example_interfaces_srv_dds__AddTwoInts_Request_ *req = samples[0];
-      if (silent) {
-        printf("took seq %lld\n", (long long)req->sequence_number_); fflush(stdout);
-        dds_return_loan(rd, samples, n);
-        continue;
-      }
+    void *samples[1];
+    example_interfaces_srv_dds__AddTwoInts_Request_ *req = take_next(rd, samples);
+    if (silent) {
+      printf("took seq %lld\n", (long long)req->sequence_number_); fflush(stdout);
+    } else {
       example_interfaces_srv_dds__AddTwoInts_Response_ resp = { req->client_id_, req->sequence_number_, req->a + req->b };
       dds_sleepfor(DDS_MSECS(50)); /* let the client's reply reader be matched */
       CHECK(dds_write(wr, &resp));
       printf("served %lld+%lld seq %lld\n", (long long)req->a, (long long)req->b, (long long)req->sequence_number_);
       fflush(stdout);
     }
-    if (n > 0) dds_return_loan(rd, samples, n); else dds_sleepfor(DDS_MSECS(5));
+    dds_return_loan(rd, samples, 1);
   }
 }
 
 static void client(int a)
 {
-  dds_entity_t rq = dds_create_topic(pp, &example_interfaces_srv_dds__AddTwoInts_Request__desc, "rq/add_two_intsRequest", NULL, NULL);
-  dds_entity_t rr = dds_create_topic(pp, &example_interfaces_srv_dds__AddTwoInts_Response__desc, "rr/add_two_intsReply", NULL, NULL);
-  CHECK(rq); CHECK(rr);
-  dds_entity_t wr = dds_create_writer(pp, rq, ros_qos(1, 10, "clientid=c.2;"), NULL);
-  dds_entity_t rd = dds_create_reader(pp, rr, ros_qos(1, 10, "clientid=c.2;"), NULL);
-  CHECK(wr); CHECK(rd);
+  dds_entity_t wr = endpoint(REQUEST, "rq/add_two_intsRequest", 1, ros_qos(1, 10, "clientid=c.2;"));
+  dds_entity_t rd = endpoint(REPLY, "rr/add_two_intsReply", 0, ros_qos(1, 10, "clientid=c.2;"));
   dds_instance_handle_t me;
   CHECK(dds_get_instance_handle(wr, &me));
   wait_matched_writer(wr);
@@ -247,19 +228,12 @@ static void client(int a)
   example_interfaces_srv_dds__AddTwoInts_Request_ req = { me, 7, a, 2 };
   CHECK(dds_write(wr, &req));
   for (;;) {
-    void *samples[1] = { NULL };
-    dds_sample_info_t info;
-    int n = dds_take(rd, samples, &info, 1, 1);
-    CHECK(n);
-    if (n == 1 && info.valid_data) {
-      example_interfaces_srv_dds__AddTwoInts_Response_ *resp = samples[0];
-      if (resp->client_id_ == me && resp->sequence_number_ == 7) {
-        printf("sum %lld\n", (long long)resp->sum); fflush(stdout);
-        dds_return_loan(rd, samples, n);
-        return;
-      }
-    }
-    if (n > 0) dds_return_loan(rd, samples, n); else dds_sleepfor(DDS_MSECS(5));
+    void *samples[1];
+    example_interfaces_srv_dds__AddTwoInts_Response_ *resp = take_next(rd, samples);
+    int mine = resp->client_id_ == me && resp->sequence_number_ == 7;
+    if (mine) { printf("sum %lld\n", (long long)resp->sum); fflush(stdout); }
+    dds_return_loan(rd, samples, 1);
+    if (mine) return;
   }
 }
 
