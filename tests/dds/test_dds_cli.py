@@ -19,11 +19,11 @@ from typing import Any
 import anyio
 import anyio.abc
 import pytest
-from dds_helpers import dds_options, loopback_config, session_domain
 
 import aiorobo
 from aiorobo import Context, Node
 from interfaces.std_msgs.msg import String
+from tests.dds.dds_helpers import dds_options, loopback_config, session_domain
 
 pytestmark = pytest.mark.anyio
 #: generous bounds for a loaded machine (each command is a new process discovering the graph)
