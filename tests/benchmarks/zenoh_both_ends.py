@@ -103,16 +103,28 @@ def receive(kind: str, size: str, endpoint: str, count: int, keep_last: bool) ->
     cpu: list[tuple[float, int]] = []  # (CPU s, page faults) at the first sample and the last
     result = {"count": 0, "dropped": 0}
     if kind == "aiorobo":
+        import logging
+
         import anyio
 
         from aiorobo import Context, Node
+
+        class Malformed(logging.Handler):  # samples the subscription dropped as malformed
+            count = 0
+
+            def emit(self, record: logging.LogRecord) -> None:
+                if "malformed" in record.getMessage():
+                    Malformed.count += 1
+
+        logging.getLogger("aiorobo.transport.zenoh").addHandler(Malformed())
+        valid = {"x" * 52, "y" * 52}  # what the sender sends (64 B: the burst and the tail)
 
         async def run() -> None:
             ctx = Context("zenoh", **_context(endpoint))
             async with ctx, Node("sink", context=ctx) as node:
                 sub = node.create_subscription(type(msg), "bench", qos=_qos(keep_last))
                 print("ready", flush=True)
-                n, last, tail_count = 0, [time.perf_counter()], [0]
+                n, last, tail_count, corrupt = 0, [time.perf_counter()], [0], [0]
                 seen = [last[0]]  # any message, tail included (for the watchdog)
 
                 async def watchdog(scope: anyio.CancelScope) -> None:
@@ -128,6 +140,8 @@ def receive(kind: str, size: str, endpoint: str, count: int, keep_last: bool) ->
                         if n == 1:
                             stamps.append(now)
                             cpu.append(_usage())
+                        if size == "small" and got.data not in valid:
+                            corrupt[0] += 1
                         if keep_last and got.data[:1] == "y":  # the tail: not timed
                             tail_count[0] += 1
                         else:
@@ -139,6 +153,7 @@ def receive(kind: str, size: str, endpoint: str, count: int, keep_last: bool) ->
                 cpu.append(_usage())
                 result["count"], result["dropped"] = n, sub.statistics().dropped
                 result["timed"] = n - tail_count[0]
+                result["malformed"], result["corrupt"] = Malformed.count, corrupt[0]
 
         anyio.run(run)
     else:
@@ -415,6 +430,9 @@ def pair(
         "received": got["count"],
         "dropped": got["dropped"],
         "sent": sent["sent"],
+        # aiorobo: samples its subscription dropped as malformed (logged), and messages
+        # delivered with other contents than were sent (64 B)
+        "bad": got.get("malformed", 0) + got.get("corrupt", 0),
     }
 
 
@@ -469,19 +487,20 @@ def run(runs: int, small_n: int, large_n: int) -> None:
         ("large", large_n, ("raw", "aiorobo")),
     ):
         rates: dict[str, list[float]] = {k: [] for k in kinds}
-        lost = 0
+        lost = bad = 0
         for _ in range(runs):
             for kind in kinds:
                 result = pair(kind, size, count)
                 rates[kind].append(result["rate"])
                 if kind == "aiorobo":
                     lost += int(result["sent"] - result["received"])
+                    bad += int(result["bad"])
         med = {k: statistics.median(v) for k, v in rates.items()}
         label = "64 B" if size == "small" else "1 MB"
         print(
             f"{label:>5} KEEP_ALL(1000) msgs/s: "
             + "  ".join(f"{k} {_spread(v)}" for k, v in rates.items())
-            + f"  ({lost} of {runs * count} lost)"
+            + f"  ({lost} of {runs * count} lost, {bad} malformed)"
         )
         line = f"       -> aiorobo {med['aiorobo'] / med['raw']:.2f}x raw"
         if "hand" in med:
@@ -489,11 +508,13 @@ def run(runs: int, small_n: int, large_n: int) -> None:
         print(line)
     delivered: dict[str, list[float]] = {"hand": [], "aiorobo": []}
     exact = []
+    bad = 0
     for _ in range(runs):
         delivered["hand"].append(pair("hand", "small", small_n)["rate"])
         result = pair("aiorobo", "small", small_n, keep_last=True)
         delivered["aiorobo"].append(result["rate"])
         exact.append((result["sent"], result["received"], result["dropped"]))
+        bad += int(result["bad"])
     ratio = statistics.median(delivered["aiorobo"]) / statistics.median(delivered["hand"])
     accounts = ", ".join(
         f"{int(s)} = {int(r)} + {int(d)}{'' if s == r + d else ' (MISMATCH)'}" for s, r, d in exact
@@ -501,7 +522,7 @@ def run(runs: int, small_n: int, large_n: int) -> None:
     print(
         f" 64 B KEEP_LAST(1000) delivered msgs/s: hand {_spread(delivered['hand'])}  aiorobo "
         f"{_spread(delivered['aiorobo'])} -> {ratio:.2f}x hand-written; sent = received + "
-        f"dropped: {accounts}"
+        f"dropped: {accounts}; {bad} malformed"
     )
     cpu: dict[str, list[float]] = {"hand-drop": [], "aiorobo": []}
     for _ in range(runs):
