@@ -45,9 +45,8 @@ def _in(name: str, prefixes: tuple[str, ...]) -> bool:
     return any(name == p or name.startswith(p + ".") for p in prefixes)
 
 
-def test_no_import_cycle_outside_the_transports(modules: dict[str, structure.Module]) -> None:
-    cycles = structure.cycles(modules)
-    assert [c for c in cycles if not all(m.startswith("aiorobo.transport.") for m in c)] == []
+def test_no_import_cycle(modules: dict[str, structure.Module]) -> None:
+    assert structure.cycles(modules) == []
 
 
 def test_the_runtime_touches_no_private_name_of_another_module(
@@ -57,7 +56,6 @@ def test_the_runtime_touches_no_private_name_of_another_module(
         access
         for access in structure.private_accesses(modules)
         if _in(access.split(":")[0], RUNTIME)
-        and not _in(access.split(":")[0], ("aiorobo.tools.reliability",))
         and access.rsplit(" ", 1)[-1].lstrip(".") not in HOT_PATH_NAMES
         and not access.endswith("import _SealedPrivate")
         and not access.endswith("._aiorobo_flags_bare")  # the CLI's own marker on typer's class
@@ -66,8 +64,7 @@ def test_the_runtime_touches_no_private_name_of_another_module(
 
 
 def test_cli_and_tools_import_no_private_module(modules: dict[str, structure.Module]) -> None:
-    found = structure.private_module_imports(modules, ("aiorobo.cli", "aiorobo.tools"))
-    assert [f for f in found if not f.startswith("aiorobo.tools.reliability")] == []
+    assert structure.private_module_imports(modules, ("aiorobo.cli", "aiorobo.tools")) == []
 
 
 def test_the_counter_sees_a_cycle_and_a_private_access(tmp_path: Path) -> None:

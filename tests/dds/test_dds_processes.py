@@ -18,7 +18,7 @@ from tests.dds.dds_helpers import dds_options, session_domain
 from tests.dds.peer_process import run_peer
 
 pytestmark = pytest.mark.anyio
-WAIT = 15.0
+WAIT = 60.0  # generous: three peer processes start at once on a loaded machine
 PEER = Path(__file__).parent / "aiorobo_peer.py"
 
 

@@ -16,9 +16,7 @@ from typing import Any
 
 import anyio
 
-from aiorobo._context import Context
-from aiorobo._errors import AioroboError
-from aiorobo._node import Node
+from aiorobo import AioroboError, Context, Node
 from aiorobo.qos import History, QoS, Reliability
 from aiorobo.tools.reliability._metrics import settled_rss, task_count
 

@@ -18,12 +18,10 @@ from typing import Any
 
 import anyio
 
-from aiorobo._context import Context
-from aiorobo._errors import AioroboError, ServiceUnavailable
-from aiorobo._node import Node
+from aiorobo import AioroboError, Context, Node, ServiceUnavailable
 from aiorobo.qos import History, QoS
 from aiorobo.tools.reliability.soak import (
-    _clean_env,
+    clean_env,
     free_port,
     start_router,
     stop_process,
@@ -51,7 +49,7 @@ def start_peer(role: str, endpoint: str) -> subprocess.Popen[str]:
         [sys.executable, "-m", "aiorobo.tools.reliability", "peer", role, endpoint],
         stdout=subprocess.PIPE,
         text=True,
-        env=_clean_env(),
+        env=clean_env(),
     )
     assert proc.stdout is not None
     if not proc.stdout.readline().startswith("ready"):

@@ -16,7 +16,7 @@ import tracemalloc
 from pathlib import Path
 from typing import Any
 
-from aiorobo._errors import AioroboError
+from aiorobo import AioroboError
 
 __all__ = ["FuzzResult", "fuzz_cdr", "fuzz_msg_parser"]
 
@@ -98,7 +98,7 @@ def _loop(target: str, samples: list[tuple[Any, Any]], n: int, seed: int, run: A
 def _cdr_samples() -> list[tuple[Any, Any]]:
     import numpy as np
 
-    from aiorobo._registry import get_interface
+    from aiorobo import get_interface
     from aiorobo.codec import serialize
 
     samples = []

@@ -13,8 +13,7 @@ from typing import Any
 
 import anyio
 
-from aiorobo._context import Context
-from aiorobo._node import Node
+from aiorobo import Context, Node
 from aiorobo.qos import History, QoS
 from aiorobo.tools.reliability._metrics import rss_bytes
 

@@ -62,7 +62,8 @@ def zenoh_options(endpoint: str) -> dict[str, Any]:
     }
 
 
-def _clean_env() -> dict[str, str]:
+def clean_env() -> dict[str, str]:
+    """The environment for a child process, without Zenoh configuration overrides."""
     env = dict(os.environ)
     for key in ("ZENOH_CONFIG_OVERRIDE", "ZENOH_ROUTER_CONFIG_URI", "ZENOH_SESSION_CONFIG_URI"):
         env.pop(key, None)
@@ -82,7 +83,7 @@ def start_router(port: int, *extra: str) -> subprocess.Popen[str]:
         ],
         stdout=subprocess.PIPE,
         text=True,
-        env=_clean_env(),
+        env=clean_env(),
     )
     assert proc.stdout is not None
     line = proc.stdout.readline()
@@ -119,8 +120,7 @@ async def measure_capacity(
 ) -> float:
     """Messages per second one publisher gets through to one subscriber of the same process:
     RELIABLE KEEP_LAST 1000 (the delivery path), or RELIABLE KEEP_ALL with ``keep_all``."""
-    from aiorobo._context import Context
-    from aiorobo._node import Node
+    from aiorobo import Context, Node
     from aiorobo.qos import History, QoS
     from interfaces.std_msgs.msg import String
 
@@ -329,7 +329,7 @@ def _soak_zenoh(plan: SoakPlan, duration: float, drain: float, processes: int) -
                 stdin=subprocess.PIPE,
                 stdout=subprocess.PIPE,
                 text=True,
-                env=_clean_env(),
+                env=clean_env(),
             )
             for k in range(processes)
         ]

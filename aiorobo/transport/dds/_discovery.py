@@ -41,7 +41,7 @@ from aiorobo.transport.dds._qos import from_dds_qos
 from aiorobo.transport.dds._types import topic_type
 
 if TYPE_CHECKING:
-    from aiorobo.transport.dds._transport import DdsTransport
+    from aiorobo.transport.dds._host import DdsHost
 
 __all__ = ["Discovery", "RemoteEndpoint"]
 
@@ -76,7 +76,7 @@ def _kind(role: str, writer: bool) -> EndpointKind | None:
 class Discovery:
     """Keeps the transport's graph current from DDS; publishes this participant's nodes."""
 
-    def __init__(self, transport: DdsTransport) -> None:
+    def __init__(self, transport: DdsHost) -> None:
         self.transport = transport
         self.own = transport.participant_gid
         self._endpoints: dict[bytes, RemoteEndpoint] = {}

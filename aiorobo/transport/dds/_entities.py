@@ -25,7 +25,7 @@ from aiorobo.transport.dds._loop import on_dds_thread
 from aiorobo.transport.dds._qos import POLICY_IDS
 
 if TYPE_CHECKING:
-    from aiorobo.transport.dds._transport import DdsTransport
+    from aiorobo.transport.dds._host import DdsHost
 
 __all__ = ["MatchState", "delete_entity", "event_listener"]
 
@@ -41,7 +41,7 @@ class MatchState:
 
     def __init__(
         self,
-        transport: DdsTransport,
+        transport: DdsHost,
         info: EndpointInfo,
         on_event: Callable[[EndpointEvent], None],
         on_unmatched_all: Callable[[], None] | None = None,

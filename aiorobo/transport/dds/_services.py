@@ -52,7 +52,7 @@ from aiorobo.transport.dds._names import (
 from aiorobo.transport.dds._qos import to_dds_qos
 
 if TYPE_CHECKING:
-    from aiorobo.transport.dds._transport import DdsTransport
+    from aiorobo.transport.dds._host import DdsHost
 
 __all__ = ["ERROR_TOPIC", "DdsClient", "DdsServer", "ServiceErrorReply"]
 
@@ -83,7 +83,7 @@ ServiceErrorReply: Any = make_idl_struct(
 )
 
 
-def _csid(transport: DdsTransport) -> str:
+def _csid(transport: DdsHost) -> str:
     """A client/service id as rmw writes it: participant prefix, then a counter, dotted hex."""
     raw = transport.participant_gid[:12] + next(_ids).to_bytes(4, "big")
     return ".".join(f"{b:x}" for b in raw)
@@ -103,7 +103,7 @@ class _Pair:
     """The two DDS entities of a server or client, with their own match states."""
 
     def __init__(
-        self, transport: DdsTransport, spec: EndpointSpec, *, server: bool, on_data: Any
+        self, transport: DdsHost, spec: EndpointSpec, *, server: bool, on_data: Any
     ) -> None:
         info = spec.info
         service = spec.msg_type
@@ -186,7 +186,7 @@ class _DdsRequest(IncomingRequest):
 class DdsServer(ServiceLink):
     """A service server: reads requests, writes replies."""
 
-    def __init__(self, transport: DdsTransport, spec: EndpointSpec, handler: RequestHandler):
+    def __init__(self, transport: DdsHost, spec: EndpointSpec, handler: RequestHandler):
         self.transport = transport
         self.handler = handler
         self.name = spec.info.name
@@ -307,7 +307,7 @@ class _Call:
 class DdsClient(ClientLink):
     """A service client: writes requests, takes the replies addressed to it."""
 
-    def __init__(self, transport: DdsTransport, spec: EndpointSpec) -> None:
+    def __init__(self, transport: DdsHost, spec: EndpointSpec) -> None:
         self.transport = transport
         self.name = spec.info.name
         self.response_type = spec.msg_type.Response
@@ -412,7 +412,7 @@ class DdsClient(ClientLink):
 class ErrorChannel:
     """The side topic of error replies: one writer and one reader per participant."""
 
-    def __init__(self, transport: DdsTransport) -> None:
+    def __init__(self, transport: DdsHost) -> None:
         from cyclonedds.topic import Topic
 
         self.transport = transport

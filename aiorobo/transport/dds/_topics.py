@@ -33,7 +33,7 @@ from aiorobo.transport.dds._names import format_user_data, topic_name
 from aiorobo.transport.dds._qos import to_dds_qos
 
 if TYPE_CHECKING:
-    from aiorobo.transport.dds._transport import DdsTransport
+    from aiorobo.transport.dds._host import DdsHost
 
 __all__ = ["DdsPublisher", "DdsSubscription"]
 
@@ -52,7 +52,7 @@ RETRY_MAX = 0.02
 class DdsPublisher(PublisherLink):
     """One topic publisher: a DDS writer on ``rt/<name>``."""
 
-    def __init__(self, transport: DdsTransport, spec: EndpointSpec, msg_type: Any) -> None:
+    def __init__(self, transport: DdsHost, spec: EndpointSpec, msg_type: Any) -> None:
         self.transport = transport
         info = spec.info
         qos = info.qos
@@ -118,7 +118,7 @@ class DdsSubscription(SubscriptionLink):
 
     def __init__(
         self,
-        transport: DdsTransport,
+        transport: DdsHost,
         spec: EndpointSpec,
         msg_type: Any,
         channel: Channel[Sample],

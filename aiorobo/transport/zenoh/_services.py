@@ -32,7 +32,7 @@ from aiorobo.transport.zenoh._attachment import (
 from aiorobo.transport.zenoh._matching import LocalEndpoint
 
 if TYPE_CHECKING:
-    from aiorobo.transport.zenoh._transport import ZenohTransport
+    from aiorobo.transport.zenoh._host import EndpointHost
 
 __all__ = ["ZenohClient", "ZenohServer"]
 
@@ -102,7 +102,7 @@ class ZenohServer(ServiceLink):
     """A service server: a complete queryable on the service key."""
 
     def __init__(
-        self, transport: ZenohTransport, local: LocalEndpoint, key: str, handler: RequestHandler
+        self, transport: EndpointHost, local: LocalEndpoint, key: str, handler: RequestHandler
     ) -> None:
         self.transport = transport
         self.local = local
@@ -195,7 +195,7 @@ class _ClientEndpoint(LocalEndpoint):
 class ZenohClient(ClientLink):
     """A service client: a querier on the service key (target ALL_COMPLETE, no consolidation)."""
 
-    def __init__(self, transport: ZenohTransport, local: LocalEndpoint, key: str) -> None:
+    def __init__(self, transport: EndpointHost, local: LocalEndpoint, key: str) -> None:
         self.transport = transport
         self.local = local
         if isinstance(local, _ClientEndpoint):

@@ -34,7 +34,7 @@ from aiorobo.transport.zenoh._pump import HandlerPump
 from aiorobo.transport.zenoh._sender import PutSender
 
 if TYPE_CHECKING:
-    from aiorobo.transport.zenoh._transport import ZenohTransport
+    from aiorobo.transport.zenoh._host import EndpointHost
 
 __all__ = ["ZenohPublisher", "ZenohSubscription"]
 
@@ -60,7 +60,7 @@ def _recovery() -> zenoh.ext.RecoveryConfig:
     return zenoh.ext.RecoveryConfig(periodic_queries=None, heartbeat=True)
 
 
-def _gap_baseline(transport: ZenohTransport, topic: str) -> tuple[dict[bytes, int], set[bytes]]:
+def _gap_baseline(transport: EndpointHost, topic: str) -> tuple[dict[bytes, int], set[bytes]]:
     """Where a KEEP_LAST subscription starts counting each publisher's sequence gaps.
 
     Every message a publisher sends once the subscription exists is either received or
@@ -81,7 +81,7 @@ def _gap_baseline(transport: ZenohTransport, topic: str) -> tuple[dict[bytes, in
 class ZenohPublisher(PublisherLink):
     """One topic publisher: a Zenoh (advanced) publisher plus its liveliness token."""
 
-    def __init__(self, transport: ZenohTransport, local: LocalEndpoint, key: str) -> None:
+    def __init__(self, transport: EndpointHost, local: LocalEndpoint, key: str) -> None:
         self.transport = transport
         self.local = local
         self.key = key
@@ -186,7 +186,7 @@ class ZenohSubscription(SubscriptionLink):
 
     def __init__(
         self,
-        transport: ZenohTransport,
+        transport: EndpointHost,
         local: LocalEndpoint,
         key: str,
         channel: Channel[Sample],
