@@ -3,17 +3,23 @@
 ``await replay(bag, node_or_context, clock=virtual_clock)`` publishes a recorded bag's messages
 at their recorded times on a :class:`~aiorobo.testing.VirtualClock`, and ``/clock`` with the
 bag's time (for nodes with ``use_sim_time``). Between two messages the clock jumps to the next
-recorded time and the tasks woken on the way run (``VirtualClock.advance``), so a 60 s bag goes
-through a pipeline as fast as the pipeline consumes it, and the same bag gives the same outputs
-in the same order on every run.
+recorded time, stopping at every sleeper's wake-up on the way, and the tasks woken run until
+they wait again (on asyncio: until no task is ready to run, bounded; elsewhere: the clock's
+``settle`` scheduler passes), so a 60 s bag goes through a pipeline as fast as the pipeline
+consumes it, and the same bag gives the same outputs in the same order on every run. Messages
+recorded at the same time are published together, after one ``/clock`` message (sent while
+something subscribes to ``/clock``).
 """
 
 from __future__ import annotations
 
+import asyncio
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
+
+import anyio.lowlevel
 
 from aiorobo._context import Context
 from aiorobo.clock import VirtualClock
@@ -25,6 +31,8 @@ if TYPE_CHECKING:
 __all__ = ["ReplaySummary", "replay"]
 
 NS = 1_000_000_000
+#: at most this many scheduler passes for the woken tasks to settle, per step (asyncio)
+MAX_PASSES = 500
 
 
 @dataclass
@@ -65,6 +73,38 @@ async def replay(
     return await _replay(read(bag, topics), target, clock, rate, publish_clock)
 
 
+async def _settle(clock: VirtualClock) -> None:
+    """Let the tasks that are ready run until every one waits again.
+
+    On asyncio the event loop's ready queue says when that is (so a two-stage pipeline costs
+    two or three passes per message, not ``settle``); elsewhere, or on a loop without one, the
+    clock's own ``settle`` passes.
+    """
+    try:
+        ready = getattr(asyncio.get_running_loop(), "_ready", None)
+    except RuntimeError:  # not asyncio
+        ready = None
+    if ready is None:
+        for _ in range(clock.settle):
+            await anyio.lowlevel.checkpoint()
+        return
+    for _ in range(MAX_PASSES):
+        await anyio.lowlevel.checkpoint()
+        if not ready:
+            return
+
+
+async def _move_to(clock: VirtualClock, due: int) -> None:
+    """Move the clock to ``due``, stopping at every sleeper's wake-up on the way."""
+    while True:
+        wake = clock.next_deadline_ns()
+        if wake is None or wake > due:
+            break
+        clock.set_ns(wake)
+        await _settle(clock)
+    clock.set_ns(due)
+
+
 async def _replay(
     messages: Iterable[tuple[str, Any, int]],
     node: Node,
@@ -81,23 +121,29 @@ async def _replay(
     if publish_clock:
         clock_pub = node.create_publisher(ClockMessage, "/clock", QoS.clock())
     start_virtual = 0
+    instant: int | None = None
     for topic, msg, log_time in messages:
         if not summary.published:
             summary.start_ns = log_time
             if clock.now_ns() < log_time:
                 clock.set_ns(log_time)
             start_virtual = clock.now_ns()
-        due = start_virtual + round((log_time - summary.start_ns) / rate)
-        if due > clock.now_ns():
-            await clock.advance((due - clock.now_ns()) / NS)
-        if clock_pub is not None:
-            sec, nanosec = divmod(log_time, NS)
-            await clock_pub.publish(ClockMessage(clock=Time(sec=sec, nanosec=nanosec)))
+        if log_time != instant:
+            if instant is not None:
+                await _settle(clock)  # the messages of the previous instant go through
+            instant = log_time
+            due = start_virtual + round((log_time - summary.start_ns) / rate)
+            if due > clock.now_ns():
+                await _move_to(clock, due)
+            if clock_pub is not None and clock_pub.subscription_count:  # sim-time listeners
+                sec, nanosec = divmod(log_time, NS)
+                await clock_pub.publish(ClockMessage(clock=Time(sec=sec, nanosec=nanosec)))
         pub = publishers.get(topic)
         if pub is None:
             pub = publishers[topic] = node.create_publisher(type(msg), topic, QoS(depth=1000))
         await pub.publish(msg)
         summary.published[topic] = summary.published.get(topic, 0) + 1
         summary.end_ns = log_time
-    await clock.advance(0)  # let the last messages through
+    await _settle(clock)  # let the last messages through
+    await clock.advance(0)
     return summary
