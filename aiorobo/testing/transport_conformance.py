@@ -41,21 +41,25 @@ from typing import Generic, TypeVar
 import anyio
 
 from aiorobo import (
+    Context,
     Durability,
     History,
+    IncompatibleQoS,
+    Matched,
+    Message,
     Node,
+    Publisher,
     QoS,
     Reliability,
     ServiceError,
     ServiceUnavailable,
+    Subscription,
+    WouldBlock,
     serialize,
 )
-from aiorobo._context import Context
-from aiorobo._message import Message
 from aiorobo.graph import GraphEventKind
 from aiorobo.testing._waiting import wait_until
 from aiorobo.testing.zenoh_router import zenoh_options
-from aiorobo.transport._base import IncompatibleQoS, Matched
 from interfaces.action_tutorials_interfaces.action import Fibonacci, Fibonacci_Goal
 from interfaces.example_interfaces.srv import AddTwoInts, AddTwoInts_Request, AddTwoInts_Response
 from interfaces.std_msgs.msg import String
@@ -69,7 +73,9 @@ __all__ = [
     "check_action_goal_with_feedback_and_result",
     "check_graph_sees_remote_nodes_endpoints_and_their_departure",
     "check_incompatible_qos_is_reported_and_nothing_is_delivered",
+    "check_keep_all_delivers_what_a_closing_publisher_accepted",
     "check_keep_all_loses_nothing_under_backpressure",
+    "check_keep_last_counts_every_message_it_loses",
     "check_keep_last_keeps_the_newest_and_counts_drops",
     "check_matched_events_follow_a_subscription_closing",
     "check_messages_arrive_in_order_with_info",
@@ -78,7 +84,9 @@ __all__ = [
     "check_service_call_and_handler_error",
     "check_transient_local_reaches_a_late_subscriber",
     "check_transport",
+    "matched_topic",
     "memory_pair",
+    "two_nodes",
     "zenoh_pair",
 ]
 
@@ -142,20 +150,35 @@ def zenoh_pair(endpoint: str) -> ContextPair:
     return open_pair
 
 
+@contextlib.asynccontextmanager
+async def two_nodes(
+    pair: ContextPair, first: str = "talker", second: str = "listener"
+) -> AsyncIterator[tuple[Node, Node]]:
+    """Two running nodes, ``first`` on the pair's first context and ``second`` on its other
+    one, so that what passes between them crosses the transport."""
+    async with pair() as (a, b), Node(first, context=a) as one, Node(second, context=b) as other:
+        yield one, other
+
+
+async def matched_topic(
+    talker: Node, listener: Node, topic: str, pub_qos: QoS | int = 10, sub_qos: QoS | int = 10
+) -> tuple[Publisher[String], Subscription[String]]:
+    """A String publisher on ``talker`` and a subscription on ``listener``, once each sees
+    the other (within :data:`WAIT` seconds)."""
+    pub = talker.create_publisher(String, topic, qos=pub_qos)
+    sub = listener.create_subscription(String, topic, qos=sub_qos)
+    assert await pub.wait_for_subscribers(1, timeout=WAIT), f"no subscriber matched on {topic}"
+    assert await sub.wait_for_publishers(1, timeout=WAIT), f"no publisher matched on {topic}"
+    return pub, sub
+
+
 # -- topics, QoS and raw subscriptions ---------------------------------------------------------
 
 
 async def check_messages_arrive_in_order_with_info(pair: ContextPair) -> None:
     """Messages arrive in order with info."""
-    async with (
-        pair() as (a, b),
-        Node("talker", context=a) as talker,
-        Node("listener", context=b) as listener,
-    ):
-        pub = talker.create_publisher(String, "chatter", qos=10)
-        sub = listener.create_subscription(String, "chatter", qos=10)
-        assert await pub.wait_for_subscribers(1, timeout=WAIT)
-        assert await sub.wait_for_publishers(1, timeout=WAIT)
+    async with two_nodes(pair) as (talker, listener):
+        pub, sub = await matched_topic(talker, listener, "chatter")
         for n in range(5):
             await pub.publish(String(data=f"hello {n}"))
         got = []
@@ -173,11 +196,7 @@ async def check_messages_arrive_in_order_with_info(pair: ContextPair) -> None:
 
 async def check_incompatible_qos_is_reported_and_nothing_is_delivered(pair: ContextPair) -> None:
     """Incompatible qos is reported and nothing is delivered."""
-    async with (
-        pair() as (a, b),
-        Node("talker", context=a) as talker,
-        Node("listener", context=b) as listener,
-    ):
+    async with two_nodes(pair) as (talker, listener):
         best_effort = QoS(depth=5, reliability=Reliability.BEST_EFFORT)
         pub = talker.create_publisher(String, "lossy", qos=best_effort)
         sub = listener.create_subscription(String, "lossy", qos=QoS(depth=5))
@@ -192,14 +211,8 @@ async def check_incompatible_qos_is_reported_and_nothing_is_delivered(pair: Cont
 
 async def check_keep_last_keeps_the_newest_and_counts_drops(pair: ContextPair) -> None:
     """Keep last keeps the newest and counts drops."""
-    async with (
-        pair() as (a, b),
-        Node("talker", context=a) as talker,
-        Node("listener", context=b) as listener,
-    ):
-        pub = talker.create_publisher(String, "burst", qos=20)
-        sub = listener.create_subscription(String, "burst", qos=2)
-        assert await pub.wait_for_subscribers(1, timeout=WAIT)
+    async with two_nodes(pair) as (talker, listener):
+        pub, sub = await matched_topic(talker, listener, "burst", pub_qos=20, sub_qos=2)
         for n in range(10):
             await pub.publish(String(data=str(n)))
         await wait_until(
@@ -213,14 +226,8 @@ async def check_keep_last_keeps_the_newest_and_counts_drops(pair: ContextPair) -
 async def check_keep_all_loses_nothing_under_backpressure(pair: ContextPair) -> None:
     """Keep all loses nothing under backpressure."""
     qos = QoS(depth=3, history=History.KEEP_ALL)
-    async with (
-        pair() as (a, b),
-        Node("talker", context=a) as talker,
-        Node("listener", context=b) as listener,
-    ):
-        pub = talker.create_publisher(String, "all", qos=qos)
-        sub = listener.create_subscription(String, "all", qos=qos)
-        assert await pub.wait_for_subscribers(1, timeout=WAIT)
+    async with two_nodes(pair) as (talker, listener):
+        pub, sub = await matched_topic(talker, listener, "all", pub_qos=qos, sub_qos=qos)
         got: list[str] = []
 
         async def read() -> None:
@@ -236,6 +243,66 @@ async def check_keep_all_loses_nothing_under_backpressure(pair: ContextPair) -> 
                 for n in range(30):
                     await pub.publish(String(data=str(n)))
         assert got == [str(n) for n in range(30)]
+        assert sub.statistics().dropped == 0
+
+
+async def check_keep_last_counts_every_message_it_loses(pair: ContextPair) -> None:
+    """KEEP_LAST: every message sent is taken by the reader or counted as dropped."""
+    async with two_nodes(pair) as (talker, listener):
+        pub, sub = await matched_topic(talker, listener, "accounting", pub_qos=10, sub_qos=5)
+        sent = 0
+        for n in range(2000):  # far faster than the reader, which takes nothing meanwhile
+            await pub.publish(String(data=str(n)))
+            sent += 1
+        received = 0
+        with anyio.fail_after(WAIT):
+            while True:  # a marker until one arrives: every earlier loss is known by then
+                sent += 1
+                marker = f"end {sent}"
+                await pub.publish(String(data=marker))
+                await anyio.sleep(0.02)  # (a polling interval, not a wait for anything)
+                seen = []
+                while True:
+                    try:
+                        seen.append(sub.receive_nowait().data)
+                    except WouldBlock:
+                        break
+                received += len(seen)
+                if marker in seen:
+                    break
+        stats = sub.statistics()  # received: reached the queue; taken: handed to the reader
+        assert (stats.taken, stats.queued) == (received, 0)
+        assert stats.dropped > 0
+        assert stats.taken + stats.dropped == sent
+
+
+async def check_keep_all_delivers_what_a_closing_publisher_accepted(pair: ContextPair) -> None:
+    """KEEP_ALL: what a publisher accepted before it closed all arrives, in order."""
+    count, big = 1000, "x" * 20_000  # big: putting one takes longer than publishing one
+    qos = QoS(depth=1000, history=History.KEEP_ALL)
+    async with pair() as (a, b), Node("listener", context=b) as listener:
+        sub = listener.create_subscription(String, "flush", qos=qos)
+        got: list[str] = []
+
+        async def read() -> None:
+            async for msg in sub:  # slower than the publisher: its queue stays full
+                got.append(msg.data.split()[0])
+                if len(got) == count:
+                    return
+                if not len(got) % 100:
+                    await anyio.sleep(0.005)
+
+        with anyio.fail_after(WAIT * 2):
+            async with anyio.create_task_group() as group:
+                group.start_soon(read)
+                async with Node("talker", context=a) as talker:
+                    pub = talker.create_publisher(String, "flush", qos=qos)
+                    assert await pub.wait_for_subscribers(1, timeout=WAIT)
+                    for n in range(count):
+                        await pub.publish(String(data=f"{n} {big}"))
+                    pub.close()  # at once: what it accepted may still be on its way
+                # the talker is closed with messages on their way: the reader gets them all
+        assert got == [str(n) for n in range(count)]
         assert sub.statistics().dropped == 0
 
 
@@ -255,11 +322,7 @@ async def check_transient_local_reaches_a_late_subscriber(pair: ContextPair) -> 
 
 async def check_raw_subscription_gets_the_cdr_bytes(pair: ContextPair) -> None:
     """Raw subscription gets the cdr bytes."""
-    async with (
-        pair() as (a, b),
-        Node("talker", context=a) as talker,
-        Node("recorder", context=b) as recorder,
-    ):
+    async with two_nodes(pair, "talker", "recorder") as (talker, recorder):
         # (subscription first: GenericSubscription cannot take a match during __init__)
         sub = recorder.create_generic_subscription("raw")
         pub = talker.create_publisher(String, "raw", qos=10)
@@ -275,14 +338,8 @@ async def check_raw_subscription_gets_the_cdr_bytes(pair: ContextPair) -> None:
 
 async def check_matched_events_follow_a_subscription_closing(pair: ContextPair) -> None:
     """Matched events follow a subscription closing."""
-    async with (
-        pair() as (a, b),
-        Node("talker", context=a) as talker,
-        Node("listener", context=b) as listener,
-    ):
-        pub = talker.create_publisher(String, "come_and_go", qos=10)
-        sub = listener.create_subscription(String, "come_and_go", qos=10)
-        assert await pub.wait_for_subscribers(1, timeout=WAIT)
+    async with two_nodes(pair) as (talker, listener):
+        pub, sub = await matched_topic(talker, listener, "come_and_go")
         sub.close()
         event = await _first_event(pub.events(), Matched, lambda e: e.change < 0)
         assert event.current_count == 0 and pub.subscription_count == 0
@@ -299,11 +356,7 @@ async def _add(request: AddTwoInts_Request) -> AddTwoInts_Response:
 
 async def check_service_call_and_handler_error(pair: ContextPair) -> None:
     """Service call and handler error."""
-    async with (
-        pair() as (a, b),
-        Node("server", context=a) as server,
-        Node("client", context=b) as caller,
-    ):
+    async with two_nodes(pair, "server", "client") as (server, caller):
         server.create_service(AddTwoInts, "add_two_ints", _add)
         client = caller.create_client(AddTwoInts, "add_two_ints")
         assert await client.wait_for_service(timeout=WAIT)
@@ -374,11 +427,7 @@ async def _fibonacci(goal: Fibonacci_Goal) -> AsyncIterator[Message]:
 
 async def check_action_goal_with_feedback_and_result(pair: ContextPair) -> None:
     """Action goal with feedback and result."""
-    async with (
-        pair() as (a, b),
-        Node("server", context=a) as server,
-        Node("client", context=b) as caller,
-    ):
+    async with two_nodes(pair, "server", "client") as (server, caller):
         server.create_action_server(Fibonacci, "fibonacci", _fibonacci)
         action = caller.create_action_client(Fibonacci, "fibonacci")
         assert await action.wait_for_server(timeout=WAIT)
@@ -432,6 +481,8 @@ CHECKS: tuple[Check, ...] = (
     check_incompatible_qos_is_reported_and_nothing_is_delivered,
     check_keep_last_keeps_the_newest_and_counts_drops,
     check_keep_all_loses_nothing_under_backpressure,
+    check_keep_last_counts_every_message_it_loses,
+    check_keep_all_delivers_what_a_closing_publisher_accepted,
     check_transient_local_reaches_a_late_subscriber,
     check_raw_subscription_gets_the_cdr_bytes,
     check_matched_events_follow_a_subscription_closing,

@@ -43,6 +43,7 @@ async def test_keep_last_publisher_keeps_its_pace(options: dict[str, Any]) -> No
     result = await run_overload(options, keep_all=False, seconds=0.6)
     assert result.problems() == []
     assert result.sent == result.received + result.dropped
-    assert result.dropped > result.received  # the reader took only a small part
-    assert result.slow_reader_rate > 0.5 * result.fast_reader_rate
+    # the reader took only a small part: the publisher did not wait for it (a ratio of the
+    # rates of two runs would fail when load slows one of them)
+    assert result.dropped > result.received
     assert result.max_queued <= DEPTH

@@ -20,13 +20,8 @@ import anyio
 
 from aiorobo import AioroboError, Context, Node, ServiceUnavailable
 from aiorobo.qos import History, QoS
-from aiorobo.tools.reliability.soak import (
-    clean_env,
-    free_port,
-    start_router,
-    stop_process,
-    zenoh_options,
-)
+from aiorobo.testing.processes import free_port, stop_process
+from aiorobo.testing.zenoh_router import router_environment, start_router, zenoh_options
 
 __all__ = ["FAULTS", "FaultOutcome", "run_faults", "run_peer"]
 
@@ -49,7 +44,7 @@ def start_peer(role: str, endpoint: str) -> subprocess.Popen[str]:
         [sys.executable, "-m", "aiorobo.tools.reliability", "peer", role, endpoint],
         stdout=subprocess.PIPE,
         text=True,
-        env=clean_env(),
+        env=router_environment(),
     )
     assert proc.stdout is not None
     if not proc.stdout.readline().startswith("ready"):

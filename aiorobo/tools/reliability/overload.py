@@ -2,8 +2,9 @@
 
 - KEEP_ALL: the subscriber's queue never holds more than its depth, nothing is lost, and the
   publisher is slowed down to the reader's pace (backpressure reaches it).
-- KEEP_LAST: the publisher keeps its own pace (compared with a fast reader in the same run);
-  every message is received or counted as dropped.
+- KEEP_LAST: the publisher keeps its own pace (it outruns the reader; its rate with a fast
+  reader in the same run is printed beside it); every message is received or counted as
+  dropped.
 """
 
 from __future__ import annotations
@@ -50,8 +51,10 @@ class OverloadResult:
         else:
             if self.sent != self.received + self.dropped:
                 found.append(f"sent {self.sent} != received {self.received} + {self.dropped}")
-            if self.slow_reader_rate < 0.5 * self.fast_reader_rate:
-                found.append("the slow reader slowed the KEEP_LAST publisher down")
+            # held back by the reader, the publisher would have sent what the reader took plus
+            # one queue; the rates of the two runs are figures, not a check (load slows both)
+            if self.sent <= self.received + DEPTH:
+                found.append("the slow reader held the KEEP_LAST publisher back")
         return found
 
     def line(self) -> str:
@@ -92,10 +95,11 @@ async def _rate(node: Node, topic: str, qos: QoS, seconds: float, delay: float) 
             sent += 1
         elapsed = anyio.current_time() - start
         read_at_end = received
-        with anyio.move_on_after(10):  # KEEP_ALL: let the reader take everything that is queued
-            while qos.history is History.KEEP_ALL and received < sent:
-                await anyio.sleep(0.01)
-        await anyio.sleep(0.2)
+        # until every message sent is taken by the reader or counted as dropped (bounded: a
+        # loss the subscription cannot see shows in the result as sent != received + dropped)
+        with anyio.move_on_after(10):
+            while received + sub.statistics().dropped < sent:
+                await anyio.sleep(0.01)  # (polling counters: there is no event to wait on)
         tg.cancel_scope.cancel()
     stats = sub.statistics()
     pub.close()

@@ -11,16 +11,15 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
 import subprocess
 import sys
 import time
-from collections.abc import Iterator
-from contextlib import contextmanager
 from typing import Any
 
 import anyio
 
+from aiorobo.testing.processes import free_port, stop_process
+from aiorobo.testing.zenoh_router import router_environment, router_process, zenoh_options
 from aiorobo.tools.reliability._workload import QOS_CLASSES, SoakPlan, run_part
 
 __all__ = [
@@ -41,78 +40,6 @@ RSS_GROWTH_LIMIT = 1 << 20
 #: each hold part of a Zenoh receive buffer, kilobytes however small the sample, and those
 #: buffers reach their high-water mark (kept for reuse) at random moments of a run
 ZENOH_RSS_GROWTH_LIMIT = 3 << 20
-
-
-def free_port() -> int:
-    """A TCP port free on 127.0.0.1 right now."""
-    import socket
-
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return int(sock.getsockname()[1])
-
-
-def zenoh_options(endpoint: str) -> dict[str, Any]:
-    """Context options of a loopback-only Zenoh peer of the router at ``endpoint``."""
-    return {
-        "transport": "zenoh",
-        "connect": [endpoint],
-        "listen": ["tcp/127.0.0.1:0"],
-        "config": {"scouting/multicast/enabled": False},
-    }
-
-
-def clean_env() -> dict[str, str]:
-    """The environment for a child process, without Zenoh configuration overrides."""
-    env = dict(os.environ)
-    for key in ("ZENOH_CONFIG_OVERRIDE", "ZENOH_ROUTER_CONFIG_URI", "ZENOH_SESSION_CONFIG_URI"):
-        env.pop(key, None)
-    return env
-
-
-def start_router(port: int, *extra: str) -> subprocess.Popen[str]:
-    """A loopback router subprocess on ``port``, started and listening."""
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "aiorobo.transport.zenoh.router",
-            "--listen",
-            f"tcp/127.0.0.1:{port}",
-            *extra,
-        ],
-        stdout=subprocess.PIPE,
-        text=True,
-        env=clean_env(),
-    )
-    assert proc.stdout is not None
-    line = proc.stdout.readline()
-    if "listening on" not in line:
-        stop_process(proc)
-        raise RuntimeError(f"the router did not start: {line!r}")
-    return proc
-
-
-def stop_process(proc: subprocess.Popen[str], timeout: float = 5.0) -> None:
-    """Terminate ``proc``, killing it if it does not end within ``timeout`` s."""
-    if proc.poll() is None:
-        proc.terminate()
-        try:
-            proc.wait(timeout)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait(timeout)
-
-
-@contextmanager
-def router_process(port: int | None = None) -> Iterator[str]:
-    """A loopback router for the duration of a block; yields its endpoint."""
-    port = port or free_port()
-    proc = start_router(port)
-    try:
-        yield f"tcp/127.0.0.1:{port}"
-    finally:
-        stop_process(proc)
 
 
 async def measure_capacity(
@@ -274,7 +201,10 @@ def _capped(plan: SoakPlan, capacity: float, keep_all: float, processes: int) ->
         t.rate_hz for t in plan.topic_plans() if t.qos_class == "reliable_keep_all"
     )
     scale = min(1.0, capacity / 2 / offered, keep_all * processes / 2 / keep_all_offered)
-    return plan.scaled(scale) if scale < 1.0 else plan
+    if scale >= 1.0:
+        return plan
+    # a hair under: the scaled rates, summed in floating point, must not exceed the cap
+    return plan.scaled(scale * (1 - 1e-9))
 
 
 async def _capacities(options: dict[str, Any]) -> tuple[float, float]:
@@ -329,7 +259,7 @@ def _soak_zenoh(plan: SoakPlan, duration: float, drain: float, processes: int) -
                 stdin=subprocess.PIPE,
                 stdout=subprocess.PIPE,
                 text=True,
-                env=clean_env(),
+                env=router_environment(),
             )
             for k in range(processes)
         ]
