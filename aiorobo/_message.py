@@ -24,7 +24,7 @@ if TYPE_CHECKING:
 
     from aiorobo.idl._spec import ActionSpec, MessageSpec, ServiceSpec
 
-__all__ = ["Action", "Message", "SealedList", "Service"]
+__all__ = ["Action", "Message", "SealedList", "Service", "sealed_factory"]
 
 _SEALED_HINT = "use msg.model_copy() or build a new message to get a mutable one"
 _object_setattr = object.__setattr__
@@ -324,6 +324,18 @@ class Message(BaseModel):
     def _repr_pretty_(self, printer: Any, cycle: bool) -> None:
         """IPython/Jupyter display: the compact repr."""
         printer.text(f"{type(self).__name__}(...)" if cycle else repr(self))
+
+
+def sealed_factory(cls: type[Message]) -> Callable[[dict[str, Any]], Any]:
+    """The cached constructor of sealed ``cls`` instances from trusted field values.
+
+    It takes a dict holding every field of ``cls`` with values of the right types (nested
+    messages already built by their own sealed factory) and returns a sealed message without
+    validating them: what the decoders use, offered to hot paths that compute their fields
+    from already validated data. The dict becomes the message's storage (do not reuse it).
+    Anything built from untrusted input goes through the validating constructor instead.
+    """
+    return cls._sealed_factory()
 
 
 class Service:

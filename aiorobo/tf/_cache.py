@@ -17,10 +17,11 @@ from __future__ import annotations
 import bisect
 import enum
 import math
+from typing import Any
 
 from aiorobo.tf._math import Pose7, compose
 
-__all__ = ["Insert", "Sample", "StaticCache", "TimeCache", "format_time"]
+__all__ = ["Insert", "Sample", "Segment", "StaticCache", "TimeCache", "format_time", "segment"]
 
 #: ``(parent frame, pose of the child in the parent)``
 Sample = tuple[str, Pose7]
@@ -37,17 +38,18 @@ def format_time(ns: int) -> str:
     return f"{sec}.{nsec:09d}"
 
 
-#: SLERP constants of a segment: ``(theta, 1 / sin(theta), sign / sin(theta))``, with the
-#: sign that takes the shortest path; theta 0 means "the same rotation"
-Arc = tuple[float, float, float]
-_NO_ARC: Arc = (0.0, 0.0, 0.0)
+#: The constants of the interpolation between two samples with the same parent: ``(t0,
+#: 1 / (t1 - t0), x0, y0, z0, x1 - x0, y1 - y0, z1 - z0, qx0, qy0, qz0, qw0, qx1, qy1, qz1, qw1,
+#: theta, 1 / sin(theta), sign / sin(theta), parent)``; theta 0 means "the same rotation"
+Segment = tuple[Any, ...]
 
 
-def arc(a: Pose7, b: Pose7) -> Arc:
-    """The SLERP constants from ``a``'s rotation to ``b``'s (tf2's ``Quaternion::slerp``: the
-    half angle between them, normalized by their lengths, the shortest way round)."""
-    _, _, _, x0, y0, z0, w0 = a
-    _, _, _, x1, y1, z1, w1 = b
+def segment(t0: int, t1: int, parent: str, a: Pose7, b: Pose7) -> Segment:
+    """The interpolation constants from sample ``a`` at ``t0`` to ``b`` at ``t1`` (tf2's
+    ``Quaternion::slerp``: the half angle between the rotations, normalized by their lengths,
+    the shortest way round), computed once per segment so that a lookup only evaluates them."""
+    ax, ay, az, x0, y0, z0, w0 = a
+    bx, by, bz, x1, y1, z1, w1 = b
     d = (x0 * x1 + y0 * y1 + z0 * z1 + w0 * w1) / math.sqrt(
         (x0 * x0 + y0 * y0 + z0 * z0 + w0 * w0) * (x1 * x1 + y1 * y1 + z1 * z1 + w1 * w1)
     )
@@ -56,10 +58,33 @@ def arc(a: Pose7, b: Pose7) -> Arc:
         d = -d
         sign = -1.0
     if d >= 1.0:
-        return _NO_ARC
-    theta = _acos(d)
-    s = _sin(theta)
-    return theta, 1.0 / s, sign / s
+        theta = inverse_sin = signed = 0.0
+    else:
+        theta = _acos(d)
+        inverse_sin = 1.0 / _sin(theta)
+        signed = sign * inverse_sin
+    return (
+        t0,
+        1.0 / (t1 - t0),
+        ax,
+        ay,
+        az,
+        bx - ax,
+        by - ay,
+        bz - az,
+        x0,
+        y0,
+        z0,
+        w0,
+        x1,
+        y1,
+        z1,
+        w1,
+        theta,
+        inverse_sin,
+        signed,
+        parent,
+    )
 
 
 class Insert(enum.Enum):
@@ -73,33 +98,44 @@ class Insert(enum.Enum):
 class TimeCache:
     """The time series of one dynamic frame (see the module docstring)."""
 
-    __slots__ = ("_arcs", "_stamps", "_values", "max_ns")
+    __slots__ = ("_segments", "_stamps", "_values", "max_ns")
     static = False
 
     def __init__(self, max_ns: int) -> None:
         self.max_ns = max_ns
         self._stamps: list[int] = []
         self._values: list[Sample] = []
-        #: per sample, the SLERP constants of the segment from the previous sample to it
-        self._arcs: list[Arc] = []
+        #: per sample, the segment from the previous sample to it (None for the first sample
+        #: and where the parent changes: no interpolation across a parent change)
+        self._segments: list[Segment | None] = []
 
     def __len__(self) -> int:
         return len(self._stamps)
+
+    def _segment_to(self, i: int) -> Segment | None:
+        if not i:
+            return None
+        parent, older = self._values[i - 1]
+        newer_parent, newer = self._values[i]
+        if parent != newer_parent:
+            return None
+        return segment(self._stamps[i - 1], self._stamps[i], parent, older, newer)
 
     def insert(self, stamp: int, parent: str, pose: Pose7) -> Insert:
         """Store one sample (tf2's ``insertData`` and ``pruneList``)."""
         stamps = self._stamps
         values = self._values
         if not stamps or stamp > stamps[-1]:
-            self._arcs.append(arc(values[-1][1], pose) if values else _NO_ARC)
             stamps.append(stamp)
             values.append((parent, pose))
+            self._segments.append(self._segment_to(len(stamps) - 1))
             limit = stamp - self.max_ns
             if stamps[0] < limit:
                 k = bisect.bisect_left(stamps, limit)
                 del stamps[:k]
                 del values[:k]
-                del self._arcs[:k]
+                del self._segments[:k]
+                self._segments[0] = None
             return Insert.STORED
         if stamps[-1] > stamp + self.max_ns:
             return Insert.OLD
@@ -108,8 +144,8 @@ class TimeCache:
             return Insert.REPEATED
         stamps.insert(i, stamp)
         values.insert(i, (parent, pose))
-        self._arcs.insert(i, arc(values[i - 1][1], pose) if i else _NO_ARC)
-        self._arcs[i + 1] = arc(pose, values[i + 1][1])
+        self._segments.insert(i, self._segment_to(i))
+        self._segments[i + 1] = self._segment_to(i + 1)
         return Insert.STORED
 
     def get(self, time: int) -> Sample | None:
@@ -119,7 +155,8 @@ class TimeCache:
     def accumulate(self, time: int, inner: Pose7 | None) -> Sample | None:
         """``(parent, pose * inner)`` with the pose at ``time`` (``inner`` None: the pose
         alone), or None when :meth:`get` would return None. The lookup hot path: the
-        interpolation and the composition in one straight-line function."""
+        interpolation (from the segment's precomputed constants) and the composition in one
+        straight-line function."""
         stamps = self._stamps
         if time == 0:
             if not stamps:
@@ -129,33 +166,31 @@ class TimeCache:
         i = _bisect(stamps, time)
         if i == len(stamps):
             return None
-        values = self._values
         if stamps[i] == time:
-            parent, pose = values[i]
+            parent, pose = self._values[i]
             return parent, pose if inner is None else compose(pose, inner)
         if i == 0:
             return None
-        parent, older = values[i - 1]
-        newer_parent, newer = values[i]
-        if parent != newer_parent:
+        constants = self._segments[i]
+        if constants is None:  # the parent changed between the samples: the older one holds
+            parent, older = self._values[i - 1]
             return parent, older if inner is None else compose(older, inner)
-        t0 = stamps[i - 1]
-        r = (time - t0) / (stamps[i] - t0)
-        ax, ay, az, x0, y0, z0, w0 = older
-        bx, by, bz, x1, y1, z1, w1 = newer
-        theta, a, b = self._arcs[i]
+        (t0, k, ax, ay, az, dx, dy, dz, x0, y0, z0, w0, x1, y1, z1, w1, theta, a, b, parent) = (
+            constants
+        )
+        r = (time - t0) * k  # k = 1 / (t1 - t0)
         if theta:
             p = _sin((1.0 - r) * theta) * a
             q = _sin(r * theta) * b
+            qx = p * x0 + q * x1
+            qy = p * y0 + q * y1
+            qz = p * z0 + q * z1
+            qw = p * w0 + q * w1
         else:
-            p, q = 1.0, 0.0
-        ax += (bx - ax) * r
-        ay += (by - ay) * r
-        az += (bz - az) * r
-        qx = p * x0 + q * x1
-        qy = p * y0 + q * y1
-        qz = p * z0 + q * z1
-        qw = p * w0 + q * w1
+            qx, qy, qz, qw = x0, y0, z0, w0
+        ax += dx * r
+        ay += dy * r
+        az += dz * r
         if inner is None:
             return parent, (ax, ay, az, qx, qy, qz, qw)
         bx, by, bz, rx, ry, rz, rw = inner
@@ -220,7 +255,7 @@ class TimeCache:
         """Forget every sample."""
         self._stamps.clear()
         self._values.clear()
-        self._arcs.clear()
+        self._segments.clear()
 
 
 class StaticCache:

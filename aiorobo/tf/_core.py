@@ -123,12 +123,25 @@ class BufferCore:
         child: str,
         parent: str,
         stamp_ns: int,
-        pose: Pose7,
+        pose: Iterable[float],
         authority: str = DEFAULT_AUTHORITY,
         is_static: bool = False,
     ) -> bool:
-        """Store the pose ``(tx, ty, tz, qx, qy, qz, qw)`` of ``child`` in ``parent``."""
-        stored = self._insert(child, parent, stamp_ns, pose, authority, is_static)
+        """Store the pose ``(tx, ty, tz, qx, qy, qz, qw)`` of ``child`` in ``parent``.
+
+        The values are stored as Python floats (ints and numpy scalars are converted), as a
+        message's fields hold them: lookups build their messages from them unvalidated."""
+        if not isinstance(child, str) or not isinstance(parent, str):
+            raise InvalidArgument(f"frame ids are strings, not {child!r} and {parent!r}")
+        if isinstance(stamp_ns, bool) or not isinstance(stamp_ns, int) or stamp_ns < 0:
+            raise InvalidArgument(f"a stamp is integer nanoseconds >= 0, not {stamp_ns!r}")
+        try:
+            values = tuple(map(float, pose))
+        except (TypeError, ValueError) as error:
+            raise InvalidArgument(f"a pose is seven numbers, not {pose!r}") from error
+        if len(values) != 7:
+            raise InvalidArgument(f"a pose is seven numbers (tx ty tz qx qy qz qw), not {pose!r}")
+        stored = self._insert(child, parent, stamp_ns, values, authority, is_static)  # type: ignore[arg-type]
         self._changed()
         return stored
 

@@ -2,25 +2,23 @@
 ``geometry_msgs/TransformStamped`` built fast.
 
 A lookup returns a sealed ``TransformStamped`` (read-only, as every received message in
-aiorobo; ``msg.model_copy()`` gives a mutable one). It is built by packing its CDR bytes and
-decoding them with :func:`aiorobo.deserialize`: about five times cheaper than validating
-six nested pydantic models, and it goes through the public codec only.
+aiorobo; ``msg.model_copy()`` gives a mutable one). It is built by the message layer's sealed
+factories from the buffer's own floats and frame ids, as a decoder builds one: about six
+times cheaper than validating six nested pydantic models, and 1.7x cheaper than packing
+its CDR bytes and decoding them.
 """
 
 from __future__ import annotations
 
-import struct
 from typing import Any
 
-from aiorobo.codec import deserialize as _decode
+from aiorobo._message import sealed_factory
 from aiorobo.tf._errors import InvalidArgument
 from aiorobo.tf._math import Pose7
 
 __all__ = ["pose_of", "stamp_ns", "timeout_seconds", "to_ns", "transform_stamped"]
 
 _NS = 1_000_000_000
-_HEADER = b"\x00\x01\x00\x00"
-_layouts: dict[tuple[str, str], tuple[struct.Struct, bytes]] = {}
 
 
 def to_ns(time: Any) -> int:
@@ -52,7 +50,11 @@ def stamp_ns(header: Any) -> int:
 
 def timeout_seconds(timeout: Any) -> float:
     """A timeout as seconds: a number, or a ``builtin_interfaces/Duration``; None is 0."""
-    if timeout is None:
+    kind = type(timeout)
+    if kind is float or kind is int:  # the usual case, before any attribute probe
+        if timeout >= 0:  # (False for NaN)
+            return float(timeout)
+    elif timeout is None:
         return 0.0
     sec = getattr(timeout, "sec", None)
     if sec is not None:
@@ -64,48 +66,52 @@ def timeout_seconds(timeout: Any) -> float:
     return float(timeout)
 
 
-def _string(text: str, offset: int) -> bytes:
-    data = text.encode()
-    size = len(data) + 1
-    out = struct.pack("<I", size) + data + b"\x00"
-    end = offset + len(out)
-    return out + b"\x00" * (-end % 4)
+class _Factories:
+    """The sealed factories of TransformStamped and its five nested types (built once)."""
+
+    __slots__ = ("header", "quaternion", "stamp", "transform", "transform_stamped", "vector3")
+
+    def __init__(self) -> None:
+        from interfaces.builtin_interfaces.msg import Time
+        from interfaces.geometry_msgs.msg import Quaternion, Transform, TransformStamped, Vector3
+        from interfaces.std_msgs.msg import Header
+
+        self.stamp = sealed_factory(Time)
+        self.header = sealed_factory(Header)
+        self.vector3 = sealed_factory(Vector3)
+        self.quaternion = sealed_factory(Quaternion)
+        self.transform = sealed_factory(Transform)
+        self.transform_stamped = sealed_factory(TransformStamped)
 
 
-def _frames_layout(frame_id: str, child: str) -> tuple[struct.Struct, bytes]:
-    """The packer of a whole TransformStamped for one frame pair, and the CDR bytes of the
-    two frame ids (cached per pair): header, stamp, frame ids, then 7 doubles aligned to 8."""
-    first = _string(frame_id, 8)
-    second = _string(child, 8 + len(first))
-    middle = first + second
-    middle += b"\x00" * (-(8 + len(middle)) % 8)  # doubles align to 8 from the body's start
-    layout = struct.Struct(f"<4siI{len(middle)}s7d"), middle
-    if len(_layouts) > 4096:
-        _layouts.clear()
-    _layouts[frame_id, child] = layout
-    return layout
+_factories: _Factories | None = None
 
 
 def transform_stamped(pose: Pose7, time_ns: int, frame_id: str, child_frame_id: str) -> Any:
-    """A sealed ``geometry_msgs/TransformStamped`` of ``pose`` (child in frame) at a time."""
-    packer, middle = _layouts.get((frame_id, child_frame_id)) or _frames_layout(
-        frame_id, child_frame_id
-    )
+    """A sealed ``geometry_msgs/TransformStamped`` of ``pose`` (child in frame) at a time.
+
+    ``pose`` holds seven floats and the frame ids are strings (the buffer's own, validated
+    on the way in), so the six messages are built by their sealed factories, unvalidated.
+    """
+    global _factories
+    f = _factories or _Factories()
+    _factories = f
+    x, y, z, qx, qy, qz, qw = pose
     sec, nanosec = divmod(time_ns, _NS)
-    cls = _TRANSFORM_STAMPED or _transform_stamped_class()
-    return _decode(packer.pack(_HEADER, sec, nanosec, middle, *pose), cls)
-
-
-def _transform_stamped_class() -> Any:
-    global _TRANSFORM_STAMPED
-    if _TRANSFORM_STAMPED is None:
-        from interfaces.geometry_msgs.msg import TransformStamped
-
-        _TRANSFORM_STAMPED = TransformStamped
-    return _TRANSFORM_STAMPED
-
-
-_TRANSFORM_STAMPED: Any = None
+    return f.transform_stamped(
+        {
+            "header": f.header(
+                {"stamp": f.stamp({"sec": sec, "nanosec": nanosec}), "frame_id": frame_id}
+            ),
+            "child_frame_id": child_frame_id,
+            "transform": f.transform(
+                {
+                    "translation": f.vector3({"x": x, "y": y, "z": z}),
+                    "rotation": f.quaternion({"x": qx, "y": qy, "z": qz, "w": qw}),
+                }
+            ),
+        }
+    )
 
 
 def pose_of(transform: Any) -> Pose7:

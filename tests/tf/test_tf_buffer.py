@@ -6,6 +6,7 @@ from __future__ import annotations
 import logging
 import math
 
+import pydantic
 import pytest
 
 import aiorobo
@@ -293,3 +294,44 @@ def test_lookup_results_are_the_same_message_as_a_constructed_one() -> None:
             assert aiorobo.serialize(fast) == aiorobo.serialize(slow)
     with pytest.raises(aiorobo.SealedMessageError):
         fast.child_frame_id = "other"
+
+
+def test_a_looked_up_transform_is_the_sealed_message_a_validated_one_equals() -> None:
+    buffer = Buffer()
+    buffer.set_pose("laser", "base", 2 * NS + 5, (1, 2, 3, 0, 0, 0, 1))  # ints are stored as floats
+    result = buffer.lookup_transform_core("base", "laser", Time(sec=2, nanosec=5))
+    expected = stamped("base", "laser", 2 * NS + 5, x=1.0)
+    expected.transform.translation.y, expected.transform.translation.z = 2.0, 3.0
+    assert result == expected
+    assert type(result) is TransformStamped and type(result.transform.rotation) is Quaternion
+    assert [type(v) for v in (result.transform.translation.x, result.transform.rotation.w)] == [
+        float,
+        float,
+    ]
+    assert aiorobo.deserialize(aiorobo.serialize(result), TransformStamped) == expected
+    with pytest.raises(aiorobo.SealedMessageError):
+        result.header.frame_id = "elsewhere"
+    copy = result.model_copy()
+    copy.header.frame_id = "elsewhere"  # a mutable copy validates as any message does
+    with pytest.raises(pydantic.ValidationError):
+        copy.transform.translation.x = "far"  # type: ignore[assignment]
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ("laser", "base", NS, (1.0, 0.0, 0.0)),  # six values short
+        ("laser", "base", NS, (1.0, 0.0, 0.0, "x", 0.0, 0.0, 1.0)),
+        ("laser", "base", NS, None),
+        (3, "base", NS, (0.0, 0.0, 0.0, *UNIT)),
+        ("laser", "base", -1, (0.0, 0.0, 0.0, *UNIT)),
+        ("laser", "base", 1.5, (0.0, 0.0, 0.0, *UNIT)),
+    ],
+)
+def test_set_pose_refuses_bad_input_with_a_typed_error(args: tuple) -> None:  # type: ignore[type-arg]
+    buffer = Buffer()
+    buffer.set_pose("base", "odom", NS, (0.0, 0.0, 0.0, *UNIT))
+    with pytest.raises(InvalidArgument):
+        buffer.set_pose(*args)
+    assert buffer.frame_names() == ["base", "odom"]  # nothing else lost
+    assert buffer.lookup_pose("odom", "base", NS)[1] == NS
