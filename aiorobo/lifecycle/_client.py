@@ -37,6 +37,7 @@ __all__ = ["LifecycleClient", "LifecycleEvent", "manage"]
 
 #: How long a failed transition waits for the node's log record that says why.
 REASON_WAIT = 0.5
+_TRANSITION_IDS = frozenset(int(t) for t in Transition)
 _REASON = re.compile(r"^transition (?P<label>\S+) failed: (?P<reason>.*) \(now \S+\)$", re.S)
 
 
@@ -155,13 +156,21 @@ class LifecycleClient:
         """
         from aiorobo._msgs.lifecycle_msgs.msg import Transition as TransitionMsg
 
-        if isinstance(transition, Transition):
-            wanted = TransitionMsg(id=int(transition), label=transition.label)
-            label = transition.label
-        elif isinstance(transition, str):
+        if isinstance(transition, str) and transition.isdigit():
+            transition = int(transition)
+        if isinstance(transition, str):
             wanted, label = TransitionMsg(id=0, label=transition), transition
         else:
-            wanted, label = TransitionMsg(id=int(transition), label=""), str(transition)
+            number = int(transition)
+            label = str(number)
+            known = Transition(number) if number in _TRANSITION_IDS else None
+            # With the label, an rclpy node answers success: false to a transition not valid
+            # now (by id alone, its service raises); the shutdown ids share one label, so
+            # they go by id (as does an id this state machine does not know).
+            sent = "" if known is None or known.label == "shutdown" else known.label
+            if known is not None:
+                label = known.label
+            wanted = TransitionMsg(id=number, label=sent)
         mark = len(self._reasons)
         request = self._change_type.Request(transition=wanted)
         response = await self._change.call(request, timeout=timeout)

@@ -39,6 +39,14 @@ _FROM: dict[Transition, tuple[State, ...]] = {
 }
 
 
+#: During bring-up, the states in which a transition counts as already taken (any other state
+#: that it does not apply to, Finalized for one, stops the bring-up).
+_DONE: dict[Transition, tuple[State, ...]] = {
+    Transition.CONFIGURE: (State.INACTIVE, State.ACTIVE),
+    Transition.ACTIVATE: (State.ACTIVE,),
+}
+
+
 class LifecycleManager:
     """Manages ``nodes`` (fully qualified names, in bring-up order) through ``node``."""
 
@@ -124,10 +132,15 @@ class LifecycleManager:
         label = transition.label
         try:
             state = await client.state(timeout=self.timeout)
-            if state not in _FROM[transition]:
-                return
-            self.node.logger.info("%s %s", label, client.name)
-            key = "shutdown" if label == "shutdown" else transition
+        except (ServiceTimeout, ServiceUnavailable) as error:
+            raise self._stopped(client, label, f"no answer: {error}") from None
+        if state not in _FROM[transition]:
+            if state not in _DONE.get(transition, (state,)):
+                raise self._stopped(client, label, f"the node is {state.label}", state.label)
+            return
+        self.node.logger.info("%s %s", label, client.name)
+        key = "shutdown" if label == "shutdown" else transition
+        try:
             await client.trigger(key, timeout=self.timeout)
         except (ServiceTimeout, ServiceUnavailable) as error:
             raise self._stopped(client, label, f"no answer: {error}") from None

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from aiorobo.lifecycle._fsm import Edge, State, Transition
+from aiorobo.lifecycle._fsm import TRANSITIONS, Edge, State, Transition
 
 __all__ = ["description_msg", "edge_of", "event_msg", "state_msg", "transition_msg"]
 
@@ -48,11 +48,20 @@ def event_msg(edge: Edge, timestamp_ns: int) -> Any:
 
 def edge_of(description: Any) -> Edge | None:
     """The edge a ``TransitionDescription`` or ``TransitionEvent`` names (None if it names
-    ids this state machine does not know)."""
+    ids this state machine does not know).
+
+    rcl_lifecycle (under rclcpp and rclpy) publishes its transition events with only the
+    start and goal states filled: the transition is left ``id 0, label ''`` (and the
+    timestamp 0). For such an event the edge is the one of the graph from that start to
+    that goal (the first, where two outcomes share them: ``shuttingdown -> finalized`` reads
+    as ``transition_success``, ``errorprocessing -> finalized`` as ``transition_failure``).
+    """
     try:
         transition = Transition(description.transition.id)
         start = State(description.start_state.id)
         goal = State(description.goal_state.id)
     except ValueError:
         return None
+    if transition is Transition.CREATE and not description.transition.label:
+        return next((e for e in TRANSITIONS if e.start is start and e.goal is goal), None)
     return Edge(transition, start, goal)
