@@ -21,8 +21,11 @@ __all__ = [
     "FORMATS",
     "GraphPicture",
     "GraphvizMissing",
+    "dot_quote",
     "hidden_name",
+    "mermaid_label",
     "render",
+    "render_dot",
     "snapshot",
     "to_dot",
     "to_mermaid",
@@ -81,8 +84,36 @@ def snapshot(node: Node, *, include_hidden: bool = False) -> GraphPicture:
     return picture
 
 
-def _quote(text: str) -> str:
+def dot_quote(text: str) -> str:
+    """``text`` as a double-quoted DOT string."""
     return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def mermaid_label(text: str) -> str:
+    """``text`` made safe inside a quoted Mermaid label."""
+    return text.replace('"', "#quot;")
+
+
+def render_dot(dot: str, fmt: str, *, what: str, dot_binary: str | None = None) -> bytes:
+    """The DOT text ``dot`` drawn by Graphviz's ``dot`` as ``fmt`` (``svg`` or ``png``).
+
+    ``what`` names the picture in errors (``graph``, ``frames``). GraphvizMissing when the
+    binary is not installed; AioroboError when it fails.
+    """
+    if fmt not in FORMATS or fmt in ("dot", "mermaid"):
+        raise ValueError(f"unknown {what} format {fmt!r}: choose one of {', '.join(FORMATS)}")
+    binary = dot_binary or shutil.which("dot")
+    if binary is None:
+        raise GraphvizMissing(
+            f"--format {fmt} needs Graphviz's `dot` (apt-get install graphviz); "
+            "--format dot and --format mermaid work without it"
+        )
+    result = subprocess.run(
+        [binary, f"-T{fmt}"], input=dot.encode(), capture_output=True, timeout=60
+    )
+    if result.returncode != 0:
+        raise AioroboError(f"dot failed: {result.stderr.decode(errors='replace').strip()}")
+    return result.stdout
 
 
 def to_dot(picture: GraphPicture) -> str:
@@ -93,17 +124,17 @@ def to_dot(picture: GraphPicture) -> str:
         '  node [fontname="Helvetica"];',
     ]
     for name in picture.nodes:
-        lines.append(f"  {_quote('n:' + name)} [label={_quote(name)}, shape=ellipse];")
+        lines.append(f"  {dot_quote('n:' + name)} [label={dot_quote(name)}, shape=ellipse];")
     for topic, types in picture.topics.items():
         label = topic + ("\\n" + ", ".join(types) if types else "")
         lines.append(
-            f"  {_quote('t:' + topic)} [label={_quote(topic)}, shape=box, "
-            f"tooltip={_quote(label.replace(chr(92) + 'n', ' '))}];"
+            f"  {dot_quote('t:' + topic)} [label={dot_quote(topic)}, shape=box, "
+            f"tooltip={dot_quote(label.replace(chr(92) + 'n', ' '))}];"
         )
     for source, target in picture.edges:
         a = ("t:" if source in picture.topics else "n:") + source
         b = ("t:" if target in picture.topics else "n:") + target
-        lines.append(f"  {_quote(a)} -> {_quote(b)};")
+        lines.append(f"  {dot_quote(a)} -> {dot_quote(b)};")
     lines.append("}")
     return "\n".join(lines) + "\n"
 
@@ -117,9 +148,7 @@ def to_mermaid(picture: GraphPicture) -> str:
             ids[key] = f"{key[0]}{len(ids)}"
         return ids[key]
 
-    def label(text: str) -> str:
-        return text.replace('"', "#quot;")
-
+    label = mermaid_label
     lines = ["flowchart LR"]
     for name in picture.nodes:
         lines.append(f'  {ident("n" + name)}(["{label(name)}"])')
@@ -141,17 +170,4 @@ def render(picture: GraphPicture, fmt: str, *, dot_binary: str | None = None) ->
         return to_dot(picture).encode()
     if fmt == "mermaid":
         return to_mermaid(picture).encode()
-    if fmt not in FORMATS:
-        raise ValueError(f"unknown graph format {fmt!r}: choose one of {', '.join(FORMATS)}")
-    binary = dot_binary or shutil.which("dot")
-    if binary is None:
-        raise GraphvizMissing(
-            f"--format {fmt} needs Graphviz's `dot` (apt-get install graphviz); "
-            "--format dot and --format mermaid work without it"
-        )
-    result = subprocess.run(
-        [binary, f"-T{fmt}"], input=to_dot(picture).encode(), capture_output=True, timeout=60
-    )
-    if result.returncode != 0:
-        raise AioroboError(f"dot failed: {result.stderr.decode(errors='replace').strip()}")
-    return result.stdout
+    return render_dot(to_dot(picture), fmt, what="graph", dot_binary=dot_binary)

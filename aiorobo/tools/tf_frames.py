@@ -8,13 +8,10 @@ font, the same Graphviz call for SVG/PNG).
 
 from __future__ import annotations
 
-import shutil
-import subprocess
 from dataclasses import dataclass, field
 
-from aiorobo import AioroboError
 from aiorobo.tf import BufferCore
-from aiorobo.tools.graph_render import FORMATS, GraphvizMissing
+from aiorobo.tools.graph_render import FORMATS, dot_quote, mermaid_label, render_dot
 
 __all__ = ["FORMATS", "FramesPicture", "frames_picture", "render", "to_dot", "to_mermaid"]
 
@@ -50,20 +47,16 @@ def frames_picture(buffer: BufferCore, recorded_at: int = 0) -> FramesPicture:
     return picture
 
 
-def _quote(text: str) -> str:
-    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
-
-
 def to_dot(picture: FramesPicture) -> str:
     """Graphviz DOT: frames as ellipses, parent above child, the link's facts on the edge."""
     lines = ["digraph frames {", '  node [fontname="Helvetica"];', '  edge [fontname="Helvetica"];']
     if not picture.frames:
         lines.append('  "no tf data received" [shape=plaintext];')
     for frame in picture.frames:
-        lines.append(f"  {_quote(frame)} [shape=ellipse];")
+        lines.append(f"  {dot_quote(frame)} [shape=ellipse];")
     for parent, child, label in picture.edges:
         text = "\\n".join(item.replace("\\", "\\\\").replace('"', '\\"') for item in label)
-        lines.append(f'  {_quote(parent)} -> {_quote(child)} [label="{text}"];')
+        lines.append(f'  {dot_quote(parent)} -> {dot_quote(child)} [label="{text}"];')
     if picture.recorded_at:
         lines.append(
             f'  legend [shape=plaintext, label="Recorded at time: '
@@ -77,9 +70,7 @@ def to_mermaid(picture: FramesPicture) -> str:
     """A Mermaid flowchart, top-down (renders in GitHub Markdown)."""
     ids = {frame: f"f{i}" for i, frame in enumerate(picture.frames)}
 
-    def label(text: str) -> str:
-        return text.replace('"', "#quot;")
-
+    label = mermaid_label
     lines = ["flowchart TD"]
     for frame, ident in ids.items():
         lines.append(f'  {ident}(["{label(frame)}"])')
@@ -95,17 +86,4 @@ def render(picture: FramesPicture, fmt: str, *, dot_binary: str | None = None) -
         return to_dot(picture).encode()
     if fmt == "mermaid":
         return to_mermaid(picture).encode()
-    if fmt not in FORMATS:
-        raise ValueError(f"unknown frames format {fmt!r}: choose one of {', '.join(FORMATS)}")
-    binary = dot_binary or shutil.which("dot")
-    if binary is None:
-        raise GraphvizMissing(
-            f"{fmt} output needs Graphviz's `dot` (apt-get install graphviz); dot and mermaid "
-            "output work without it"
-        )
-    result = subprocess.run(
-        [binary, f"-T{fmt}"], input=to_dot(picture).encode(), capture_output=True, timeout=60
-    )
-    if result.returncode != 0:
-        raise AioroboError(f"dot failed: {result.stderr.decode(errors='replace').strip()}")
-    return result.stdout
+    return render_dot(to_dot(picture), fmt, what="frames", dot_binary=dot_binary)
