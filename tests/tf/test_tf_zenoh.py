@@ -229,3 +229,75 @@ def test_cli_bad_input_is_one_clear_line(statics: str) -> None:
         result = results[args]
         assert result.returncode in (1, 2), (args, result.stderr)
         assert text in result.stderr and "Traceback" not in result.stderr, (args, result.stderr)
+
+
+async def test_tf_and_tf_static_are_on_the_wire_as_tf2_ros_puts_them(statics: str) -> None:
+    """rmw_zenoh's keys and liveliness tokens, with tf2_ros's QoS: /tf publishers and
+    listeners depth 100; /tf_static publishers transient local depth 1, listeners transient
+    local depth 100 (read with a raw Zenoh session, not through aiorobo)."""
+    import zenoh
+
+    from aiorobo.testing import wait_until
+    from aiorobo.transport.zenoh._config import session_config
+    from interfaces.tf2_msgs.msg import TFMessage
+
+    tf_type = f"tf2_msgs::msg::dds_::TFMessage_/{aiorobo.type_hash(TFMessage)}"
+    samples: list[bytes] = []
+    tokens: list[str] = []
+    arrived = threading.Event()
+
+    def on_sample(sample: zenoh.Sample) -> None:
+        samples.append(bytes(sample.payload.to_bytes()))
+        arrived.set()
+
+    def on_token(sample: zenoh.Sample) -> None:
+        if sample.kind == zenoh.SampleKind.PUT:
+            tokens.append(str(sample.key_expr))
+
+    def qos_of(kind: str, node_name: str, topic: str) -> list[str]:
+        return [
+            token.rsplit("/", 1)[1]
+            for token in list(tokens)
+            if f"/{kind}/%/%/{node_name}/%{topic}/{tf_type}/" in token
+        ]
+
+    def statics_published() -> list[str]:
+        return [t for t in list(tokens) if "/MP/" in t and f"/%tf_static/{tf_type}/" in t]
+
+    session = zenoh.open(session_config(connect=[statics]))
+    try:
+        raw = session.declare_subscriber(f"{DOMAIN}/tf/{tf_type}", on_sample)
+        watch = session.liveliness().declare_subscriber(
+            f"@ros2_lv/{DOMAIN}/**", on_token, history=True
+        )
+        async with (
+            zenoh_context(statics) as ctx,
+            Node("wire", context=ctx) as node,
+        ):
+            TransformListener(node, Buffer())
+            broadcaster = TransformBroadcaster(node)
+            await broadcaster.publisher.wait_for_subscribers(1, timeout=30)
+            sent = TFMessage(transforms=[tf_stamped(5, 6, 1.5)])
+            with anyio.fail_after(30):
+                while not arrived.is_set():  # until the router routes to the raw subscriber
+                    await broadcaster.send_transform(sent.transforms[0])
+                    await anyio.to_thread.run_sync(arrived.wait, 0.2)
+            await wait_until(
+                lambda: (
+                    len(qos_of("M", "wire", "tf")) == 0  # (no such kind: a sanity check)
+                    and qos_of("MS", "wire", "tf_static")
+                    and qos_of("MP", "wire", "tf")
+                    and len(statics_published()) == 3
+                ),
+                what="the tokens of the wire node and of the three static publishers",
+            )
+        watch.undeclare()
+        raw.undeclare()
+    finally:
+        session.close()
+    assert aiorobo.deserialize(samples[0], TFMessage) == sent
+    assert qos_of("MP", "wire", "tf") == ["::,100:,:,:,,"]
+    assert qos_of("MS", "wire", "tf") == ["::,100:,:,:,,"]
+    assert qos_of("MS", "wire", "tf_static") == [":1:,100:,:,:,,"]
+    assert len(statics_published()) == 3  # the three static_transform_publisher processes
+    assert all(token.endswith("/:1:,1:,:,:,,") for token in statics_published())
