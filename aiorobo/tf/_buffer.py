@@ -26,7 +26,7 @@ from aiorobo.tf._errors import (
 )
 from aiorobo.tf._geometry import do_transform, frame_and_stamp, transform_points
 from aiorobo.tf._math import Pose7, compose
-from aiorobo.tf._messages import timeout_seconds, to_ns, transform_stamped
+from aiorobo.tf._messages import timeout_seconds, to_ns, trusted_transform_stamped
 
 __all__ = ["Buffer"]
 
@@ -151,12 +151,12 @@ class Buffer(BufferCore):
                 f"from [{source_frame}] to [{target_frame}]",
                 first=error,
             )
-        return transform_stamped(pose, stamp, target_frame, source_frame)
+        return trusted_transform_stamped(pose, stamp, target_frame, source_frame)
 
     def lookup_transform_core(self, target_frame: str, source_frame: str, time: Any = None) -> Any:
         """:meth:`lookup_transform` without waiting (tf2_ros's name): raises at once."""
         pose, stamp = self.lookup_pose(target_frame, source_frame, to_ns(time))
-        return transform_stamped(pose, stamp, target_frame, source_frame)
+        return trusted_transform_stamped(pose, stamp, target_frame, source_frame)
 
     def _full(
         self, target: str, target_ns: int, source: str, source_ns: int, fixed: str
@@ -190,7 +190,7 @@ class Buffer(BufferCore):
             timeout_seconds(timeout),
             f"from [{source_frame}] to [{target_frame}] through [{fixed_frame}]",
         )
-        return transform_stamped(pose, stamp, target_frame, source_frame)
+        return trusted_transform_stamped(pose, stamp, target_frame, source_frame)
 
     def can_transform(
         self,
@@ -307,5 +307,5 @@ class Buffer(BufferCore):
                 current = None
             if current is not None and current != last:
                 last = current
-                yield transform_stamped(current[0], current[1], target, source)
+                yield trusted_transform_stamped(current[0], current[1], target, source)
             await self._next_change()

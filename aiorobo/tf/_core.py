@@ -347,7 +347,9 @@ class BufferCore:
     def lookup_pose(self, target: str, source: str, time_ns: int = 0) -> tuple[Pose7, int]:
         """The pose of ``source`` in ``target`` at ``time_ns`` (0: the latest common time) and
         the time it is for; raises tf2's errors. The hot path: plain tuples."""
-        if target == source:
+        if target == source:  # tf2 answers the identity first, even for an unknown frame
+            if type(target) is not str:
+                self.validate_frame_id("lookupTransform argument target_frame", target)
             if time_ns == 0:
                 cache = self._frames.get(target)
                 time_ns = cache.latest_stamp() if cache is not None and len(cache) else 0
@@ -363,6 +365,8 @@ class BufferCore:
     def validate_frame_id(self, argument: str, frame: str) -> None:
         """tf2's ``validateFrameId``: InvalidArgument for an empty id or a leading '/',
         LookupError for an unknown frame (``argument`` names the caller's argument)."""
+        if not isinstance(frame, str):
+            raise InvalidArgument(f"{argument}: a frame id is a string, not {frame!r}")
         if not frame:
             raise InvalidArgument(
                 f'Invalid argument "{frame}" passed to {argument} - in tf2 frame_ids cannot be '

@@ -10,13 +10,21 @@ its CDR bytes and decoding them.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from typing import Any
 
 from aiorobo._message import sealed_factory
 from aiorobo.tf._errors import InvalidArgument
 from aiorobo.tf._math import Pose7
 
-__all__ = ["pose_of", "stamp_ns", "timeout_seconds", "to_ns", "transform_stamped"]
+__all__ = [
+    "pose_of",
+    "stamp_ns",
+    "timeout_seconds",
+    "to_ns",
+    "transform_stamped",
+    "trusted_transform_stamped",
+]
 
 _NS = 1_000_000_000
 
@@ -87,12 +95,30 @@ class _Factories:
 _factories: _Factories | None = None
 
 
-def transform_stamped(pose: Pose7, time_ns: int, frame_id: str, child_frame_id: str) -> Any:
-    """A sealed ``geometry_msgs/TransformStamped`` of ``pose`` (child in frame) at a time.
+def transform_stamped(
+    pose: Iterable[float], time_ns: int, frame_id: str, child_frame_id: str
+) -> Any:
+    """A sealed ``geometry_msgs/TransformStamped`` of ``pose`` (child in frame) at a time
+    (integer nanoseconds); InvalidArgument for anything else than seven numbers, two strings
+    and a time >= 0."""
+    if not isinstance(frame_id, str) or not isinstance(child_frame_id, str):
+        raise InvalidArgument(f"frame ids are strings, not {frame_id!r} and {child_frame_id!r}")
+    if isinstance(time_ns, bool) or not isinstance(time_ns, int) or time_ns < 0:
+        raise InvalidArgument(f"a time is integer nanoseconds >= 0, not {time_ns!r}")
+    try:
+        values = tuple(map(float, pose))
+    except (TypeError, ValueError) as error:
+        raise InvalidArgument(f"a pose is seven numbers, not {pose!r}") from error
+    if len(values) != 7:
+        raise InvalidArgument(f"a pose is seven numbers (tx ty tz qx qy qz qw), not {pose!r}")
+    return trusted_transform_stamped(values, time_ns, frame_id, child_frame_id)  # type: ignore[arg-type]
 
-    ``pose`` holds seven floats and the frame ids are strings (the buffer's own, validated
-    on the way in), so the six messages are built by their sealed factories, unvalidated.
-    """
+
+def trusted_transform_stamped(pose: Pose7, time_ns: int, frame_id: str, child_frame_id: str) -> Any:
+    """:func:`transform_stamped` for the buffer's own values, unchecked: ``pose`` holds seven
+    floats, the frame ids are strings and the time is integer nanoseconds >= 0 (validated on
+    the way in), so the six messages are built by their sealed factories, as a decoder
+    builds them."""
     global _factories
     f = _factories or _Factories()
     _factories = f

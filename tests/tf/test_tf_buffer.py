@@ -335,3 +335,27 @@ def test_set_pose_refuses_bad_input_with_a_typed_error(args: tuple) -> None:  # 
         buffer.set_pose(*args)
     assert buffer.frame_names() == ["base", "odom"]  # nothing else lost
     assert buffer.lookup_pose("odom", "base", NS)[1] == NS
+
+
+def test_transform_stamped_checks_what_it_is_given() -> None:
+    from aiorobo.tf import transform_stamped
+
+    built = transform_stamped((1, 2, 3, 0, 0, 0, 1), 7, "a", "b")  # ints become floats
+    assert built == stamped("a", "b", 7, x=1.0).model_copy(
+        update={"transform": Transform(translation=Vector3(x=1.0, y=2.0, z=3.0))}
+    )
+    assert type(built.transform.translation.y) is float
+    for bad in (
+        ((1, 2, 3), 7, "a", "b"),
+        ((1, 2, 3, 0, 0, 0, "w"), 7, "a", "b"),
+        ((1, 2, 3, 0, 0, 0, 1), -1, "a", "b"),
+        ((1, 2, 3, 0, 0, 0, 1), 7, 3, "b"),
+    ):
+        with pytest.raises(InvalidArgument):
+            transform_stamped(*bad)  # type: ignore[arg-type]
+    buffer = Buffer()
+    buffer.set_pose("a", "p", NS, (0.0, 0.0, 0.0, *UNIT))
+    with pytest.raises(InvalidArgument):
+        buffer.lookup_transform_core(5, 5)  # type: ignore[arg-type]
+    with pytest.raises(InvalidArgument):
+        buffer.lookup_transform_core("a", 5)  # type: ignore[arg-type]
