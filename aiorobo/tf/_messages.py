@@ -80,7 +80,7 @@ class _Factories:
     __slots__ = ("header", "quaternion", "stamp", "transform", "transform_stamped", "vector3")
 
     def __init__(self) -> None:
-        from interfaces.builtin_interfaces.msg import Time
+        from aiorobo._msgs.builtin_interfaces.msg import Time
         from interfaces.geometry_msgs.msg import Quaternion, Transform, TransformStamped, Vector3
         from interfaces.std_msgs.msg import Header
 
