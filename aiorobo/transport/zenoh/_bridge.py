@@ -19,6 +19,7 @@ from typing import Any, NamedTuple
 import sniffio
 
 from aiorobo._channel import Channel
+from aiorobo.transport.zenoh._polling import yield_core
 
 __all__ = ["LoopCaller", "LoopSchedulers", "SampleInbox", "loop_scheduler"]
 
@@ -123,6 +124,7 @@ class _Waker:
         if self._has_work():
             self._fire()
         elif time.monotonic() < self._poll_until:
+            yield_core()
             self._soon(self._poll)
         else:
             self._due = False

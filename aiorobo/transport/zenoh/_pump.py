@@ -23,6 +23,7 @@ from typing import Any
 import sniffio
 
 from aiorobo.transport.zenoh._bridge import loop_scheduler
+from aiorobo.transport.zenoh._polling import yield_core
 
 __all__ = ["BUDGET", "RETRY", "RETRY_MAX", "HandlerPump"]
 
@@ -150,6 +151,7 @@ class HandlerPump:
         if self._peek():
             self._fire()
         elif time.monotonic() < self._poll_until:
+            yield_core()
             self._soon(self._poll)
         else:
             self._retry = False

@@ -30,6 +30,8 @@ from aiorobo.transport.zenoh._attachment import (
     unpack_attachment,
 )
 from aiorobo.transport.zenoh._matching import LocalEndpoint
+from aiorobo.transport.zenoh._polling import first_reply
+from aiorobo.transport.zenoh._pump import HandlerPump
 
 if TYPE_CHECKING:
     from aiorobo.transport.zenoh._host import EndpointHost
@@ -39,6 +41,11 @@ __all__ = ["ZenohClient", "ZenohServer"]
 _log = logging.getLogger("aiorobo.transport.zenoh")
 #: rcl_action's result requests wait as long as the goal runs
 _UNBOUNDED_S = 10.0**9
+#: busy_poll servers: queries Zenoh holds for the loop (beyond, its receive thread waits)
+QUERY_FIFO = 1024
+#: busy_poll clients: calls of one client that may wait for their reply in a thread at once
+#: (past the polling window; more wait for a thread)
+REPLY_WAITERS = 64
 
 
 def _drop(query: Any) -> None:
@@ -112,11 +119,41 @@ class ZenohServer(ServiceLink):
         self.pending: dict[_ZenohRequest, None] = {}
         self.closed = False
         self._bad_sources: set[str] = set()
-        callback = zenoh.handlers.Callback(self._on_query, indirect=False)
-        self._queryable = transport.session.declare_queryable(key, callback, complete=True)
+        self.pump: HandlerPump | None = None
+        session = transport.session
+        self._queryable: Any
+        if transport.busy_poll > 0.0:
+            # queries wait in a channel that the loop polls (no Python, no GIL on Zenoh's
+            # thread): a busy loop then answers without any thread waking it
+            self._queryable = session.declare_queryable(
+                key, zenoh.handlers.FifoChannel(QUERY_FIFO), complete=True
+            )
+            self.pump = HandlerPump(
+                self._queryable.handler,
+                self._on_query_here,
+                name=f"aiorobo-srv {key}",
+                busy_poll=transport.busy_poll,
+            )
+        else:
+            callback = zenoh.handlers.Callback(self._on_query, indirect=False)
+            self._queryable = session.declare_queryable(key, callback, complete=True)
 
     def _on_query(self, query: zenoh.Query) -> None:
         """On a Zenoh thread: check the attachment, then hand the query to the loop."""
+        checked = self._checked(query)
+        if checked is not None:
+            data, context = checked
+            self.transport.caller.call_soon(lambda: self._deliver(query, data, context))
+
+    def _on_query_here(self, query: zenoh.Query) -> None:
+        """On the loop (a busy_poll server's pump): check the query and deliver it."""
+        checked = self._checked(query)
+        if checked is not None:
+            self._deliver(query, *checked)
+
+    def _checked(self, query: zenoh.Query) -> tuple[bytes, RequestContext] | None:
+        """The request's bytes and context, or None (a malformed query, answered and
+        dropped)."""
         attachment = query.attachment
         payload = query.payload
         try:
@@ -125,13 +162,11 @@ class ZenohServer(ServiceLink):
             )
         except AttachmentError as exc:
             self._drop_bad(query, str(exc))
-            return
+            return None
         if payload is None:
             self._drop_bad(query, "the request has no payload")
-            return
-        data = payload.to_bytes()
-        context = RequestContext(gid, seq, stamp)
-        self.transport.caller.call_soon(lambda: self._deliver(query, data, context))
+            return None
+        return payload.to_bytes(), RequestContext(gid, seq, stamp)
 
     def _drop_bad(self, query: zenoh.Query, why: str) -> None:
         source = str(query.key_expr)
@@ -164,6 +199,8 @@ class ZenohServer(ServiceLink):
         reason = f"the server of {self.local.info.name} went away before answering"
         for request in list(self.pending):
             request.reject(reason)
+        if self.pump is not None:
+            self.pump.close()
         if self.transport.withdraw(self.local):
             self.transport.undeclare(self._queryable)
 
@@ -205,6 +242,8 @@ class ZenohClient(ClientLink):
         self.response_type = local.spec.msg_type.Response
         self.pending: dict[int, _Call] = {}
         self.closed = False
+        self._busy_poll = transport.busy_poll
+        self._waiters: anyio.CapacityLimiter | None = None  # made at the first polled call
         timeout = _UNBOUNDED_S if "/_action/get_result" in self.name else None
         self._querier = transport.session.declare_querier(
             key,
@@ -235,6 +274,8 @@ class ZenohClient(ClientLink):
         serialize, _ = _codec()
         call = _Call()
         self.pending[sequence_number] = call
+        if self._busy_poll > 0.0:
+            return await self._polled_request(call, serialize(payload), sequence_number)
         caller = self.transport.caller
 
         def on_reply(reply: zenoh.Reply) -> None:
@@ -265,6 +306,34 @@ class ZenohClient(ClientLink):
             self.pending.pop(sequence_number, None)
             if not call.done.is_set():
                 _cancel(call.token)
+        if call.error is not None:
+            raise call.error
+        return call.result
+
+    async def _polled_request(self, call: _Call, payload: bytes, sequence_number: int) -> Any:
+        """busy_poll: the reply comes into a channel that this task polls between the loop's
+        other work (for ``busy_poll`` seconds, then it waits for it in a worker thread)."""
+        if self._waiters is None:
+            self._waiters = anyio.CapacityLimiter(REPLY_WAITERS)
+        attachment = pack_attachment(sequence_number, time.time_ns(), self.local.info.gid)
+        try:
+            replies = self._querier.get(
+                zenoh.handlers.FifoChannel(4),
+                payload=payload,
+                attachment=attachment,
+                cancellation_token=call.token,
+            )
+            reply = await first_reply(replies, self._busy_poll, call.done.is_set, self._waiters)
+            if reply is None:
+                call.finish(error=ServiceUnavailable(f"no server of {self.name} answered"))
+            elif reply.ok is not None:
+                self._on_reply(call, reply.ok.payload.to_bytes())
+            else:
+                err = reply.err
+                self._on_error(call, err.payload.to_bytes() if err is not None else b"U")
+        finally:
+            self.pending.pop(sequence_number, None)
+            _cancel(call.token)
         if call.error is not None:
             raise call.error
         return call.result

@@ -1,0 +1,69 @@
+"""Busy polling (``busy_poll``): giving the core away between looks, and polling for a reply.
+
+A busy-polling loop looks for the next sample between its other work instead of sleeping until
+a thread wakes it. On a machine with few cores the sample it waits for needs the peer, the
+router or Zenoh's own threads to run, so between two looks the loop calls :func:`yield_core`
+(measured on 2 cores: a round trip of 3-4 ms with a pure spin, about 0.6 ms with it).
+
+A service reply handed over by a Python callback needs the GIL on Zenoh's thread, which a busy
+loop holds most of the time. A get whose replies go into a channel
+(``zenoh.handlers.FifoChannel``) is filled in Rust without the GIL; :func:`first_reply` looks
+into it for ``busy_poll`` seconds, then waits for it in a worker thread (GIL released), so a
+slow server costs a thread, not a busy core.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable
+from typing import Any
+
+import anyio
+
+import zenoh
+
+__all__ = ["first_reply", "yield_core"]
+
+
+def yield_core() -> None:
+    """Let the other runnable threads and processes of this core run first."""
+    sched_yield = getattr(os, "sched_yield", None)
+    if sched_yield is not None:
+        sched_yield()
+
+
+def _wait(replies: Any) -> Any:
+    try:
+        return replies.recv()
+    except zenoh.ZError:  # the query ended (answered by none, timed out or cancelled)
+        return None
+
+
+async def first_reply(
+    replies: Any,
+    busy_poll: float,
+    given_up: Callable[[], bool],
+    waiters: anyio.CapacityLimiter | None = None,
+) -> Any:
+    """The first reply in ``replies`` (a get's channel handler), or None when the query ended
+    without one or ``given_up()`` became true (the call was failed meanwhile). After
+    ``busy_poll`` seconds it waits in a worker thread, one of ``waiters`` (so that long calls,
+    an action's result, do not take the threads of the default pool)."""
+    try_recv = replies.try_recv
+    deadline = time.monotonic() + busy_poll
+    while True:
+        try:
+            reply = try_recv()
+        except zenoh.ZError:  # the query ended without a reply
+            return None
+        if reply is not None:
+            return reply
+        if given_up():
+            return None
+        if time.monotonic() >= deadline:
+            return await anyio.to_thread.run_sync(
+                _wait, replies, abandon_on_cancel=True, limiter=waiters
+            )
+        yield_core()
+        await anyio.sleep(0)
