@@ -13,6 +13,7 @@ import sys
 import pytest
 
 from aiorobo.transport.zenoh._allocator import OPT_OUT
+from tests.zenoh.zenoh_helpers import zenoh_options
 
 MB = 1 << 20
 BURSTS = 20
@@ -44,6 +45,27 @@ pytestmark = pytest.mark.skipif(
 )
 
 
+SAMPLES = """
+import json, sys, anyio
+from aiorobo import Context, Node
+from aiorobo.transport.zenoh import _allocator
+from interfaces.std_msgs.msg import UInt8MultiArray
+
+async def main(size):
+    options = json.loads(sys.argv[1])
+    async with Context("zenoh", **options) as ctx, Node("n", context=ctx) as node:
+        pub = node.create_publisher(UInt8MultiArray, "blob", qos=10)
+        sub = node.create_subscription(UInt8MultiArray, "blob", qos=10)
+        assert await pub.wait_for_subscribers(1, timeout=20)
+        await pub.publish(UInt8MultiArray(data=bytes(size)))
+        with anyio.fail_after(20):
+            got = await sub.receive()
+        print(json.dumps({"size": len(got.data), "tuned": list(_allocator._done)}))
+
+anyio.run(main, int(sys.argv[2]))
+"""
+
+
 def _probe(**env: str) -> dict[str, object]:
     environ = {k: v for k, v in os.environ.items() if not k.startswith(("MALLOC_", "GLIBC_"))}
     environ.pop(OPT_OUT, None)
@@ -70,3 +92,21 @@ def test_tuned_process_reuses_freed_megabytes_without_page_faults() -> None:
 def test_the_users_choice_is_left_alone(env: dict[str, str]) -> None:
     probe = _probe(**env)
     assert probe["tuned"] is False and probe["again"] is False
+
+
+@pytest.mark.parametrize(("size", "tuned"), [(1000, []), (300_000, [True])])
+def test_the_first_large_sample_tunes_the_process(
+    router: str, size: int, tuned: list[bool]
+) -> None:
+    environ = {k: v for k, v in os.environ.items() if not k.startswith(("MALLOC_", "GLIBC_"))}
+    environ.pop(OPT_OUT, None)
+    options = json.dumps(zenoh_options(router))
+    result = subprocess.run(
+        [sys.executable, "-c", SAMPLES, options, str(size)],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env=environ,
+    )
+    assert result.returncode == 0, result.stderr
+    assert json.loads(result.stdout) == {"size": size, "tuned": tuned}

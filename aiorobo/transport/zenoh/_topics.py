@@ -24,6 +24,7 @@ from aiorobo.codec import deserialize, serialize
 from aiorobo.qos import Durability, History, Reliability
 from aiorobo.transport._base import Origin, PublisherLink, Sample, SubscriptionLink
 from aiorobo.transport._graph import EndpointKind, GraphEvent
+from aiorobo.transport.zenoh._allocator import LARGE_SAMPLE, keep_large_buffers
 from aiorobo.transport.zenoh._attachment import (
     AttachmentError,
     unpack_attachment,
@@ -131,6 +132,8 @@ class ZenohPublisher(PublisherLink):
     def send_nowait(self, sample: Sample) -> None:
         msg, stamp, seq, _origin = sample
         payload = serialize(msg)
+        if len(payload) >= LARGE_SAMPLE:
+            keep_large_buffers()
         attachment = _ATTACHMENT.pack(seq, stamp, 16, self.gid)
         if self._sender is None:
             self.local.sent_seq = seq
@@ -143,6 +146,8 @@ class ZenohPublisher(PublisherLink):
     def try_send(self, sample: Sample) -> bool:
         msg, stamp, seq, _origin = sample
         payload = serialize(msg)
+        if len(payload) >= LARGE_SAMPLE:
+            keep_large_buffers()
         attachment = _ATTACHMENT.pack(seq, stamp, 16, self.gid)
         sender = self._sender
         if sender is None:
@@ -160,6 +165,8 @@ class ZenohPublisher(PublisherLink):
         if pending is None:
             msg, stamp, seq, _origin = sample
             pending = (serialize(msg), _ATTACHMENT.pack(seq, stamp, 16, self.gid))
+            if len(pending[0]) >= LARGE_SAMPLE:
+                keep_large_buffers()
         sender = self._sender
         if sender is None:
             self._put(pending[0], attachment=pending[1])
@@ -285,6 +292,8 @@ class ZenohSubscription(SubscriptionLink):
             return
         attachment = sample.attachment
         payload = sample.payload.to_bytes()
+        if len(payload) >= LARGE_SAMPLE:
+            keep_large_buffers()
         try:
             seq, stamp, length, gid = _ATTACHMENT.unpack(attachment.to_bytes())  # type: ignore[union-attr]
             origin = self._origins[gid]
