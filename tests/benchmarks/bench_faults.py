@@ -82,8 +82,9 @@ def _write_bag(path: Path) -> int:
     return len(records)
 
 
-async def _replay_pipeline(bag: Path) -> tuple[list[tuple[str, int, int]], float]:
-    """(topic, stamp ns, virtual ns) per output of the monitor, and the wall time."""
+async def _replay_pipeline(bag: Path) -> tuple[list[tuple[str, int, int]], float, float]:
+    """(topic, stamp ns, virtual ns) per output of the monitor, the wall time and the CPU time
+    of the replay."""
     from interfaces.builtin_interfaces.msg import Time
     from interfaces.sensor_msgs.msg import Image, Imu, LaserScan
 
@@ -119,24 +120,25 @@ async def _replay_pipeline(bag: Path) -> tuple[list[tuple[str, int, int]], float
                 tg.start_soon(relay, sub, pub)
             for topic, watched_sub in watched:
                 tg.start_soon(watch, topic, watched_sub)
-            start = time.perf_counter()
+            start, cpu = time.perf_counter(), time.process_time()
             await replay(bag, ctx, clock=clock)
-            wall = time.perf_counter() - start
+            wall, cpu = time.perf_counter() - start, time.process_time() - cpu
             tg.cancel_scope.cancel()
-    return outputs, wall
+    return outputs, wall, cpu
 
 
 async def bench_replay() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         bag = Path(tmp) / "sensors"
         count = _write_bag(bag)
-        first, wall_1 = await _replay_pipeline(bag)
-        second, wall_2 = await _replay_pipeline(bag)
+        first, wall_1, cpu_1 = await _replay_pipeline(bag)
+        second, wall_2, cpu_2 = await _replay_pipeline(bag)
     complete = len(first) == count
     print(
         f"replay: {SECONDS} s bag, {count} messages through filter -> monitor on a VirtualClock: "
-        f"{wall_1:.2f} s and {wall_2:.2f} s wall (target <= 2 s for 60 s); "
-        f"outputs complete: {complete}, identical on both runs: {first == second}"
+        f"{wall_1:.2f} s and {wall_2:.2f} s wall, {cpu_1:.2f} s and {cpu_2:.2f} s CPU "
+        f"(target <= 2 s wall for 60 s); outputs complete: {complete}, identical on both runs: "
+        f"{first == second}"
     )
 
 
