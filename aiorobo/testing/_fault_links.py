@@ -174,6 +174,7 @@ class FaultSink:
         self.target = target
         self.plane = link.view.plane
         self.reliable = link.info.qos.reliability is Reliability.RELIABLE
+        self._refused: Sample | None = None
 
     @property
     def closed(self) -> bool:
@@ -183,12 +184,22 @@ class FaultSink:
         """Deliver, drop, delay, duplicate or reorder ``sample``; False only when a KEEP_ALL
         queue is full and the sample was to go in now."""
         if self.plane.idle:
-            return self.target.offer(sample)
+            return self.arrive(sample)
         return self.plane.deliver(self, sample)
 
     def arrive(self, sample: Sample) -> bool:
-        """Hand ``sample`` to the runtime's queue now."""
-        return self.target.offer(sample)
+        """Hand ``sample`` to the runtime's queue now (False: a full KEEP_ALL queue refused it,
+        and :meth:`put` will wait for room for it)."""
+        if self.target.offer(sample):
+            return True
+        self._refused = sample
+        return False
+
+    def arrive_late(self, sample: Sample) -> None:
+        """Hand a delayed or reordered ``sample`` to the runtime's queue; a full KEEP_ALL queue
+        loses it (counted)."""
+        if not self.closed and not self.target.offer(sample):
+            self.count_lost(1)
 
     def room(self) -> int:
         return max(0, self.target.depth - len(self.target)) if self.target.keep_all else 1 << 30
@@ -197,7 +208,13 @@ class FaultSink:
         self.target.count_drop(n)
 
     async def put(self, sample: Sample) -> None:
-        if self.plane.idle or not self.plane.deliver(self, sample):
+        """Deliver ``sample`` waiting for room; a sample that :meth:`offer` just refused (a
+        full KEEP_ALL queue) waits for room without the faults being applied to it again."""
+        if sample is self._refused:
+            self._refused = None
+            await self.target.put(sample)
+        elif self.plane.idle or not self.plane.deliver(self, sample):
+            self._refused = None
             await self.target.put(sample)
 
 

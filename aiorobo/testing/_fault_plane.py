@@ -357,8 +357,7 @@ class Faults:
         if reorder is not None and reorder.active:
             reorder.hold(self.timers, sink, sample)
             return
-        if not sink.arrive(sample):  # a full KEEP_ALL queue: a delayed sample is lost
-            sink.count_lost(1)
+        sink.arrive_late(sample)  # a full KEEP_ALL queue loses it (counted)
 
     async def delay_call(self, service: str, client: str, servers: list[str]) -> None:
         """Apply the service rules to one request: wait out their delays; a lost request

@@ -268,8 +268,7 @@ class LinkRule(FaultRule):
             self.stats.reordered += sum(1 for a, b in zip(order, window, strict=True) if a is not b)
             window = order
         for sample in window:
-            if not sink.closed and not sink.arrive(sample):
-                sink.count_lost(1)
+            sink.arrive_late(sample)
 
     def flush_windows(self) -> None:
         """Let every held sample go, in order (the rule was removed)."""

@@ -12,7 +12,7 @@ import anyio
 import pytest
 
 import aiorobo
-from aiorobo import Node, QoS, Reliability
+from aiorobo import History, Node, QoS, Reliability
 from aiorobo.testing import FaultError, Faults, VirtualClock
 from interfaces.std_msgs.msg import String
 
@@ -150,6 +150,24 @@ async def test_bandwidth_cap_queues_samples_behind_each_other(rig: Rig) -> None:
         await rig.clock.advance(0.1)
         got.append(len(rig.drain()))
     assert got == [1, 1, 1, 1, 1]
+
+
+async def test_keep_all_backpressure_applies_each_rule_once_per_sample() -> None:
+    async for rig in _rig(QoS(depth=2, history=History.KEEP_ALL)):
+        rule = rig.faults.topic("/chatter", duplicate=0.0)  # in force, changes nothing
+        got: list[int] = []
+
+        async def read() -> None:
+            async for msg in rig.sub:
+                got.append(int(msg.data))
+                if len(got) == 6:
+                    return
+
+        async with anyio.create_task_group() as tg:
+            tg.start_soon(read)
+            await rig.send(6)  # the queue holds 2: the publisher waits for room
+        assert got == list(range(6))
+        assert rule.stats.seen == 6 and rig.sub.statistics().dropped == 0
 
 
 async def test_a_node_rule_covers_what_the_node_publishes(rig: Rig) -> None:
