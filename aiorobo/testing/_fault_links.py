@@ -210,10 +210,7 @@ class FaultSink:
     async def put(self, sample: Sample) -> None:
         """Deliver ``sample`` waiting for room; a sample that :meth:`offer` just refused (a
         full KEEP_ALL queue) waits for room without the faults being applied to it again."""
-        if sample is self._refused:
-            self._refused = None
-            await self.target.put(sample)
-        elif self.plane.idle or not self.plane.deliver(self, sample):
+        if sample is self._refused or self.plane.idle or not self.plane.deliver(self, sample):
             self._refused = None
             await self.target.put(sample)
 

@@ -152,19 +152,19 @@ async def test_bandwidth_cap_queues_samples_behind_each_other(rig: Rig) -> None:
     assert got == [1, 1, 1, 1, 1]
 
 
+async def _read(rig: Rig, got: list[int], count: int) -> None:
+    async for msg in rig.sub:
+        got.append(int(msg.data))
+        if len(got) == count:
+            return
+
+
 async def test_keep_all_backpressure_applies_each_rule_once_per_sample() -> None:
     async for rig in _rig(QoS(depth=2, history=History.KEEP_ALL)):
         rule = rig.faults.topic("/chatter", duplicate=0.0)  # in force, changes nothing
         got: list[int] = []
-
-        async def read() -> None:
-            async for msg in rig.sub:
-                got.append(int(msg.data))
-                if len(got) == 6:
-                    return
-
         async with anyio.create_task_group() as tg:
-            tg.start_soon(read)
+            tg.start_soon(_read, rig, got, 6)
             await rig.send(6)  # the queue holds 2: the publisher waits for room
         assert got == list(range(6))
         assert rule.stats.seen == 6 and rig.sub.statistics().dropped == 0
