@@ -89,9 +89,9 @@ async def _settle(clock: VirtualClock) -> None:
             await anyio.lowlevel.checkpoint()
         return
     for _ in range(MAX_PASSES):
-        await anyio.lowlevel.checkpoint()
-        if not ready:
+        if not ready:  # nothing was woken: nothing to wait for
             return
+        await anyio.lowlevel.checkpoint()
 
 
 async def _move_to(clock: VirtualClock, due: int) -> None:

@@ -254,10 +254,13 @@ async def bench_cost() -> None:
     items = [String(data=f"m{i}") for i in range(COST_N)]
     bare: list[float] = []
     wrapped: list[float] = []
-    for _ in range(COST_REPEATS):
-        bare.append(await _one_to_one(Context("memory"), items))
-        async with Faults() as faults:
-            wrapped.append(await _one_to_one(faults.context(), items))
+    for repeat in range(COST_REPEATS):  # interleaved, each going first every other time
+        for kind in ("bare", "wrapped") if repeat % 2 else ("wrapped", "bare"):
+            if kind == "bare":
+                bare.append(await _one_to_one(Context("memory"), items))
+                continue
+            async with Faults() as faults:
+                wrapped.append(await _one_to_one(faults.context(), items))
     ratio = min(wrapped) / min(bare)
     print(
         f"1 -> 1, {COST_N} messages, best of {COST_REPEATS} interleaved: memory "
