@@ -23,6 +23,7 @@ from typing import Any
 from aiorobo.tf._cache import Insert, StaticCache, TimeCache, format_time
 from aiorobo.tf._errors import ConnectivityError, ExtrapolationError, InvalidArgument, LookupError
 from aiorobo.tf._math import IDENTITY, Pose7, compose, inverse
+from aiorobo.tf._messages import checked_pose
 
 __all__ = ["MAX_GRAPH_DEPTH", "BufferCore"]
 
@@ -131,17 +132,8 @@ class BufferCore:
 
         The values are stored as Python floats (ints and numpy scalars are converted), as a
         message's fields hold them: lookups build their messages from them unvalidated."""
-        if not isinstance(child, str) or not isinstance(parent, str):
-            raise InvalidArgument(f"frame ids are strings, not {child!r} and {parent!r}")
-        if isinstance(stamp_ns, bool) or not isinstance(stamp_ns, int) or stamp_ns < 0:
-            raise InvalidArgument(f"a stamp is integer nanoseconds >= 0, not {stamp_ns!r}")
-        try:
-            values = tuple(map(float, pose))
-        except (TypeError, ValueError) as error:
-            raise InvalidArgument(f"a pose is seven numbers, not {pose!r}") from error
-        if len(values) != 7:
-            raise InvalidArgument(f"a pose is seven numbers (tx ty tz qx qy qz qw), not {pose!r}")
-        stored = self._insert(child, parent, stamp_ns, values, authority, is_static)  # type: ignore[arg-type]
+        values = checked_pose(pose, stamp_ns, parent, child)
+        stored = self._insert(child, parent, stamp_ns, values, authority, is_static)
         self._changed()
         return stored
 

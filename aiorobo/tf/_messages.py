@@ -18,6 +18,7 @@ from aiorobo.tf._errors import InvalidArgument
 from aiorobo.tf._math import Pose7
 
 __all__ = [
+    "checked_pose",
     "pose_of",
     "stamp_ns",
     "timeout_seconds",
@@ -95,12 +96,9 @@ class _Factories:
 _factories: _Factories | None = None
 
 
-def transform_stamped(
-    pose: Iterable[float], time_ns: int, frame_id: str, child_frame_id: str
-) -> Any:
-    """A sealed ``geometry_msgs/TransformStamped`` of ``pose`` (child in frame) at a time
-    (integer nanoseconds); InvalidArgument for anything else than seven numbers, two strings
-    and a time >= 0."""
+def checked_pose(pose: Iterable[float], time_ns: int, frame_id: str, child_frame_id: str) -> Pose7:
+    """``pose`` as seven Python floats, after checking the values that go with it: two string
+    frame ids and a time in integer nanoseconds >= 0 (InvalidArgument otherwise)."""
     if not isinstance(frame_id, str) or not isinstance(child_frame_id, str):
         raise InvalidArgument(f"frame ids are strings, not {frame_id!r} and {child_frame_id!r}")
     if isinstance(time_ns, bool) or not isinstance(time_ns, int) or time_ns < 0:
@@ -111,7 +109,17 @@ def transform_stamped(
         raise InvalidArgument(f"a pose is seven numbers, not {pose!r}") from error
     if len(values) != 7:
         raise InvalidArgument(f"a pose is seven numbers (tx ty tz qx qy qz qw), not {pose!r}")
-    return trusted_transform_stamped(values, time_ns, frame_id, child_frame_id)  # type: ignore[arg-type]
+    return values  # type: ignore[return-value]
+
+
+def transform_stamped(
+    pose: Iterable[float], time_ns: int, frame_id: str, child_frame_id: str
+) -> Any:
+    """A sealed ``geometry_msgs/TransformStamped`` of ``pose`` (child in frame) at a time
+    (integer nanoseconds); InvalidArgument for anything else than seven numbers, two strings
+    and a time >= 0."""
+    values = checked_pose(pose, time_ns, frame_id, child_frame_id)
+    return trusted_transform_stamped(values, time_ns, frame_id, child_frame_id)
 
 
 def trusted_transform_stamped(pose: Pose7, time_ns: int, frame_id: str, child_frame_id: str) -> Any:
