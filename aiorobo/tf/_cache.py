@@ -125,10 +125,13 @@ class TimeCache:
         """Store one sample (tf2's ``insertData`` and ``pruneList``)."""
         stamps = self._stamps
         values = self._values
-        if not stamps or stamp > stamps[-1]:
+        if not stamps or stamp > stamps[-1]:  # the usual case: a newer sample
+            if values and values[-1][0] == parent:
+                self._segments.append(segment(stamps[-1], stamp, parent, values[-1][1], pose))
+            else:
+                self._segments.append(None)
             stamps.append(stamp)
             values.append((parent, pose))
-            self._segments.append(self._segment_to(len(stamps) - 1))
             limit = stamp - self.max_ns
             if stamps[0] < limit:
                 k = bisect.bisect_left(stamps, limit)
