@@ -51,18 +51,20 @@ from aiorobo import Context, Node
 from aiorobo.transport.zenoh import _allocator
 from interfaces.std_msgs.msg import UInt8MultiArray
 
-async def main(size):
-    options = json.loads(sys.argv[1])
-    async with Context("zenoh", **options) as ctx, Node("n", context=ctx) as node:
+async def main():
+    async with Context("zenoh", **json.loads(sys.argv[1])) as ctx, Node("n", context=ctx) as node:
         pub = node.create_publisher(UInt8MultiArray, "blob", qos=10)
         sub = node.create_subscription(UInt8MultiArray, "blob", qos=10)
         assert await pub.wait_for_subscribers(1, timeout=20)
-        await pub.publish(UInt8MultiArray(data=bytes(size)))
-        with anyio.fail_after(20):
-            got = await sub.receive()
-        print(json.dumps({"size": len(got.data), "tuned": list(_allocator._done)}))
+        seen = []
+        for size in (1000, 300_000):  # a small sample, then a large one
+            await pub.publish(UInt8MultiArray(data=bytes(size)))
+            with anyio.fail_after(20):
+                got = await sub.receive()
+            seen.append([len(got.data), list(_allocator._done)])
+        print(json.dumps(seen))
 
-anyio.run(main, int(sys.argv[2]))
+anyio.run(main)
 """
 
 
@@ -94,19 +96,15 @@ def test_the_users_choice_is_left_alone(env: dict[str, str]) -> None:
     assert probe["tuned"] is False and probe["again"] is False
 
 
-@pytest.mark.parametrize(("size", "tuned"), [(1000, []), (300_000, [True])])
-def test_the_first_large_sample_tunes_the_process(
-    router: str, size: int, tuned: list[bool]
-) -> None:
+def test_the_first_large_sample_tunes_the_process(router: str) -> None:
     environ = {k: v for k, v in os.environ.items() if not k.startswith(("MALLOC_", "GLIBC_"))}
     environ.pop(OPT_OUT, None)
-    options = json.dumps(zenoh_options(router))
     result = subprocess.run(
-        [sys.executable, "-c", SAMPLES, options, str(size)],
+        [sys.executable, "-c", SAMPLES, json.dumps(zenoh_options(router))],
         capture_output=True,
         text=True,
         timeout=60,
         env=environ,
     )
     assert result.returncode == 0, result.stderr
-    assert json.loads(result.stdout) == {"size": size, "tuned": tuned}
+    assert json.loads(result.stdout) == [[1000, []], [300_000, [True]]]
