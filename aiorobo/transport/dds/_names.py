@@ -4,7 +4,8 @@ The facts, as rmw_cyclonedds_cpp writes them:
 
 - a topic ``/chatter`` is the DDS topic ``rt/chatter``; a service ``/add`` is the request topic
   ``rq/addRequest`` and the reply topic ``rr/addReply``;
-- a type ``std_msgs/msg/String`` is ``std_msgs::msg::dds_::String_``; a service's request and
+- a type ``std_msgs/msg/String`` is ``std_msgs::msg::dds_::String_`` (the naming rmw_zenoh
+  shares: :mod:`aiorobo.transport._type_names`); a service's request and
   response are ``pkg::srv::dds_::Name_Request_`` and ``..._Response_``;
 - every request and reply carries a 16-byte header in front of its CDR body: the client's
   64-bit id (the instance handle of its request writer) and a 64-bit sequence number;
@@ -15,6 +16,8 @@ The facts, as rmw_cyclonedds_cpp writes them:
 from __future__ import annotations
 
 import struct
+
+from aiorobo.transport._type_names import dds_type_name, ros_type_name
 
 __all__ = [
     "DISCOVERY_TOPIC",
@@ -35,25 +38,6 @@ DISCOVERY_TOPIC = "ros_discovery_info"
 #: the request header: client id (u64), sequence number (i64), little endian, after the
 #: 4-byte encapsulation header
 REQUEST_HEADER = struct.Struct("<Qq")
-
-
-def dds_type_name(ros_type: str) -> str:
-    """``std_msgs/msg/String`` -> ``std_msgs::msg::dds_::String_``."""
-    parts = ros_type.split("/")
-    if len(parts) != 3 or not all(parts):
-        raise ValueError(f"not a ROS type name of the form pkg/kind/Name: {ros_type!r}")
-    pkg, kind, name = parts
-    return f"{pkg}::{kind}::dds_::{name}_"
-
-
-def ros_type_name(dds_type: str) -> str:
-    """``std_msgs::msg::dds_::String_`` -> ``std_msgs/msg/String`` ('' if not of that form)."""
-    parts = dds_type.split("::")
-    if len(parts) != 4 or parts[2] != "dds_" or not parts[3].endswith("_") or len(parts[3]) < 2:
-        return ""
-    if not parts[0] or not parts[1]:
-        return ""
-    return f"{parts[0]}/{parts[1]}/{parts[3][:-1]}"
 
 
 def topic_name(fq_name: str) -> str:

@@ -1,10 +1,13 @@
 """rmw_zenoh's data key expressions and name mangling (pure, no zenoh import).
 
 A topic or service key is ``<domain>/<name without its leading '/'>/<dds type>/<type hash>``,
-where the DDS-style type name is ``<pkg>::<kind>::dds_::<Name>_``.
+where the DDS-style type name is ``<pkg>::<kind>::dds_::<Name>_`` (ROS 2's DDS naming, shared
+with the DDS transport: :mod:`aiorobo.transport._type_names`).
 """
 
 from __future__ import annotations
+
+from aiorobo.transport._type_names import dds_type_name, ros_type_name
 
 __all__ = [
     "data_key",
@@ -14,25 +17,6 @@ __all__ = [
     "ros_type_name",
     "strip_name",
 ]
-
-
-def dds_type_name(ros_type: str) -> str:
-    """``std_msgs/msg/String`` -> ``std_msgs::msg::dds_::String_``."""
-    parts = ros_type.split("/")
-    if len(parts) != 3 or not all(parts):
-        raise ValueError(f"not a ROS type name of the form pkg/kind/Name: {ros_type!r}")
-    pkg, kind, name = parts
-    return f"{pkg}::{kind}::dds_::{name}_"
-
-
-def ros_type_name(dds_type: str) -> str:
-    """``std_msgs::msg::dds_::String_`` -> ``std_msgs/msg/String`` ('' if not of that form)."""
-    parts = dds_type.split("::")
-    if len(parts) != 4 or parts[2] != "dds_" or not parts[3].endswith("_") or len(parts[3]) < 2:
-        return ""
-    if not parts[0] or not parts[1]:
-        return ""
-    return f"{parts[0]}/{parts[1]}/{parts[3][:-1]}"
 
 
 def strip_name(fq_name: str) -> str:
