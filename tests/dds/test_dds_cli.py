@@ -64,6 +64,25 @@ async def _until(args: list[str], done: Callable[[str], bool]) -> str:
 
 
 @asynccontextmanager
+async def _command(*args: str) -> AsyncIterator[anyio.abc.Process]:
+    """A long-running ``aiorobo`` command; killed on the way out if it is still running."""
+    process = await anyio.open_process([*COMMAND, *args], env=_env())
+    try:
+        yield process
+    finally:
+        if process.returncode is None:
+            process.kill()
+            await process.wait()
+
+
+async def _interrupt(process: anyio.abc.Process) -> None:
+    """Ctrl-C: the command ends cleanly (exit code 0)."""
+    process.send_signal(signal.SIGINT)
+    with anyio.fail_after(WAIT):
+        assert await process.wait() == 0
+
+
+@asynccontextmanager
 async def _talker(name: str = "chatter") -> AsyncIterator[tuple[Node, Any, list[String]]]:
     """A node of this process publishing ``dds N`` on ``name`` every 20 ms (what it sent)."""
     sent: list[String] = []
@@ -108,23 +127,16 @@ async def test_topic_list_info_and_echo_across_processes() -> None:
 
 async def test_bag_record_and_play_across_processes(tmp_path: Path) -> None:
     bag = tmp_path / "dds_bag"
-    async with _talker() as (_node, pub, sent):
-        recorder = await anyio.open_process(
-            [*COMMAND, "bag", "record", "/chatter", "-o", str(bag), "-b", "1024"], env=_env()
-        )
-        try:
-            assert await pub.wait_for_subscribers(1, timeout=WAIT)
-            # a second file starts once the first holds 1 KiB of messages: recorded for sure
-            with anyio.fail_after(WAIT):
-                while not (bag / "dds_bag_1.mcap").exists():
-                    await anyio.sleep(0.05)
-            recorder.send_signal(signal.SIGINT)
-            with anyio.fail_after(WAIT):
-                assert await recorder.wait() == 0
-        finally:
-            if recorder.returncode is None:
-                recorder.kill()
-                await recorder.wait()
+    async with (
+        _talker() as (_node, pub, sent),
+        _command("bag", "record", "/chatter", "-o", str(bag), "-b", "1024") as recorder,
+    ):
+        assert await pub.wait_for_subscribers(1, timeout=WAIT)
+        # a second file starts once the first holds 1 KiB of messages: recorded for sure
+        with anyio.fail_after(WAIT):
+            while not (bag / "dds_bag_1.mcap").exists():
+                await anyio.sleep(0.05)
+        await _interrupt(recorder)
     from aiorobo.bag import read
 
     recorded = [msg for topic, msg, _time in read(bag) if topic == "/chatter"]
@@ -138,12 +150,9 @@ async def test_bag_record_and_play_across_processes(tmp_path: Path) -> None:
         Node("dds_listener", context=ctx, parameter_services=False) as node,
     ):
         sub = node.create_subscription(String, "played", qos=100)
-        player = await anyio.open_process(
-            [*COMMAND, "bag", "play", str(bag), "--loop", "--no-progress",
-             "--remap", "/chatter:=/played"],
-            env=_env(),
-        )  # fmt: skip
-        try:
+        async with _command(
+            "bag", "play", str(bag), "--loop", "--no-progress", "--remap", "/chatter:=/played"
+        ) as player:
             got: list[str] = []
             with anyio.fail_after(WAIT):
                 async for msg in sub:
@@ -152,13 +161,7 @@ async def test_bag_record_and_play_across_processes(tmp_path: Path) -> None:
                     if len(got) == len(recorded):
                         break
             assert got == [m.data for m in recorded]
-            player.send_signal(signal.SIGINT)
-            with anyio.fail_after(WAIT):
-                assert await player.wait() == 0
-        finally:
-            if player.returncode is None:
-                player.kill()
-                await player.wait()
+            await _interrupt(player)
 
 
 async def _json(ws: Any) -> dict[str, Any]:
@@ -172,49 +175,36 @@ async def _json(ws: Any) -> dict[str, Any]:
 async def test_foxglove_bridge_serves_a_dds_topic_to_a_websocket_client() -> None:
     from websockets.asyncio.client import connect
 
-    async with _talker() as (_node, _pub, sent):
-        bridge = await anyio.open_process([*COMMAND, "foxglove", "--port", "0"], env=_env())
-        try:
-            assert bridge.stderr is not None
-            line = b""
+    async with _talker() as (_node, _pub, sent), _command("foxglove", "--port", "0") as bridge:
+        assert bridge.stderr is not None
+        line = b""
+        with anyio.fail_after(WAIT):
+            while b"\n" not in line:
+                line += await bridge.stderr.receive()
+        found = re.search(rb"ws://127\.0\.0\.1:(\d+)", line)
+        assert found, line
+        url = f"ws://127.0.0.1:{found.group(1).decode()}"
+        async with connect(url, subprotocols=["foxglove.websocket.v1"]) as ws:  # type: ignore[list-item]
+            assert (await _json(ws))["op"] == "serverInfo"
+            channel: dict[str, Any] = {}
+            while not channel:  # the bridge advertises /chatter once it discovered it
+                news = await _json(ws)
+                if news["op"] == "advertise":
+                    channel = next((c for c in news["channels"] if c["topic"] == "/chatter"), {})
+            assert channel["encoding"] == "cdr"
+            assert channel["schemaName"] == "std_msgs/msg/String"
+            assert channel["schema"] == aiorobo.message_definition(String)
+            subscribe = {"id": 3, "channelId": channel["id"]}
+            await ws.send(json.dumps({"op": "subscribe", "subscriptions": [subscribe]}))
             with anyio.fail_after(WAIT):
-                while b"\n" not in line:
-                    line += await bridge.stderr.receive()
-            found = re.search(rb"ws://127\.0\.0\.1:(\d+)", line)
-            assert found, line
-            url = f"ws://127.0.0.1:{found.group(1).decode()}"
-            async with connect(url, subprotocols=["foxglove.websocket.v1"]) as ws:  # type: ignore[list-item]
-                assert (await _json(ws))["op"] == "serverInfo"
-                channel: dict[str, Any] = {}
-                while not channel:  # the bridge advertises /chatter once it discovered it
-                    news = await _json(ws)
-                    if news["op"] == "advertise":
-                        channel = next(
-                            (c for c in news["channels"] if c["topic"] == "/chatter"), {}
-                        )
-                assert (
-                    channel["encoding"] == "cdr" and channel["schemaName"] == "std_msgs/msg/String"
-                )
-                assert channel["schema"] == aiorobo.message_definition(String)
-                subscribe = {"id": 3, "channelId": channel["id"]}
-                await ws.send(json.dumps({"op": "subscribe", "subscriptions": [subscribe]}))
-                with anyio.fail_after(WAIT):
-                    while True:
-                        frame = await ws.recv()
-                        if isinstance(frame, bytes):
-                            break
-                opcode, sid, stamp = struct.unpack_from("<BIQ", frame)
-                assert (opcode, sid) == (1, 3) and stamp > 0
-                payload = frame[13:]
-                reference = aiorobo.serialize(aiorobo.deserialize(payload, String))
-                assert aiorobo.deserialize(payload, String) in sent
-                # the CDR bytes sent, as DDS carries them: padded to a multiple of 4 bytes
-                assert payload[: len(reference)] == reference and len(payload) % 4 == 0
-                assert payload[len(reference) :] == bytes(len(payload) - len(reference))
-            bridge.send_signal(signal.SIGINT)
-            with anyio.fail_after(WAIT):
-                assert await bridge.wait() == 0
-        finally:
-            if bridge.returncode is None:
-                bridge.kill()
-                await bridge.wait()
+                while not isinstance(frame := await ws.recv(), bytes):
+                    pass
+        opcode, sid, stamp = struct.unpack_from("<BIQ", frame)
+        assert (opcode, sid) == (1, 3) and stamp > 0
+        payload = frame[13:]
+        decoded = aiorobo.deserialize(payload, String)
+        reference = aiorobo.serialize(sent[sent.index(decoded)])
+        # the CDR bytes sent, as DDS carries them: padded to a multiple of 4 bytes
+        assert payload[: len(reference)] == reference and len(payload) % 4 == 0
+        assert payload[len(reference) :] == bytes(len(payload) - len(reference))
+        await _interrupt(bridge)
