@@ -11,6 +11,7 @@ import tempfile
 from collections.abc import AsyncIterator, Sequence
 from contextlib import asynccontextmanager
 from pathlib import Path
+from typing import Any
 
 import anyio
 import anyio.abc
@@ -102,6 +103,19 @@ async def run_peer(
         with anyio.move_on_after(5):
             await process.wait()
         await process.aclose()
+
+
+async def talk_to_listener(peer: Peer, node: Any, count: int = 3, wait: float = 15.0) -> list[str]:
+    """Once a peer listener is ready and matched, publish ``aiorobo says N`` (N < ``count``) on
+    /chatter from ``node``; the lines the peer printed for them."""
+    from interfaces.std_msgs.msg import String
+
+    await peer.expect("ready", timeout=wait)
+    pub = node.create_publisher(String, "chatter", qos=10)
+    assert await pub.wait_for_subscribers(1, timeout=wait)
+    for n in range(count):
+        await pub.publish(String(data=f"aiorobo says {n}"))
+    return [await peer.line(wait) for _ in range(count)]
 
 
 def fast_profile(directory: Path) -> Path:

@@ -17,7 +17,7 @@ from interfaces.example_interfaces.srv import AddTwoInts
 from interfaces.sensor_msgs.msg import Image
 from interfaces.std_msgs.msg import Header, String
 from tests.dds.dds_helpers import dds_options, session_domain
-from tests.dds.peer_process import build_cyclone_peer, run_peer
+from tests.dds.peer_process import build_cyclone_peer, run_peer, talk_to_listener
 
 pytestmark = pytest.mark.anyio
 WAIT = 10.0
@@ -66,13 +66,7 @@ async def test_aiorobo_talker_reaches_the_peer_listener(peer_binary: Path) -> No
         Context("dds", **dds_options()) as ctx,
         Node("talker", context=ctx) as node,
     ):
-        await peer.expect("ready")
-        pub = node.create_publisher(String, "chatter", qos=10)
-        assert await pub.wait_for_subscribers(1, timeout=WAIT)
-        for n in range(3):
-            await pub.publish(String(data=f"aiorobo says {n}"))
-        got = [await peer.line() for _ in range(3)]
-        assert got == [f"aiorobo says {n}" for n in range(3)]
+        assert await talk_to_listener(peer, node) == [f"aiorobo says {n}" for n in range(3)]
         assert await node.graph.wait_for_node("/c_listener", timeout=WAIT)
 
 

@@ -13,7 +13,7 @@ from aiorobo import Context, Node
 from interfaces.sensor_msgs.msg import Image
 from interfaces.std_msgs.msg import Header, String
 from tests.dds.dds_helpers import dds_options, session_domain
-from tests.dds.peer_process import build_fast_peer, fast_profile, run_peer
+from tests.dds.peer_process import build_fast_peer, fast_profile, run_peer, talk_to_listener
 
 pytestmark = pytest.mark.anyio
 WAIT = 15.0
@@ -51,12 +51,7 @@ async def test_aiorobo_talker_reaches_the_fast_listener(fast_peer: list[str]) ->
         Context("dds", **dds_options()) as ctx,
         Node("talker", context=ctx) as node,
     ):
-        await peer.expect("ready")
-        pub = node.create_publisher(String, "chatter", qos=10)
-        assert await pub.wait_for_subscribers(1, timeout=WAIT)
-        for n in range(3):
-            await pub.publish(String(data=f"aiorobo says {n}"))
-        assert [await peer.line(WAIT) for _ in range(3)] == [f"aiorobo says {n}" for n in range(3)]
+        assert await talk_to_listener(peer, node) == [f"aiorobo says {n}" for n in range(3)]
 
 
 async def test_images_both_ways_with_fast_dds(fast_peer: list[str]) -> None:
