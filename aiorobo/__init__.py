@@ -102,15 +102,15 @@ if TYPE_CHECKING:
     from aiorobo.clock import VirtualClock as VirtualClock
     from aiorobo.codec import deserialize as deserialize
     from aiorobo.codec import serialize as serialize
+    from aiorobo.events import DeadlineMissed as DeadlineMissed
+    from aiorobo.events import IncompatibleQoS as IncompatibleQoS
+    from aiorobo.events import IncompatibleType as IncompatibleType
+    from aiorobo.events import LivelinessChanged as LivelinessChanged
+    from aiorobo.events import LivelinessLost as LivelinessLost
+    from aiorobo.events import Matched as Matched
+    from aiorobo.events import MessageInfo as MessageInfo
     from aiorobo.lifecycle import LifecycleNode as LifecycleNode
     from aiorobo.params._services import RemoteParameters as RemoteParameters
-    from aiorobo.transport._base import DeadlineMissed as DeadlineMissed
-    from aiorobo.transport._base import IncompatibleQoS as IncompatibleQoS
-    from aiorobo.transport._base import IncompatibleType as IncompatibleType
-    from aiorobo.transport._base import LivelinessChanged as LivelinessChanged
-    from aiorobo.transport._base import LivelinessLost as LivelinessLost
-    from aiorobo.transport._base import Matched as Matched
-    from aiorobo.transport._base import MessageInfo as MessageInfo
 
 __all__ = (
     "Abort",
@@ -249,13 +249,13 @@ _LAZY: dict[str, str] = {
     "serialize": "aiorobo.codec",
     "LifecycleNode": "aiorobo.lifecycle",
     "RemoteParameters": "aiorobo.params._services",
-    "DeadlineMissed": "aiorobo.transport._base",
-    "IncompatibleQoS": "aiorobo.transport._base",
-    "IncompatibleType": "aiorobo.transport._base",
-    "LivelinessChanged": "aiorobo.transport._base",
-    "LivelinessLost": "aiorobo.transport._base",
-    "Matched": "aiorobo.transport._base",
-    "MessageInfo": "aiorobo.transport._base",
+    "DeadlineMissed": "aiorobo.events",
+    "IncompatibleQoS": "aiorobo.events",
+    "IncompatibleType": "aiorobo.events",
+    "LivelinessChanged": "aiorobo.events",
+    "LivelinessLost": "aiorobo.events",
+    "Matched": "aiorobo.events",
+    "MessageInfo": "aiorobo.events",
 }
 
 

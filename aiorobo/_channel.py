@@ -1,11 +1,22 @@
 """The bounded per-subscription queue that enforces a subscription's history QoS.
 
 One :class:`Channel` per subscription, owned by the event loop's thread (transports that call
-back on other threads hand items in through a bridge). Items are opaque to the channel.
+back on other threads hand items in through a bridge). Items are opaque to the channel. It is
+the runtime's implementation of the transport contract's sink (``aiorobo.transport.Sink``:
+:meth:`~Channel.offer`, :meth:`~Channel.room`, :meth:`~Channel.count_lost`,
+:attr:`~Channel.closed`, :meth:`~Channel.put`).
 
-- KEEP_LAST: :meth:`Channel.push` never waits; a full queue drops its oldest item (counted).
-- KEEP_ALL: :meth:`Channel.put` waits for room (backpressure); :meth:`Channel.push` on a full
-  queue raises :class:`~aiorobo.WouldBlock`.
+- KEEP_LAST: :meth:`Channel.offer` never fails; a full queue drops its oldest item (counted).
+- KEEP_ALL: :meth:`Channel.offer` on a full queue adds nothing and returns False;
+  :meth:`Channel.put` waits for room (backpressure).
+
+There is one write path, :meth:`Channel.offer` (:meth:`~Channel.put` waits for room, then
+offers; :meth:`~Channel.push` offers or raises :class:`~aiorobo.WouldBlock`), and one read path,
+:meth:`Channel._take` (behind :meth:`~Channel.get_nowait`, :meth:`~Channel.get` and
+:meth:`~Channel.drain`; :class:`SampleReader`, a subscription's ``async for``, takes a ready
+item itself, the one copy of the common case). Nothing outside this module touches the
+channel's fields; :func:`fan_out`, the in-process transport's zero-copy path, lives here for
+that reason.
 
 Waiting uses one one-shot signal per wait (a bare future on asyncio, an anyio event
 elsewhere), created only when a side must block, so a busy stream costs a deque operation per
@@ -20,17 +31,6 @@ per item.
 
 The producer counts only evictions; the consumer counts ``taken`` and keeps the newest taken
 item, and ``received`` and ``last`` are derived from those, the queue and ``evicted``.
-
-Hot paths inline parts of this class to save a Python call per message (a call costs more than
-the whole body here); keep them in step when changing the fields they touch:
-
-- the ready path of :meth:`Channel.get` in ``Subscription.__anext__`` (aiorobo._subscription):
-  ``_items``, ``taken``, ``_checkpoint_at``, ``_last_taken`` (a producer waiting for room sets
-  ``_checkpoint_at`` to 0, so that the reader's next item goes through :meth:`Channel.get`,
-  which wakes it);
-- :meth:`Channel.push` up to its slow path (``len(_items) >= _limit`` and not ``_evicting``)
-  in ``Publisher.publish`` (aiorobo._publisher) and in the memory transport's fan-out
-  (aiorobo.transport.memory): ``_items``, ``_limit``, ``_evicting``, ``evicted``.
 """
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ from __future__ import annotations
 import asyncio
 import time
 from collections import deque
-from collections.abc import Callable, Generator
+from collections.abc import Callable, Generator, Iterable
 from typing import Any, Generic, TypeVar
 
 import anyio
@@ -46,7 +46,7 @@ import anyio.lowlevel
 
 from aiorobo._errors import ClosedError, WouldBlock
 
-__all__ = ["CHECKPOINT_EVERY", "Channel", "DirectLink"]
+__all__ = ["CHECKPOINT_EVERY", "Channel", "SampleReader", "fan_out"]
 
 T = TypeVar("T")
 
@@ -120,9 +120,9 @@ class Channel(Generic[T]):
         self._keep_all = keep_all
         # KEEP_LAST: a bounded deque drops its oldest item by itself on append
         self._items: deque[T] = deque(maxlen=None if keep_all else depth)
-        #: how many items a producer may add without looking further: ``depth``; 0 once closed
-        #: or while a reader waits, so that the producers' hot paths need a single comparison
-        #: for "full, closed, or a reader to wake" (the slow path sorts them out)
+        #: how many items offer() may add without looking further: ``depth``; 0 once closed
+        #: or while a reader waits, so that the common case needs a single comparison for
+        #: "full, closed, or a reader to wake" (the slow path sorts them out)
         self._limit = depth
         #: a full queue takes the item and drops its oldest (open KEEP_LAST, no reader waiting)
         self._evicting = not keep_all
@@ -174,56 +174,75 @@ class Channel(Generic[T]):
 
     @property
     def closed(self) -> bool:
-        """True once :meth:`close` was called."""
+        """True once :meth:`close` was called (offers are then accepted and discarded)."""
         return self._closed
 
     def __len__(self) -> int:
         return len(self._items)
 
-    def has_room(self) -> bool:
-        """True when :meth:`push` would neither drop nor fail."""
-        return len(self._items) < self._depth
+    def room(self) -> int:
+        """How many items :meth:`offer` takes now without dropping or refusing one."""
+        return self._depth - len(self._items)
 
-    # -- producer side ------------------------------------------------------------------------
-
-    def push(self, item: T) -> None:
-        """Add ``item`` without waiting (KEEP_LAST drops the oldest when full)."""
-        items = self._items
-        if len(items) >= self._limit:
-            if self._reader is not None:  # the queue is empty: wake the reader, then add
-                self._wake_reader()  # (which gives _limit back unless closed)
-                if len(items) < self._limit:
-                    items.append(item)
-                    return
-            if self._closed:
-                return
-            if self._keep_all:
-                raise WouldBlock(
-                    f"the KEEP_ALL queue (depth {self._depth}) of a subscription is full; "
-                    "use `await publish()` to wait for room"
-                )
-            self.evicted += 1  # the append below pushes the oldest out
-        items.append(item)
+    # -- producer side: offer() is the one write path -----------------------------------------
 
     def offer(self, item: T) -> bool:
-        """Add ``item`` if there is room (or under KEEP_LAST); return False if KEEP_ALL is full."""
+        """Add ``item`` without waiting; return False (adding nothing) only when a KEEP_ALL
+        queue is full. KEEP_LAST drops its oldest item when full; a closed channel discards
+        ``item`` and returns True."""
         items = self._items
-        if len(items) >= self._limit:
-            if self._reader is not None:  # the queue is empty: wake the reader, then add
-                self._wake_reader()  # (which gives _limit back unless closed)
-                if len(items) < self._limit:
-                    items.append(item)
-                    return True
-            if self._closed:
+        if len(items) < self._limit:
+            items.append(item)
+            return True
+        if self._evicting:  # full, open KEEP_LAST: the append pushes the oldest out
+            self.evicted += 1
+            items.append(item)
+            return True
+        if self._reader is not None:  # the queue is empty: wake the reader, then add
+            self._wake_reader()  # (which gives _limit back unless closed)
+            if len(items) < self._limit:
+                items.append(item)
                 return True
-            if self._keep_all:
-                return False
-            self.evicted += 1  # the append below pushes the oldest out
+        if self._closed:
+            return True
+        if self._keep_all:
+            return False
+        self.evicted += 1  # (a reader was woken on a depth-0 limit) the oldest goes
         items.append(item)
         return True
 
+    def push(self, item: T) -> None:
+        """:meth:`offer` ``item``, raising :class:`~aiorobo.WouldBlock` if a KEEP_ALL queue
+        is full."""
+        if not self.offer(item):
+            raise WouldBlock(
+                f"the KEEP_ALL queue (depth {self._depth}) of a subscription is full; "
+                "use `await publish()` to wait for room"
+            )
+
+    async def put(self, item: T) -> None:
+        """Add ``item``, waiting for room under KEEP_ALL (a closed channel discards it)."""
+        while not self.offer(item):
+            event = _new_signal()
+            self._room_waiters.append(event)
+            self._checkpoint_at = 0  # the reader's next take goes through get(), which wakes us
+            try:
+                await event
+            except BaseException:
+                if event in self._room_waiters:
+                    self._room_waiters.remove(event)
+                elif self._room_waiters:
+                    # we were woken but leave: hand the wake-up on to the next waiter
+                    _fire(self._room_waiters.popleft())
+                self._waiters_changed()
+                raise
+
+    def count_lost(self, n: int = 1) -> None:
+        """Count items lost before reaching the queue (bridges, gaps in sequence numbers)."""
+        self.lost += n
+
     def _wait_for_items(self) -> _Signal:
-        """The reader's signal; producers take their slow path (which sets it) meanwhile."""
+        """The reader's signal; offers take their slow path (which fires it) meanwhile."""
         event = self._reader
         if event is None:
             event = self._reader = _new_signal()
@@ -240,42 +259,12 @@ class Channel(Generic[T]):
                 self._evicting = not self._keep_all
             _fire(reader)
 
-    async def put(self, item: T) -> None:
-        """Add ``item``, waiting for room under KEEP_ALL (a closed channel discards it)."""
-        while self._keep_all and len(self._items) >= self._depth and not self._closed:
-            event = _new_signal()
-            self._room_waiters.append(event)
-            self._checkpoint_at = 0  # the reader's next take goes through get(), which wakes us
-            try:
-                await event
-            except BaseException:
-                if event in self._room_waiters:
-                    self._room_waiters.remove(event)
-                elif self._room_waiters:
-                    # we were woken but leave: hand the wake-up on to the next waiter
-                    _fire(self._room_waiters.popleft())
-                self._waiters_changed()
-                raise
-        if self._closed:
-            return
-        self.push(item)
+    # -- consumer side: _take() is the one read path ------------------------------------------
 
-    def count_drop(self, n: int = 1) -> None:
-        """Count items lost before reaching the queue (bridges, gaps in sequence numbers)."""
-        self.lost += n
-
-    # -- consumer side ------------------------------------------------------------------------
-
-    def get_nowait(self) -> T:
-        """Take the oldest item; raise :class:`~aiorobo.WouldBlock` when empty (ClosedError if
-        closed)."""
-        items = self._items
-        if not items:
-            if self._closed:
-                raise ClosedError("the subscription is closed")
-            raise WouldBlock("nothing is waiting in the queue")
+    def _take(self) -> T:
+        """Take the oldest item (there is one) and wake a producer waiting for room."""
         self.taken += 1
-        item = self._last_taken = items.popleft()
+        item = self._last_taken = self._items.popleft()
         if self._room_waiters:
             _fire(self._room_waiters.popleft())
             self._waiters_changed()
@@ -292,8 +281,17 @@ class Channel(Generic[T]):
         self._budget_started = now
         self._budget_end = self.taken + self._budget
 
+    def get_nowait(self) -> T:
+        """Take the oldest item; raise :class:`~aiorobo.WouldBlock` when empty (ClosedError
+        once closed and drained)."""
+        if not self._items:
+            if self._closed:
+                raise ClosedError("the subscription is closed")
+            raise WouldBlock("no item is waiting")
+        return self._take()
+
     def _waiters_changed(self) -> None:
-        """Let the reader's ready path run again once no producer waits for room."""
+        """Let a SampleReader take items itself again once no producer waits for room."""
         self._checkpoint_at = 0 if self._room_waiters else self._budget_end
 
     async def get(self) -> T:
@@ -312,20 +310,15 @@ class Channel(Generic[T]):
             await anyio.lowlevel.checkpoint()
             if not items:
                 return await self.get()
-        self.taken += 1
-        item = self._last_taken = items.popleft()
-        if self._room_waiters:
-            _fire(self._room_waiters.popleft())
+        item = self._take()
         self._waiters_changed()
         return item
 
     def drain(self) -> list[T]:
         """Take every queued item at once."""
-        taken = list(self._items)
-        if taken:
-            self.taken += len(taken)
-            self._last_taken = taken[-1]
-        self._items.clear()
+        taken = []
+        while self._items:
+            taken.append(self._take())
         while self._room_waiters:
             _fire(self._room_waiters.popleft())
         self._waiters_changed()
@@ -342,19 +335,60 @@ class Channel(Generic[T]):
         self._waiters_changed()
 
 
-class DirectLink:
-    """A publisher link that can hand samples unchanged to its only peer's channel.
+class SampleReader:
+    """A subscription's hot read path: an async iterator over the payloads of a channel of
+    transport samples, ``(payload, source_timestamp_ns, sequence_number, origin)``.
 
-    An in-process transport sets :attr:`direct_channel` to that channel (None when samples
-    need the link: no peer or several, serialization, history, raw peers) and calls
-    :attr:`on_direct_change` whenever it changes, so that ``Publisher.publish`` can fill the
-    channel without a call.
+    It takes a ready item itself (no call per message) and otherwise waits, or checkpoints,
+    in :meth:`Channel.get`; a closed and drained channel ends the iteration. A sample whose
+    ``origin.lifespan_ns`` is set is first given to ``expired(sample)``, and skipped when that
+    says it is stale.
     """
 
-    direct_channel: Channel[Any] | None = None
-    on_direct_change: Callable[[], None] | None = None
+    __slots__ = ("_channel", "_expired")
 
-    def _set_direct(self, channel: Channel[Any] | None) -> None:
-        self.direct_channel = channel
-        if self.on_direct_change is not None:
-            self.on_direct_change()
+    def __init__(self, channel: Channel[Any], expired: Callable[[Any], bool]) -> None:
+        self._channel = channel
+        self._expired = expired
+
+    def __aiter__(self) -> SampleReader:
+        return self
+
+    async def __anext__(self) -> Any:
+        channel = self._channel
+        items = channel._items
+        taken = channel.taken
+        if items and taken < channel._checkpoint_at:
+            # Channel._take() without its waiter check: ``_checkpoint_at`` is 0 while a
+            # producer waits for room, so none waits here
+            channel.taken = taken + 1
+            sample = channel._last_taken = items.popleft()
+        else:  # empty, a checkpoint due, or a producer waiting for room
+            try:
+                sample = await channel.get()
+            except ClosedError:
+                raise StopAsyncIteration from None
+        if sample[3].lifespan_ns and self._expired(sample):
+            return await self.__anext__()
+        return sample[0]
+
+
+def fan_out(sinks: Iterable[Any], item: Any) -> None:
+    """The zero-copy path: offer one shared ``item`` to every sink, in order.
+
+    For a :class:`Channel` with room, or a full KEEP_LAST one, this is :meth:`Channel.offer`'s
+    first branches without the call (a call costs more than the append); every other case goes
+    through ``offer``. KEEP_ALL
+    sinks must have room (the caller checked), or they refuse the item.
+    """
+    for sink in sinks:
+        if type(sink) is Channel:
+            items = sink._items
+            if len(items) < sink._limit:
+                items.append(item)
+                continue
+            if sink._evicting:  # full, open KEEP_LAST: the append pushes the oldest out
+                sink.evicted += 1
+                items.append(item)
+                continue
+        sink.offer(item)

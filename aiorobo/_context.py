@@ -19,7 +19,7 @@ from anyio.lowlevel import RunVar
 
 from aiorobo._errors import AioroboError, ClosedError, TransportError
 from aiorobo.clock import Clock, SystemClock
-from aiorobo.transport._base import Transport
+from aiorobo.transport import Transport
 
 __all__ = ["Context", "ContextMember", "default_context"]
 

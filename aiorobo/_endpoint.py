@@ -24,24 +24,25 @@ import anyio
 from aiorobo._channel import Channel
 from aiorobo._errors import ClosedError
 from aiorobo.clock import Clock, SystemClock
-from aiorobo.qos import QoS
-from aiorobo.transport._base import (
+from aiorobo.events import (
     DeadlineMissed,
     EndpointEvent,
-    EndpointSpec,
+    EndpointInfo,
+    EndpointKind,
     IncompatibleQoS,
     IncompatibleType,
     RemoteLiveliness,
-    new_gid,
 )
-from aiorobo.transport._graph import EndpointInfo, EndpointKind
+from aiorobo.qos import QoS
+from aiorobo.transport import Codec, EndpointSpec, new_gid
 
 if TYPE_CHECKING:
-    from aiorobo.transport._base import Transport
+    from aiorobo.transport import Transport
 
 __all__ = [
     "Endpoint",
     "EndpointOwner",
+    "message_codec",
     "now_function",
     "type_name_of",
     "wait_until",
@@ -165,7 +166,7 @@ class Endpoint:
         return self._closed
 
     def _spec(self) -> EndpointSpec:
-        return EndpointSpec(self.info, self.msg_type, self._on_event)
+        return EndpointSpec(self.info, self._on_event, message=message_codec(self.msg_type))
 
     def _adopt_wire_gid(self, link: object) -> None:
         """Use the GID the transport puts on the wire (rmw_zenoh derives it from the
@@ -197,7 +198,7 @@ class Endpoint:
         if isinstance(event, IncompatibleQoS):
             why = f"incompatible QoS ({event.policy.name}: {event.reason})"
         else:
-            why = f"another type ({event.remote.type_name})"
+            why = event.reason or f"another type ({event.remote.type_name})"
         self.owner.logger.warning(
             "%s on %s found a %s of node %s with %s; they do not connect",
             self.kind.value,
@@ -304,6 +305,21 @@ def now_function(clock: Clock) -> Callable[[], int]:
     if type(clock) is SystemClock:
         return time.time_ns
     return clock.now_ns
+
+
+def message_codec(msg_type: Any) -> Codec:
+    """How a transport encodes and decodes values of ``msg_type`` (CDR)."""
+    from aiorobo.codec import deserialize, serialize
+
+    def decode(data: bytes) -> Any:
+        return deserialize(data, msg_type)
+
+    return Codec(
+        serialize,
+        decode,
+        getattr(msg_type, "__ros_spec__", None),
+        str(getattr(msg_type, "__ros_hash__", "") or ""),
+    )
 
 
 def type_name_of(msg_type: Any) -> str:

@@ -358,10 +358,20 @@ class Node:
         )
 
     def create_client(
-        self, srv_type: type[S], name: str, *, qos: QoS | int | None = None
+        self,
+        srv_type: type[S],
+        name: str,
+        *,
+        qos: QoS | int | None = None,
+        reply_timeout: float | None = None,
     ) -> Client[S]:
-        """A client of ``name``: ``await client.call(request, timeout=...)``."""
-        return self._supervisor.create_client(srv_type, name, qos=qos)
+        """A client of ``name``: ``await client.call(request, timeout=...)``.
+
+        ``reply_timeout``: how long the transport waits for a reply before it gives up (None:
+        the transport's default; ``math.inf``: as long as it takes, as an action's
+        ``get_result`` does).
+        """
+        return self._supervisor.create_client(srv_type, name, qos=qos, reply_timeout=reply_timeout)
 
     def create_action_server(
         self, action_type: Any, name: str, execute: Callable[..., Any], **options: Any

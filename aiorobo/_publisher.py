@@ -11,7 +11,7 @@ from typing import Any, Generic, TypeVar
 import anyio
 import anyio.lowlevel
 
-from aiorobo._channel import CHECKPOINT_EVERY, Channel, DirectLink
+from aiorobo._channel import CHECKPOINT_EVERY
 from aiorobo._endpoint import (
     Endpoint,
     EndpointOwner,
@@ -22,15 +22,9 @@ from aiorobo._endpoint import (
 )
 from aiorobo._errors import WouldBlock
 from aiorobo._message import _SealedPrivate
+from aiorobo.events import DeadlineMissed, EndpointKind, LivelinessLost
 from aiorobo.qos import Liveliness, QoS
-from aiorobo.transport._base import (
-    DeadlineMissed,
-    LivelinessLost,
-    Origin,
-    PublisherLink,
-    Sample,
-)
-from aiorobo.transport._graph import EndpointKind
+from aiorobo.transport import Origin, PublisherLink, Sample, Sink
 
 __all__ = ["Publisher"]
 
@@ -55,11 +49,10 @@ class Publisher(Endpoint, Generic[M]):
         self._seq = 0
         self.last_publish_ns = self._now_ns()
         #: the one channel samples go to unchanged (an in-process link's only peer), else None
-        self._direct: Channel[Sample] | None = None
+        self._direct: Sink | None = None
         self._link: PublisherLink = owner.transport.create_publisher(self._spec())
-        if isinstance(self._link, DirectLink):
-            self._link.on_direct_change = self._direct_changed
-            self._direct_changed()
+        self._link.on_direct_change = self._direct_changed
+        self._direct_changed()
         self._adopt_wire_gid(self._link)
         self._origin = Origin(self.gid, self._origin.lifespan_ns)
         if qos.deadline is not None:
@@ -68,8 +61,7 @@ class Publisher(Endpoint, Generic[M]):
             owner.spawn_monitor(self._watch_lease(), f"liveliness of publisher {name}")
 
     def _direct_changed(self) -> None:
-        link = self._link
-        self._direct = link.direct_channel if isinstance(link, DirectLink) else None
+        self._direct = self._link.direct
 
     def _sample(self, msg: Any) -> Sample:
         if type(msg) is not self._accepts:
@@ -100,18 +92,10 @@ class Publisher(Endpoint, Generic[M]):
         seq = self._seq = self._seq + 1
         now = self.last_publish_ns = self._now_ns()
         sample = (msg, now, seq, self._origin)
-        channel = self._direct
-        if channel is not None:
-            # one in-process peer: Channel.offer inlined (see aiorobo._channel)
-            items = channel._items
-            if len(items) < channel._limit:
-                items.append(sample)
-            elif channel._evicting:  # full KEEP_LAST: the append pushes the oldest out
-                channel.evicted += 1
-                items.append(sample)
-            elif not channel.offer(sample):  # a reader to wake, KEEP_ALL full, or closed
-                # what the link's send() does for its only direct peer, one frame less
-                await channel.put(sample)  # waits for room: the scheduler ran meanwhile
+        direct = self._direct
+        if direct is not None:  # one in-process peer: the zero-copy path
+            if not direct.offer(sample):  # KEEP_ALL and full
+                await direct.put(sample)  # waits for room: the scheduler ran meanwhile
                 self._waited = True
         else:
             link = self._link

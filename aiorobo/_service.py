@@ -18,20 +18,12 @@ from typing import Any, Generic, Protocol, TypeVar
 
 import anyio
 
-from aiorobo._endpoint import Endpoint, EndpointOwner, type_name_of
+from aiorobo._endpoint import Endpoint, EndpointOwner, message_codec, type_name_of
 from aiorobo._errors import ServiceTimeout, ServiceUnavailable
 from aiorobo._message import Message
+from aiorobo.events import EndpointEvent, EndpointKind, IncompatibleQoS, IncompatibleType, Matched
 from aiorobo.qos import QoS
-from aiorobo.transport._base import (
-    ClientLink,
-    EndpointEvent,
-    IncomingRequest,
-    IncompatibleQoS,
-    IncompatibleType,
-    Matched,
-    ServiceLink,
-)
-from aiorobo.transport._graph import EndpointKind
+from aiorobo.transport import ClientLink, EndpointSpec, IncomingRequest, ServiceLink
 
 __all__ = ["DEFAULT_CONCURRENCY", "Client", "ServiceServer", "ServiceType"]
 
@@ -129,6 +121,15 @@ class ServiceServer(Endpoint, Generic[S]):
         self._workers = 0
         self._running: dict[IncomingRequest, anyio.CancelScope] = {}
         self._link: ServiceLink = owner.transport.create_service(self._spec(), self._on_request)
+
+    def _spec(self) -> EndpointSpec:
+        srv: Any = self.msg_type
+        return EndpointSpec(
+            self.info,
+            self._on_event,
+            request=message_codec(srv.Request),
+            response=message_codec(srv.Response),
+        )
 
     @property
     def service_name(self) -> str:
@@ -269,10 +270,19 @@ class Client(Endpoint, Generic[S_co]):
 
     kind = EndpointKind.CLIENT
 
-    def __init__(self, owner: EndpointOwner, srv_type: type[S_co], name: str, qos: QoS) -> None:
+    def __init__(
+        self,
+        owner: EndpointOwner,
+        srv_type: type[S_co],
+        name: str,
+        qos: QoS,
+        *,
+        reply_timeout: float | None = None,
+    ) -> None:
         _check_service_type(srv_type)
         super().__init__(owner, srv_type, name, qos, type_name_of(srv_type))
         self.request_type: type[Message] = srv_type.Request  # type: ignore[attr-defined]
+        self.reply_timeout = reply_timeout
         self._seq = 0
         self._server_event: anyio.Event | None = None
         self._noticed = False  # "waiting for a server" was logged
@@ -282,6 +292,16 @@ class Client(Endpoint, Generic[S_co]):
     def service_name(self) -> str:
         """The fully qualified service name."""
         return self.info.name
+
+    def _spec(self) -> EndpointSpec:
+        srv: Any = self.msg_type
+        return EndpointSpec(
+            self.info,
+            self._on_event,
+            request=message_codec(srv.Request),
+            response=message_codec(srv.Response),
+            reply_timeout=self.reply_timeout,
+        )
 
     def service_is_ready(self) -> bool:
         """True when at least one server is matched."""
@@ -319,11 +339,14 @@ class Client(Endpoint, Generic[S_co]):
             self._server_event = None
 
     def _log_incompatible(self, event: IncompatibleQoS | IncompatibleType) -> None:
+        why = f"another type ({event.remote.type_name})"
+        if isinstance(event, IncompatibleType) and event.reason:
+            why = event.reason
         self.owner.logger.warning(
-            "client of %s found a server of node %s with another type (%s); they do not connect",
+            "client of %s found a server of node %s with %s; they do not connect",
             self.service_name,
             event.remote.node_fqn,
-            event.remote.type_name,
+            why,
         )
 
     async def call(

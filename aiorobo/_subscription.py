@@ -11,7 +11,7 @@ from collections.abc import AsyncIterator
 from dataclasses import dataclass
 from typing import Any, Generic, TypeVar
 
-from aiorobo._channel import Channel
+from aiorobo._channel import Channel, SampleReader
 from aiorobo._endpoint import (
     Endpoint,
     EndpointOwner,
@@ -21,19 +21,18 @@ from aiorobo._endpoint import (
     watch_period,
 )
 from aiorobo._errors import ClosedError, WouldBlock
-from aiorobo.qos import QoS
-from aiorobo.transport._base import (
+from aiorobo.events import (
     DeadlineMissed,
     EndpointEvent,
-    EndpointSpec,
+    EndpointInfo,
+    EndpointKind,
     LivelinessChanged,
     Matched,
     MessageInfo,
     RemoteLiveliness,
-    Sample,
-    SubscriptionLink,
 )
-from aiorobo.transport._graph import EndpointInfo, EndpointKind
+from aiorobo.qos import QoS
+from aiorobo.transport import EndpointSpec, Sample, SubscriptionLink
 
 __all__ = ["GenericSubscription", "RawMessage", "Subscription", "SubscriptionStatistics"]
 
@@ -72,18 +71,18 @@ class Subscription(Endpoint, Generic[M]):
     """
 
     kind = EndpointKind.SUBSCRIPTION
-    _raw = False
 
     def __init__(self, owner: EndpointOwner, msg_type: Any, name: str, qos: QoS) -> None:
         type_name = "" if msg_type is None else type_name_of(msg_type)
         super().__init__(owner, msg_type, name, qos, type_name)
         self._now_ns = now_function(owner.clock)
         self._channel: Channel[Sample] = Channel(qos.depth, keep_all=qos.keep_all)
+        self._reader = SampleReader(self._channel, self._expired)
         self.expired = 0
         self._alive_gids: set[bytes] = set()
         self._not_alive_gids: set[bytes] = set()
         self._link: SubscriptionLink = owner.transport.create_subscription(
-            self._spec(), self._channel, raw=self._raw
+            self._spec(), self._channel
         )
         self._adopt_wire_gid(self._link)
         if qos.deadline is not None:
@@ -126,25 +125,12 @@ class Subscription(Endpoint, Generic[M]):
         """The next message if one is waiting; else raises :class:`~aiorobo.WouldBlock`."""
         return self._take_nowait()[0]  # type: ignore[no-any-return]
 
-    def __aiter__(self) -> Subscription[M]:
-        return self
+    def __aiter__(self) -> AsyncIterator[M]:
+        # the hot path: the channel's reader takes ready items itself
+        return self._reader
 
     async def __anext__(self) -> M:
-        # the hot path: Channel.get's ready path, inlined (see aiorobo._channel)
-        channel = self._channel
-        items = channel._items
-        taken = channel.taken
-        if items and taken < channel._checkpoint_at:
-            channel.taken = taken + 1
-            sample = channel._last_taken = items.popleft()
-        else:  # empty, a checkpoint due, or a producer waiting for room
-            try:
-                sample = await channel.get()
-            except ClosedError:
-                raise StopAsyncIteration from None
-        if sample[3].lifespan_ns and self._expired(sample):
-            return await self.__anext__()
-        return sample[0]  # type: ignore[no-any-return]
+        return await self._reader.__anext__()  # type: ignore[no-any-return]
 
     def with_info(self) -> AsyncIterator[tuple[M, MessageInfo]]:
         """Iterate ``(message, info)`` pairs: source timestamp, publisher GID, sequence number."""
@@ -245,8 +231,6 @@ class GenericSubscription(Subscription[RawMessage]):
     the publishing endpoint's.
     """
 
-    _raw = True
-
     def __init__(
         self, owner: EndpointOwner, name: str, qos: QoS, type_name: str | None = None
     ) -> None:
@@ -268,7 +252,7 @@ class GenericSubscription(Subscription[RawMessage]):
                 info.gid,
             )
             self.info = info
-        return EndpointSpec(info, None, self._on_event)
+        return EndpointSpec(info, self._on_event)  # no codec: CDR bytes
 
     def _on_event(self, event: EndpointEvent) -> None:
         if isinstance(event, Matched) and event.change > 0:
@@ -286,6 +270,9 @@ class GenericSubscription(Subscription[RawMessage]):
     def _take_nowait(self) -> Sample:
         payload, stamp, seq, origin = super()._take_nowait()
         return (RawMessage(payload, self.type_of(origin.gid)), stamp, seq, origin)
+
+    def __aiter__(self) -> AsyncIterator[RawMessage]:
+        return self
 
     async def __anext__(self) -> RawMessage:
         try:

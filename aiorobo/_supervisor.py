@@ -258,11 +258,18 @@ class Supervisor:
         )
 
     def create_client(
-        self, srv_type: type[S], name: str, *, qos: QoS | int | None = None
+        self,
+        srv_type: type[S],
+        name: str,
+        *,
+        qos: QoS | int | None = None,
+        reply_timeout: float | None = None,
     ) -> Client[S]:
-        """A client of ``name``."""
+        """A client of ``name`` (``reply_timeout``: as :meth:`Node.create_client`)."""
         profile = _service_qos(qos)
-        return self.make(Client, lambda: (srv_type, self.resolve(name), profile))
+        return self.make(
+            Client, lambda: (srv_type, self.resolve(name), profile), reply_timeout=reply_timeout
+        )
 
     def make(
         self,

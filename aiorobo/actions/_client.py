@@ -11,6 +11,7 @@ or ``await handle.cancel()``.
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Generator
 from types import TracebackType
@@ -241,7 +242,10 @@ class ActionClient(Generic[A]):
         names = action_endpoints(self.name)
         self._send_goal = owner.create_client(action_type.SendGoal, names["send_goal"])
         self._cancel_goal = owner.create_client(CancelGoal, names["cancel_goal"])
-        self._get_result = owner.create_client(action_type.GetResult, names["get_result"])
+        # a result request waits as long as the goal runs (rmw_zenoh: an unbounded query)
+        self._get_result = owner.create_client(
+            action_type.GetResult, names["get_result"], reply_timeout=math.inf
+        )
         self._feedback = owner.create_subscription(
             action_type.FeedbackMessage, names["feedback"], qos=FEEDBACK_DEPTH
         )

@@ -20,19 +20,18 @@ from typing import Any
 
 import anyio
 
-from aiorobo._channel import Channel, DirectLink
 from aiorobo._errors import ServiceUnavailable, WouldBlock
+from aiorobo.events import EndpointEvent, Matched
 from aiorobo.qos import Reliability
 from aiorobo.testing._fault_protocols import ViewProtocol
-from aiorobo.transport._base import (
+from aiorobo.transport import (
     ClientLink,
-    EndpointEvent,
     EndpointSpec,
-    Matched,
     PublisherLink,
     RequestHandler,
     Sample,
     ServiceLink,
+    Sink,
     SubscriptionLink,
 )
 from aiorobo.transport._graph import EndpointInfo
@@ -169,7 +168,7 @@ class FaultSink:
     """Where the wrapped transport delivers one subscription's samples: asks the fault plane
     what happens to each, then hands it to the runtime's queue (``target``)."""
 
-    def __init__(self, link: FaultSubscription, target: Channel[Any]) -> None:
+    def __init__(self, link: FaultSubscription, target: Sink) -> None:
         self.link = link
         self.target = target
         self.plane = link.view.plane
@@ -202,10 +201,10 @@ class FaultSink:
             self.count_lost(1)
 
     def room(self) -> int:
-        return max(0, self.target.depth - len(self.target)) if self.target.keep_all else 1 << 30
+        return max(0, self.target.room()) if self.link.info.qos.keep_all else 1 << 30
 
     def count_lost(self, n: int = 1) -> None:
-        self.target.count_drop(n)
+        self.target.count_lost(n)
 
     async def put(self, sample: Sample) -> None:
         """Deliver ``sample`` waiting for room; a sample that :meth:`offer` just refused (a
@@ -215,83 +214,32 @@ class FaultSink:
             await self.target.put(sample)
 
 
-class _ChannelFacade(Channel[Any]):
-    """A :class:`FaultSink` seen as a channel by transports that write into channels.
-
-    Its own queue is closed from the start, so that the producers' inlined fast paths (which
-    append while there is room) always fall through to :meth:`push` / :meth:`offer`, which go
-    through the sink.
-    """
-
-    __slots__ = ("crash_closed", "sink")
-
-    def __init__(self, sink: FaultSink) -> None:
-        super().__init__(sink.target.depth, keep_all=sink.target.keep_all)
-        super().close()
-        self.sink = sink
-        self.crash_closed = False
-
-    @property
-    def closed(self) -> bool:
-        return self.sink.closed
-
-    def push(self, item: Any) -> None:
-        if not self.sink.offer(item):
-            raise WouldBlock(
-                f"the KEEP_ALL queue (depth {self.depth}) of a subscription is full; "
-                "use `await publish()` to wait for room"
-            )
-
-    def offer(self, item: Any) -> bool:
-        return self.sink.offer(item)
-
-    async def put(self, item: Any) -> None:
-        await self.sink.put(item)
-
-    def has_room(self) -> bool:
-        return self.sink.room() > 0
-
-    def count_drop(self, n: int = 1) -> None:
-        self.sink.count_lost(n)
-
-    def close(self) -> None:
-        if not self.crash_closed:
-            self.sink.target.close()
-
-
 class FaultSubscription(FaultLink, SubscriptionLink):
     """A subscription whose samples pass through a :class:`FaultSink`."""
 
-    def __init__(
-        self, view: ViewProtocol, spec: EndpointSpec, channel: Channel[Any], raw: bool
-    ) -> None:
+    def __init__(self, view: ViewProtocol, spec: EndpointSpec, target: Sink) -> None:
         super().__init__(view, spec)
-        self.raw = raw
-        self.sink = FaultSink(self, channel)
-        self._facade: _ChannelFacade | None = None
+        self.sink = FaultSink(self, target)
         self.inner: SubscriptionLink | None = None
         if not view.plane.crashed(self.node):
             self.inner = self.open_inner()
 
     def open_inner(self) -> SubscriptionLink:
-        self._facade = _ChannelFacade(self.sink)
-        return self.view.inner.create_subscription(self.inner_spec, self._facade, raw=self.raw)
-
-    def before_kill(self) -> None:
-        if self._facade is not None:
-            self._facade.crash_closed = True
+        # the wrapped link delivers into the fault sink; closing it (a crash) leaves the
+        # runtime's queue open, as the contract says
+        return self.view.inner.create_subscription(self.inner_spec, self.sink)
 
     def matched_count(self) -> int:
         return self.peers.count()
 
 
-class FaultPublisher(FaultLink, PublisherLink, DirectLink):
+class FaultPublisher(FaultLink, PublisherLink):
     """A publisher that records what it sends (flight recorder) and drops it while its node is
     crashed.
 
-    With no fault in force and nothing recorded, its direct channel is the runtime queue of
-    its only peer itself, so the fault layer costs nothing on the zero-copy path; otherwise it
-    is that peer's :class:`FaultSink` (or none, while recording, so that every sample goes
+    With no fault in force and nothing recorded, its direct sink is the runtime queue of its
+    only peer itself, so the fault layer costs nothing on the zero-copy path; otherwise it is
+    that peer's :class:`FaultSink` (or none, while recording, so that every sample goes
     through :meth:`send_nowait` once).
     """
 
@@ -304,26 +252,25 @@ class FaultPublisher(FaultLink, PublisherLink, DirectLink):
 
     def open_inner(self) -> PublisherLink:
         inner = self.view.inner.create_publisher(self.inner_spec)
-        if isinstance(inner, DirectLink):
-            inner.on_direct_change = self.refresh_direct
+        inner.on_direct_change = self.refresh_direct
         return inner
 
     def after_revive(self) -> None:
         self.refresh_direct()
 
     def before_kill(self) -> None:
-        self._set_direct(None)
+        self.set_direct(None)
 
     def refresh_direct(self) -> None:
-        """Recompute the direct channel (the wrapped link's changed, or the faults did)."""
+        """Recompute the direct sink (the wrapped link's changed, or the faults did)."""
         inner = self.inner
-        facade = inner.direct_channel if isinstance(inner, DirectLink) else None
+        found = inner.direct if inner is not None else None
         plane = self.view.plane
-        direct: Channel[Any] | None = None
-        if isinstance(facade, _ChannelFacade) and not plane.recording:
-            direct = facade.sink.target if plane.idle else facade
-        if direct is not self.direct_channel:
-            self._set_direct(direct)
+        direct: Sink | None = None
+        if isinstance(found, FaultSink) and not plane.recording:
+            direct = found.target if plane.idle else found
+        if direct is not self.direct:
+            self.set_direct(direct)
 
     @property
     def blocking(self) -> bool:  # type: ignore[override]

@@ -11,7 +11,6 @@ come back when the partition heals.
 
 from __future__ import annotations
 
-from aiorobo._channel import Channel
 from aiorobo.testing._fault_links import (
     FaultClient,
     FaultLink,
@@ -20,13 +19,14 @@ from aiorobo.testing._fault_links import (
     FaultSubscription,
 )
 from aiorobo.testing._fault_protocols import PlaneProtocol
-from aiorobo.transport._base import (
+from aiorobo.transport import (
     ClientLink,
     EndpointSpec,
+    MatchRules,
     PublisherLink,
     RequestHandler,
-    Sample,
     ServiceLink,
+    Sink,
     SubscriptionLink,
     Transport,
 )
@@ -55,6 +55,11 @@ class FaultTransport(Transport):
     @property
     def serializes(self) -> bool:  # type: ignore[override]
         return bool(self.inner.serializes)
+
+    @property
+    def rules(self) -> MatchRules:  # type: ignore[override]
+        """The wrapped transport's matching rules."""
+        return self.inner.rules
 
     async def start(self) -> None:
         await self.plane.view_started(self)
@@ -168,10 +173,8 @@ class FaultTransport(Transport):
         link.refresh_direct()
         return link
 
-    def create_subscription(
-        self, spec: EndpointSpec, channel: Channel[Sample], *, raw: bool = False
-    ) -> SubscriptionLink:
-        link = FaultSubscription(self, spec, channel, raw)
+    def create_subscription(self, spec: EndpointSpec, sink: Sink) -> SubscriptionLink:
+        link = FaultSubscription(self, spec, sink)
         self._add(link)
         return link
 

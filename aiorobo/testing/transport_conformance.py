@@ -80,6 +80,7 @@ __all__ = [
     "check_matched_events_follow_a_subscription_closing",
     "check_messages_arrive_in_order_with_info",
     "check_no_server_means_service_unavailable",
+    "check_qos_matching_follows_the_transport_rules",
     "check_raw_subscription_gets_the_cdr_bytes",
     "check_service_call_and_handler_error",
     "check_transient_local_reaches_a_late_subscriber",
@@ -194,19 +195,40 @@ async def check_messages_arrive_in_order_with_info(pair: ContextPair) -> None:
         assert sub.statistics().received == 5
 
 
-async def check_incompatible_qos_is_reported_and_nothing_is_delivered(pair: ContextPair) -> None:
-    """Incompatible qos is reported and nothing is delivered."""
+async def check_qos_matching_follows_the_transport_rules(pair: ContextPair) -> None:
+    """A BEST_EFFORT publisher and a default (RELIABLE) subscription, by the transport's
+    :class:`~aiorobo.transport.MatchRules`: under rmw_zenoh's rules (memory, Zenoh) they match
+    and the message arrives, with no incompatible-QoS event; under DDS's rules they do not
+    match, both ends get an IncompatibleQoS naming RELIABILITY, and only a RELIABLE
+    publisher on the same topic reaches the subscription."""
     async with two_nodes(pair) as (talker, listener):
         best_effort = QoS(depth=5, reliability=Reliability.BEST_EFFORT)
         pub = talker.create_publisher(String, "lossy", qos=best_effort)
         sub = listener.create_subscription(String, "lossy", qos=QoS(depth=5))
+        if talker.context.transport.rules.qos_check is None:  # rmw_zenoh's rule: all match
+            assert await pub.wait_for_subscribers(1, timeout=WAIT)
+            assert await sub.wait_for_publishers(1, timeout=WAIT)
+            await pub.publish(String(data="seen"))
+            with anyio.fail_after(WAIT):
+                assert (await sub.receive()).data == "seen"
+            assert not sub.incompatible and not pub.incompatible
+            return
         event = await _first_event(sub.events(), IncompatibleQoS)
         assert event.policy.name == "RELIABILITY"
         await _first_event(pub.events(), IncompatibleQoS)
-        await pub.publish(String(data="x"))
-        await anyio.sleep(0.3)
-        assert sub.statistics().received == 0
-        assert sub.publisher_count == 0 and pub.subscription_count == 0
+        reliable = talker.create_publisher(String, "lossy", qos=QoS(depth=5))
+        assert await reliable.wait_for_subscribers(1, timeout=WAIT)
+        await pub.publish(String(data="refused"))
+        await reliable.publish(String(data="seen"))
+        with anyio.fail_after(WAIT):
+            assert (await sub.receive()).data == "seen"  # "refused" never reached it
+        assert sub.publisher_count == 1 and pub.subscription_count == 0
+
+
+#: The old name of :func:`check_qos_matching_follows_the_transport_rules`.
+check_incompatible_qos_is_reported_and_nothing_is_delivered = (
+    check_qos_matching_follows_the_transport_rules
+)
 
 
 async def check_keep_last_keeps_the_newest_and_counts_drops(pair: ContextPair) -> None:
@@ -478,7 +500,7 @@ async def check_graph_sees_remote_nodes_endpoints_and_their_departure(pair: Cont
 #: Every check, in a stable order.
 CHECKS: tuple[Check, ...] = (
     check_messages_arrive_in_order_with_info,
-    check_incompatible_qos_is_reported_and_nothing_is_delivered,
+    check_qos_matching_follows_the_transport_rules,
     check_keep_last_keeps_the_newest_and_counts_drops,
     check_keep_all_loses_nothing_under_backpressure,
     check_keep_last_counts_every_message_it_loses,

@@ -1,16 +1,18 @@
 """The graph as a transport sees it: nodes and endpoints, and the changes between them.
 
 Transports own a :class:`GraphCache` and keep it current (the memory transport directly, a
-network transport from its discovery data); the public :mod:`aiorobo.graph` reads it.
+network transport from its discovery data); the public :mod:`aiorobo.graph` reads it. The
+records (:class:`EndpointInfo`, :class:`NodeInfo`, :class:`EndpointKind`) live in
+:mod:`aiorobo.events` and are re-exported here.
 """
 
 from __future__ import annotations
 
 import enum
 from collections.abc import Callable, Iterator
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
-from aiorobo.qos import QoS
+from aiorobo.events import EndpointInfo, EndpointKind, NodeInfo
 
 __all__ = [
     "EndpointInfo",
@@ -20,53 +22,6 @@ __all__ = [
     "GraphEventKind",
     "NodeInfo",
 ]
-
-
-class EndpointKind(enum.Enum):
-    """What an endpoint is."""
-
-    PUBLISHER = "publisher"
-    SUBSCRIPTION = "subscription"
-    SERVICE = "service"
-    CLIENT = "client"
-
-
-@dataclass(frozen=True, slots=True)
-class NodeInfo:
-    """A node in the graph."""
-
-    name: str
-    namespace: str
-    enclave: str = "/"
-    local: bool = field(default=True, compare=False)
-
-    @property
-    def fqn(self) -> str:
-        """The fully qualified name (``/robot1/talker``)."""
-        return f"{self.namespace.rstrip('/')}/{self.name}"
-
-
-@dataclass(frozen=True, slots=True)
-class EndpointInfo:
-    """A publisher, subscription, service server or client, with its type and QoS.
-
-    ``name`` is the fully qualified topic or service name; ``gid`` is 16 bytes, unique in the
-    graph.
-    """
-
-    kind: EndpointKind
-    name: str
-    type_name: str
-    type_hash: str
-    qos: QoS
-    node_name: str
-    node_namespace: str
-    gid: bytes
-
-    @property
-    def node_fqn(self) -> str:
-        """The fully qualified name of the node that owns the endpoint."""
-        return f"{self.node_namespace.rstrip('/')}/{self.node_name}"
 
 
 class GraphEventKind(enum.Enum):

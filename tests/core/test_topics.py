@@ -19,6 +19,8 @@ from aiorobo import (
     WouldBlock,
 )
 from aiorobo.testing import VirtualClock, wait_until
+from aiorobo.transport import DDS_RULES
+from aiorobo.transport.memory import MemoryTransport
 from tests.core._msgs import Count, Text
 
 pytestmark = pytest.mark.anyio
@@ -118,8 +120,28 @@ async def test_publish_wrong_type_rejected() -> None:
             await pub.publish(Count(n=1))  # type: ignore[arg-type]
 
 
-async def test_incompatible_qos_does_not_connect_and_both_sides_hear() -> None:
+async def test_best_effort_publisher_reaches_reliable_subscription_on_memory() -> None:
+    # rmw_zenoh's rule, which the memory transport follows: QoS never refuses a peer
     async with Node("n") as node:
+        pub = node.create_publisher(Text, "t", qos=QoS.sensor_data())
+        sub = node.create_subscription(Text, "t", qos=QoS(reliability=Reliability.RELIABLE))
+        assert pub.subscription_count == 1 and sub.publisher_count == 1
+        await pub.publish(Text(data="delivered"))
+        assert sub.receive_nowait().data == "delivered"
+        assert not pub.incompatible and not sub.incompatible
+
+
+class _DdsRulesMemory(MemoryTransport):
+    """The memory transport with DDS's matching rules (what a DDS transport selects)."""
+
+    rules = DDS_RULES
+
+
+async def test_dds_rules_refuse_incompatible_qos_and_both_sides_hear() -> None:
+    async with (
+        Context(transport=_DdsRulesMemory()) as ctx,
+        Node("n", context=ctx) as node,
+    ):
         pub = node.create_publisher(Text, "t", qos=QoS.sensor_data())
         sub = node.create_subscription(Text, "t", qos=QoS(reliability=Reliability.RELIABLE))
         assert pub.subscription_count == 0 and sub.publisher_count == 0

@@ -10,9 +10,7 @@ from typing import TYPE_CHECKING, Any
 
 from cyclonedds.core import Listener
 
-from aiorobo.qos import Policy as QoSPolicy
-from aiorobo.qos import QoS, check_compatibility
-from aiorobo.transport._base import (
+from aiorobo.events import (
     DeadlineMissed,
     EndpointEvent,
     IncompatibleQoS,
@@ -20,6 +18,8 @@ from aiorobo.transport._base import (
     LivelinessLost,
     Matched,
 )
+from aiorobo.qos import Policy as QoSPolicy
+from aiorobo.qos import QoS, check_compatibility
 from aiorobo.transport._graph import EndpointInfo, EndpointKind
 from aiorobo.transport.dds._loop import on_dds_thread
 from aiorobo.transport.dds._qos import POLICY_IDS

@@ -13,7 +13,7 @@ from cyclonedds.pub import Publisher
 from cyclonedds.sub import Subscriber
 from cyclonedds.topic import Topic
 
-from aiorobo.transport._base import EndpointSpec
+from aiorobo.transport import Codec, EndpointSpec
 from aiorobo.transport._graph import EndpointInfo, GraphCache, NodeInfo
 from aiorobo.transport.dds._loop import LoopCaller
 
@@ -64,11 +64,11 @@ class DdsHost(Protocol):
         """The one DDS subscriber of the participant's readers."""
         ...
 
-    def topic(self, name: str, msg_type: Any, *, header: bool = False) -> Topic[Any]:
+    def topic(self, name: str, definition: Any, *, header: bool = False) -> Topic[Any]:
         """The DDS topic ``name`` of ``msg_type`` (created once per participant)."""
         ...
 
-    def type_hash(self, info: EndpointInfo, msg_type: Any) -> str:
+    def type_hash(self, info: EndpointInfo, codec: Codec) -> str:
         """The RIHS01 hash an endpoint announces in USER_DATA."""
         ...
 

@@ -31,9 +31,9 @@ from cyclonedds.pub import DataWriter
 from cyclonedds.sub import DataReader
 
 from aiorobo._errors import ClosedError, ServiceError, ServiceUnavailable
-from aiorobo.codec import deserialize, serialize
-from aiorobo.transport._base import (
+from aiorobo.transport import (
     ClientLink,
+    Codec,
     EndpointSpec,
     IncomingRequest,
     RequestContext,
@@ -106,22 +106,21 @@ class _Pair:
         self, transport: DdsHost, spec: EndpointSpec, *, server: bool, on_data: Any
     ) -> None:
         info = spec.info
-        service = spec.msg_type
+        assert spec.request is not None and spec.response is not None, "a service has types"
         self.id_text = _csid(transport)
         key = "serviceid" if server else "clientid"
         names = (request_topic(info.name), reply_topic(info.name))
-        types = (service.Request, service.Response)
+        types = (spec.request, spec.response)
         read_index = 0 if server else 1
         read_type, write_type = types[read_index], types[1 - read_index]
-        read_topic = transport.topic(names[read_index], read_type, header=True)
-        write_topic = transport.topic(names[1 - read_index], write_type, header=True)
+        read_topic = transport.topic(names[read_index], read_type.definition, header=True)
+        write_topic = transport.topic(names[1 - read_index], write_type.definition, header=True)
         self.read_state = MatchState(transport, info, spec.on_event)
         self.write_state = MatchState(transport, info, _ignore)
 
-        def user_data(msg_type: Any) -> bytes:
-            return format_user_data(
-                **{key: self.id_text}, typehash=transport.type_hash(info, msg_type)
-            )
+        def user_data(codec: Codec) -> bytes:
+            typehash = transport.type_hash(info, codec)
+            return format_user_data(**{key: self.id_text}, typehash=typehash)
 
         self.reader = DataReader(
             transport.dds_subscriber,
@@ -171,7 +170,8 @@ class _DdsRequest(IncomingRequest):
 
     def reply(self, payload: Any) -> None:
         if self._finish():
-            data = _sample(self.client_id, self.context.sequence_number, serialize(payload))
+            cdr = self.server.encode_response(payload)
+            data = _sample(self.client_id, self.context.sequence_number, cdr)
             self.server.send_reply(self, data, time.monotonic() + REPLY_MATCH_WAIT)
 
     def reply_error(self, error_type: str, message: str) -> None:
@@ -190,7 +190,9 @@ class DdsServer(ServiceLink):
         self.transport = transport
         self.handler = handler
         self.name = spec.info.name
-        self.request_type = spec.msg_type.Request
+        assert spec.request is not None and spec.response is not None, "a service has types"
+        self._decode_request = spec.request.decode
+        self.encode_response = spec.response.encode
         self.pending: dict[_DdsRequest, None] = {}
         self.closed = False
         self._due = False
@@ -223,7 +225,7 @@ class DdsServer(ServiceLink):
     def _deliver(self, data: bytes, info: Any) -> None:
         try:
             client_id, seq, cdr = _body(data)
-            payload = deserialize(cdr, self.request_type)
+            payload = self._decode_request(cdr)
         except Exception as exc:
             if not self._bad:
                 self._bad = True
@@ -310,7 +312,9 @@ class DdsClient(ClientLink):
     def __init__(self, transport: DdsHost, spec: EndpointSpec) -> None:
         self.transport = transport
         self.name = spec.info.name
-        self.response_type = spec.msg_type.Response
+        assert spec.request is not None and spec.response is not None, "a service has types"
+        self._encode_request = spec.request.encode
+        self._decode_response = spec.response.decode
         self.pending: dict[int, _Call] = {}
         self.closed = False
         self._due = False
@@ -352,7 +356,7 @@ class DdsClient(ClientLink):
         if call is None:
             return
         try:
-            call.finish(deserialize(cdr, self.response_type))
+            call.finish(self._decode_response(cdr))
         except Exception as exc:
             call.finish(error=ServiceError("DecodeError", str(exc), service=self.name))
 
@@ -385,7 +389,7 @@ class DdsClient(ClientLink):
         call = _Call()
         self.pending[sequence_number] = call
         try:
-            data = _sample(self.client_id, sequence_number, serialize(payload))
+            data = _sample(self.client_id, sequence_number, self._encode_request(payload))
             ret = ddspy_write_ts(self.pair.writer._ref, data, time.time_ns())
             if ret < 0:
                 raise ServiceUnavailable(f"the request to {self.name} could not be sent ({ret})")

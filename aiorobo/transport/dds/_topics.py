@@ -23,11 +23,17 @@ from cyclonedds.core import InstanceState, SampleState, ViewState
 from cyclonedds.pub import DataWriter
 from cyclonedds.sub import DataReader
 
-from aiorobo._channel import Channel
 from aiorobo._errors import TransportError, WouldBlock
-from aiorobo.codec import deserialize, serialize
 from aiorobo.qos import History, Reliability
-from aiorobo.transport._base import EndpointSpec, Origin, PublisherLink, Sample, SubscriptionLink
+from aiorobo.transport import (
+    Codec,
+    EndpointSpec,
+    Origin,
+    PublisherLink,
+    Sample,
+    Sink,
+    SubscriptionLink,
+)
 from aiorobo.transport.dds._entities import MatchState, delete_entity, event_listener
 from aiorobo.transport.dds._names import format_user_data, topic_name
 from aiorobo.transport.dds._qos import to_dds_qos
@@ -52,14 +58,15 @@ RETRY_MAX = 0.02
 class DdsPublisher(PublisherLink):
     """One topic publisher: a DDS writer on ``rt/<name>``."""
 
-    def __init__(self, transport: DdsHost, spec: EndpointSpec, msg_type: Any) -> None:
+    def __init__(self, transport: DdsHost, spec: EndpointSpec, codec: Codec) -> None:
         self.transport = transport
+        self._encode = codec.encode
         info = spec.info
         qos = info.qos
         self.blocking = qos.history is History.KEEP_ALL and qos.reliability is Reliability.RELIABLE
-        topic = transport.topic(topic_name(info.name), msg_type)
+        topic = transport.topic(topic_name(info.name), codec.definition)
         self.state = MatchState(transport, info, spec.on_event)
-        user_data = format_user_data(typehash=transport.type_hash(info, msg_type))
+        user_data = format_user_data(typehash=transport.type_hash(info, codec))
         self.writer = DataWriter(
             transport.dds_publisher,
             topic,
@@ -74,7 +81,7 @@ class DdsPublisher(PublisherLink):
 
     def send_nowait(self, sample: Sample) -> None:
         msg, stamp, _seq, _origin = sample
-        data = msg if isinstance(msg, bytes | bytearray | memoryview) else serialize(msg)
+        data = msg if isinstance(msg, bytes | bytearray | memoryview) else self._encode(msg)
         ret = ddspy_write_ts(self._ref, data, stamp)
         if ret < 0:
             if ret == _TIMEOUT:
@@ -83,7 +90,7 @@ class DdsPublisher(PublisherLink):
 
     def try_send(self, sample: Sample) -> bool:
         msg, stamp, _seq, _origin = sample
-        data = msg if isinstance(msg, bytes | bytearray | memoryview) else serialize(msg)
+        data = msg if isinstance(msg, bytes | bytearray | memoryview) else self._encode(msg)
         ret = ddspy_write_ts(self._ref, data, stamp)
         if ret >= 0:
             return True
@@ -93,7 +100,7 @@ class DdsPublisher(PublisherLink):
 
     async def send(self, sample: Sample) -> None:
         msg, stamp, _seq, _origin = sample
-        data = msg if isinstance(msg, bytes | bytearray | memoryview) else serialize(msg)
+        data = msg if isinstance(msg, bytes | bytearray | memoryview) else self._encode(msg)
         ref, delay = self._ref, RETRY
         while True:
             ret = ddspy_write_ts(ref, data, stamp)  # a KEEP_ALL writer returns at once if full
@@ -114,22 +121,23 @@ class DdsPublisher(PublisherLink):
 
 
 class DdsSubscription(SubscriptionLink):
-    """One topic subscription: a DDS reader on ``rt/<name>`` filling a channel."""
+    """One topic subscription: a DDS reader on ``rt/<name>`` filling a sink."""
 
     def __init__(
         self,
         transport: DdsHost,
         spec: EndpointSpec,
-        msg_type: Any,
-        channel: Channel[Sample],
+        codec: Codec,
+        sink: Sink,
         *,
         raw: bool,
     ) -> None:
         self.transport = transport
-        self.channel = channel
-        self.msg_type = msg_type
+        self.sink = sink
+        self._decode = codec.decode
         self.raw = raw
         info = spec.info
+        self.depth = info.qos.depth
         self.keep_all = info.qos.history is History.KEEP_ALL
         self._inbox: deque[tuple[bytes, Any]] = deque()
         self._lock = threading.Lock()
@@ -142,8 +150,8 @@ class DdsSubscription(SubscriptionLink):
         self._bad: set[int] = set()
         self._ref: Any = None
         self.state = MatchState(transport, info, spec.on_event)
-        topic = transport.topic(topic_name(info.name), msg_type)
-        user_data = format_user_data(typehash=transport.type_hash(info, msg_type))
+        topic = transport.topic(topic_name(info.name), codec.definition)
+        user_data = format_user_data(typehash=transport.type_hash(info, codec))
         self.reader = DataReader(
             transport.dds_subscriber,
             topic,
@@ -168,7 +176,7 @@ class DdsSubscription(SubscriptionLink):
                 with self._lock:
                     inbox = self._inbox
                     inbox.extend(taken)
-                    excess = len(inbox) - self.channel.depth
+                    excess = len(inbox) - self.depth
                     for _ in range(max(0, excess)):
                         inbox.popleft()
                     self._lost += max(0, excess)
@@ -180,7 +188,7 @@ class DdsSubscription(SubscriptionLink):
 
     def _drain(self) -> None:
         self._due = False
-        if self._closed or self.channel.closed:
+        if self._closed or self.sink.closed:
             return
         if self.keep_all:
             self._drain_keep_all()
@@ -190,17 +198,17 @@ class DdsSubscription(SubscriptionLink):
             self._inbox.clear()
             lost, self._lost = self._lost, 0
         if lost:
-            self.channel.count_drop(lost)
-        push = self.channel.push
+            self.sink.count_lost(lost)
+        offer = self.sink.offer
         for data, sample_info in items:
             item = self._item(data, sample_info)
             if item is not None:
-                push(item)
+                offer(item)
 
     def _drain_keep_all(self) -> None:
-        channel = self.channel
+        sink = self.sink
         while True:
-            room = channel.depth - len(channel)
+            room = sink.room()
             if room <= 0:
                 if not self._retry_due:
                     self._retry_due = True
@@ -213,7 +221,7 @@ class DdsSubscription(SubscriptionLink):
             for data, sample_info in taken:
                 item = self._item(data, sample_info)
                 if item is not None:
-                    channel.offer(item)
+                    sink.offer(item)
             if len(taken) < wanted:
                 return  # the reader is empty: what arrives next calls the listener again
 
@@ -250,9 +258,9 @@ class DdsSubscription(SubscriptionLink):
         if self.raw:
             return (data, sample_info.source_timestamp, seq, origin)
         try:
-            msg = deserialize(data, self.msg_type)
+            msg = self._decode(data)
         except Exception as exc:
-            self.channel.count_drop(1)
+            self.sink.count_lost(1)
             if handle not in self._bad:
                 self._bad.add(handle)
                 _log.warning(
@@ -274,4 +282,3 @@ class DdsSubscription(SubscriptionLink):
         if self.transport.withdraw(self.gid):
             self.state.closed = True
             delete_entity(self.reader)
-        self.channel.close()

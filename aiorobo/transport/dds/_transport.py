@@ -3,8 +3,9 @@
 One participant per context (USER_DATA ``enclave=/;``), one DDS publisher and subscriber for
 all its endpoints; topics are created once per name. The graph comes from DDS discovery and
 ``ros_discovery_info`` (:mod:`._discovery`); DDS itself matches endpoints, by its own QoS
-rules, and reports matches and incompatibilities through listeners. Cyclone's threads only
-queue work for the loop (:mod:`._loop`).
+rules (:data:`~aiorobo.transport.DDS_RULES`: a BEST_EFFORT writer does not match a RELIABLE
+reader, VOLATILE does not serve TRANSIENT_LOCAL), and reports matches and incompatibilities
+through listeners. Cyclone's threads only queue work for the loop (:mod:`._loop`).
 """
 
 from __future__ import annotations
@@ -18,19 +19,21 @@ from cyclonedds.pub import Publisher
 from cyclonedds.sub import Subscriber
 from cyclonedds.topic import Topic
 
-from aiorobo._channel import Channel
 from aiorobo._errors import ClosedError, InterfaceError, TransportError
-from aiorobo.transport._base import (
+from aiorobo.events import EndpointInfo, EndpointKind, NodeInfo
+from aiorobo.transport import (
+    DDS_RULES,
     ClientLink,
+    Codec,
     EndpointSpec,
     PublisherLink,
     RequestHandler,
-    Sample,
     ServiceLink,
+    Sink,
     SubscriptionLink,
     Transport,
 )
-from aiorobo.transport._graph import EndpointInfo, EndpointKind, GraphEvent, NodeInfo
+from aiorobo.transport._graph import GraphEvent
 from aiorobo.transport.dds._config import discovery_range, domain_config, static_peers
 from aiorobo.transport.dds._loop import LoopCaller
 from aiorobo.transport.dds._types import topic_type
@@ -61,6 +64,7 @@ class DdsTransport(Transport):
 
     name = "dds"
     serializes = True
+    rules = DDS_RULES
 
     def __init__(
         self,
@@ -132,9 +136,10 @@ class DdsTransport(Transport):
 
     # -- what endpoints use --------------------------------------------------------------------
 
-    def topic(self, name: str, msg_type: Any, *, header: bool = False) -> Topic[Any]:
-        """The DDS topic ``name`` of ``msg_type`` (created once per participant)."""
-        cls = topic_type(msg_type, header=header)
+    def topic(self, name: str, definition: Any, *, header: bool = False) -> Topic[Any]:
+        """The DDS topic ``name`` of the type ``definition`` describes (an :mod:`aiorobo.idl`
+        spec; created once per participant)."""
+        cls = topic_type(definition, header=header)
         key = name
         found = self._topics.get(key)
         if found is not None:
@@ -146,9 +151,9 @@ class DdsTransport(Transport):
         topic = self._topics[key] = Topic(self.participant, name, cls)
         return topic
 
-    def type_hash(self, info: EndpointInfo, msg_type: Any) -> str:
+    def type_hash(self, info: EndpointInfo, codec: Codec) -> str:
         """The RIHS01 hash an endpoint announces in USER_DATA."""
-        found = str(getattr(msg_type, "__ros_hash__", "") or "")
+        found = codec.type_hash
         if found.startswith("RIHS01_"):
             return found
         return info.type_hash or UNSET_HASH
@@ -201,30 +206,24 @@ class DdsTransport(Transport):
 
     # -- endpoints ---------------------------------------------------------------------------
 
-    def _message_type(self, spec: EndpointSpec) -> Any:
-        if spec.msg_type is not None:
-            return spec.msg_type
-        if not spec.info.type_name:
-            return None
-        return _interface(spec.info.type_name)
-
     def create_publisher(self, spec: EndpointSpec) -> PublisherLink:
         from aiorobo.transport.dds._topics import DdsPublisher
 
-        msg_type = self._message_type(spec)
-        if msg_type is None:
+        if spec.message is None or spec.message.definition is None:
             raise InterfaceError(f"a DDS publisher on {spec.info.name} needs a message type")
-        return DdsPublisher(self, spec, msg_type)
+        return DdsPublisher(self, spec, spec.message)
 
-    def create_subscription(
-        self, spec: EndpointSpec, channel: Channel[Sample], *, raw: bool = False
-    ) -> SubscriptionLink:
+    def create_subscription(self, spec: EndpointSpec, sink: Sink) -> SubscriptionLink:
         from aiorobo.transport.dds._topics import DdsSubscription
 
-        msg_type = self._message_type(spec)
-        if msg_type is None:
-            return _PendingRawSubscription(self, spec, channel)
-        return DdsSubscription(self, spec, msg_type, channel, raw=raw)
+        if spec.message is None:  # raw: CDR bytes of the type its first publisher has
+            codec = _codec_of(spec.info.type_name) if spec.info.type_name else None
+            if codec is None:
+                return _PendingRawSubscription(self, spec, sink)
+            return DdsSubscription(self, spec, codec, sink, raw=True)
+        if spec.message.definition is None:
+            raise InterfaceError(f"a DDS subscription on {spec.info.name} needs a message type")
+        return DdsSubscription(self, spec, spec.message, sink, raw=False)
 
     def create_service(self, spec: EndpointSpec, handler: RequestHandler) -> ServiceLink:
         from aiorobo.transport.dds._services import DdsServer
@@ -235,6 +234,24 @@ class DdsTransport(Transport):
         from aiorobo.transport.dds._services import DdsClient
 
         return DdsClient(self, spec)
+
+
+def _codec_of(type_name: str) -> Codec | None:
+    """A raw endpoint's codec for the shipped or registered type ``type_name`` (None if this
+    process does not know it): DDS needs the type's definition to create a reader."""
+    try:
+        msg_type = _interface(type_name)
+    except Exception:
+        return None
+    from aiorobo.codec import deserialize, serialize
+
+    def decode(data: bytes) -> Any:
+        return deserialize(data, msg_type)
+
+    spec = getattr(msg_type, "__ros_spec__", None)
+    if spec is None:
+        return None
+    return Codec(serialize, decode, spec, str(getattr(msg_type, "__ros_hash__", "") or ""))
 
 
 def _owned(info: EndpointInfo, node: NodeInfo) -> bool:
@@ -253,10 +270,10 @@ class _PendingRawSubscription(SubscriptionLink):
     """A raw subscription of any type: DDS needs the type to create a reader, so it waits
     for the first publisher of the topic to appear in the graph and takes its type."""
 
-    def __init__(self, transport: DdsTransport, spec: EndpointSpec, channel: Channel[Sample]):
+    def __init__(self, transport: DdsTransport, spec: EndpointSpec, sink: Sink):
         self.transport = transport
         self.spec = spec
-        self.channel = channel
+        self.sink = sink
         self.inner: SubscriptionLink | None = None
         self._stop = transport.graph.add_listener(self._on_graph)
         for endpoint in list(transport.graph.endpoints(EndpointKind.PUBLISHER, spec.info.name)):
@@ -276,14 +293,13 @@ class _PendingRawSubscription(SubscriptionLink):
 
         if self.inner is not None or not endpoint.type_name:
             return
-        try:
-            msg_type = _interface(endpoint.type_name)
-        except Exception:
+        codec = _codec_of(endpoint.type_name)
+        if codec is None:
             return  # a type this process does not know: wait for another publisher
         self._stop()
         info = dataclasses.replace(self.spec.info, type_name=endpoint.type_name)
         spec = dataclasses.replace(self.spec, info=info)
-        self.inner = DdsSubscription(self.transport, spec, msg_type, self.channel, raw=True)
+        self.inner = DdsSubscription(self.transport, spec, codec, self.sink, raw=True)
 
     def matched_count(self) -> int:
         return 0 if self.inner is None else self.inner.matched_count()
@@ -292,4 +308,3 @@ class _PendingRawSubscription(SubscriptionLink):
         self._stop()
         if self.inner is not None:
             self.inner.close()
-        self.channel.close()

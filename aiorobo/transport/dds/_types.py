@@ -18,6 +18,7 @@ from cyclonedds.idl import IdlStruct, make_idl_struct
 from cyclonedds.idl import types as _idl_types
 
 from aiorobo._errors import InterfaceError
+from aiorobo.idl import MessageSpec
 from aiorobo.transport.dds._names import dds_type_name
 
 __all__ = ["HEADER_FIELDS", "topic_type"]
@@ -46,10 +47,13 @@ _lock = threading.Lock()
 _cache: dict[tuple[str, bool], type[IdlStruct]] = {}
 
 
-def _spec_of(msg_type: Any) -> Any:
-    spec = getattr(msg_type, "__ros_spec__", None)
+def _spec_of(definition: Any) -> Any:
+    """The message spec ``definition`` is, or that a message class carries."""
+    if isinstance(definition, MessageSpec):
+        return definition
+    spec = getattr(definition, "__ros_spec__", None)
     if spec is None:
-        raise InterfaceError(f"{msg_type!r} is not a message type (it has no ROS spec)")
+        raise InterfaceError(f"{definition!r} is not a message type (it has no ROS spec)")
     return spec
 
 
@@ -104,7 +108,8 @@ def _build(msg_type: Any, *, header: bool) -> type[IdlStruct]:
 
 
 def topic_type(msg_type: Any, *, header: bool = False) -> type[IdlStruct]:
-    """The binding's type class for ``msg_type`` (with the request header when ``header``).
+    """The binding's type class for ``msg_type``, a message spec or class (with the request
+    header when ``header``).
 
     Built once per type and cached; InterfaceError when the type cannot be expressed.
     """
@@ -114,5 +119,5 @@ def topic_type(msg_type: Any, *, header: bool = False) -> type[IdlStruct]:
         except InterfaceError:
             raise
         except Exception as exc:
-            name = getattr(msg_type, "__ros_type__", msg_type)
+            name = getattr(msg_type, "name", None) or getattr(msg_type, "__ros_type__", msg_type)
             raise InterfaceError(f"cannot build a DDS type for {name}: {exc}") from exc

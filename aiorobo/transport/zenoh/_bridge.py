@@ -1,7 +1,7 @@
 """Handing work from Zenoh's threads to the event loop, in batches.
 
-Zenoh calls back on its own threads, which must never touch a :class:`~aiorobo._channel.Channel`
-or any other loop-owned object. Each bridge keeps a thread-safe deque and asks the loop for ONE
+Zenoh calls back on its own threads, which must never touch a subscription's sink or any
+other loop-owned object. Each bridge keeps a thread-safe deque and asks the loop for ONE
 wake-up when the deque goes from empty to non-empty (asyncio ``loop.call_soon_threadsafe``,
 trio ``TrioToken.run_sync_soon``, whichever runs the code that created the bridge); the loop
 then drains everything that arrived meanwhile.
@@ -14,14 +14,13 @@ import threading
 import time
 from collections import deque
 from collections.abc import Callable
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import sniffio
 
-from aiorobo._channel import Channel
 from aiorobo.transport.zenoh._polling import yield_core
 
-__all__ = ["LoopCaller", "LoopSchedulers", "SampleInbox", "loop_scheduler"]
+__all__ = ["LoopCaller", "LoopSchedulers", "loop_scheduler"]
 
 _log = logging.getLogger("aiorobo.transport.zenoh")
 
@@ -167,118 +166,4 @@ class LoopCaller:
                 fn()
             except Exception:
                 _log.exception("a Zenoh event handler failed")
-        return handled
-
-
-class SampleInbox:
-    """Samples from Zenoh threads on their way into one subscription's channel.
-
-    Other threads only queue what they receive (:meth:`offer`); the loop turns a whole batch
-    into channel items at once with ``accept`` (``None`` for an item to drop, which ``accept``
-    counts itself), so the per-sample work and the GIL stay on one thread.
-    KEEP_LAST: at most ``depth`` samples wait; beyond that the oldest is dropped and counted.
-    KEEP_ALL: a thread waits up to ``wait`` seconds for room (queue plus channel below
-    ``depth``), then drops the sample and counts it; while it finds no room after such a
-    timeout it drops at once (so a stalled loop costs one ``wait``, not one per sample). It
-    never waits on the loop's own thread.
-    """
-
-    def __init__(
-        self,
-        channel: Channel[Any],
-        *,
-        wait: float = 1.0,
-        accept: Callable[[Any], Any] | None = None,
-    ) -> None:
-        self.channel = channel
-        self.depth = channel.depth
-        self.keep_all = channel.keep_all
-        self.wait = wait
-        self._accept = accept
-        self._pending: deque[Any] = deque()
-        self._lock = threading.Lock()
-        self._lost = 0
-        self._stalled = False
-        self._waker = _Waker(self._drain, lambda: bool(self._pending or self._lost))
-
-    def count_lost(self, n: int = 1) -> None:
-        """Count samples lost before the queue (malformed, dropped); added to the channel's
-        ``dropped`` at the next drain."""
-        self._lost += n
-        self._waker.wake()
-
-    def offer(self, sample: Any) -> None:
-        """Queue ``sample`` from any thread."""
-        ident = threading.get_ident()
-        pending = self._pending
-        if self.keep_all:
-            self._offer_waiting(sample)
-            return
-        if len(pending) >= self.depth:
-            try:
-                pending.popleft()
-                self._lost += 1
-            except IndexError:
-                pass
-        pending.append(sample)
-        if ident == self._waker.loop_thread:
-            self._drain()
-        else:
-            self._waker.wake()
-
-    def _offer_waiting(self, sample: Any) -> None:
-        pending, channel = self._pending, self.channel
-        on_loop = threading.get_ident() == self._waker.loop_thread
-        deadline = None
-        while True:
-            with self._lock:
-                if len(pending) + len(channel) < self.depth or channel.closed:
-                    pending.append(sample)
-                    self._stalled = False
-                    break
-            if on_loop or self._stalled:
-                self._lost += 1
-                self._waker.wake()
-                return
-            now = time.monotonic()
-            if deadline is None:
-                deadline = now + self.wait
-                self._waker.wake()
-            elif now >= deadline:
-                self._lost += 1
-                self._stalled = True
-                self._waker.wake()
-                return
-            time.sleep(0.0005)
-        if on_loop:
-            self._drain()
-        else:
-            self._waker.wake()
-
-    def _drain(self) -> int:
-        channel, pending, accept = self.channel, self._pending, self._accept
-        handled = len(pending)
-        if self._lost:
-            lost, self._lost = self._lost, 0
-            channel.count_drop(lost)
-        if channel.closed:
-            pending.clear()
-            return handled
-        if self.keep_all:
-            with self._lock:
-                while pending:
-                    item = pending[0] if accept is None else accept(pending[0])
-                    if item is not None and not channel.offer(item):
-                        break  # cannot happen while offers respect the bound
-                    pending.popleft()
-            return handled
-        push, pop = channel.push, pending.popleft
-        if accept is None:
-            while pending:
-                push(pop())
-            return handled
-        while pending:
-            item = accept(pop())
-            if item is not None:
-                push(item)
         return handled

@@ -16,6 +16,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import zenoh
+
 from aiorobo._errors import TransportError
 
 __all__ = [

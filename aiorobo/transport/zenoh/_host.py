@@ -10,9 +10,10 @@ from __future__ import annotations
 from typing import Any, Protocol
 
 import zenoh
+
+from aiorobo.transport import LocalEndpoint
 from aiorobo.transport._graph import GraphCache
 from aiorobo.transport.zenoh._bridge import LoopCaller
-from aiorobo.transport.zenoh._matching import LocalEndpoint
 from aiorobo.transport.zenoh._sender import PutSender
 
 __all__ = ["EndpointHost"]

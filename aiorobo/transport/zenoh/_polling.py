@@ -20,7 +20,6 @@ from collections.abc import Callable
 from typing import Any
 
 import anyio
-
 import zenoh
 
 __all__ = ["first_reply", "yield_core"]

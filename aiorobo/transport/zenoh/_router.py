@@ -16,6 +16,7 @@ from types import FrameType
 from typing import Any, TextIO
 
 import zenoh
+
 from aiorobo.transport.zenoh._config import router_config
 
 __all__ = ["main", "run_router"]

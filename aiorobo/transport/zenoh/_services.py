@@ -10,16 +10,20 @@ with :class:`~aiorobo.ServiceUnavailable` as soon as the last server leaves the 
 from __future__ import annotations
 
 import logging
+import math
 import time
 from typing import TYPE_CHECKING, Any
 
 import anyio
-
 import zenoh
+
 from aiorobo._errors import ClosedError, ServiceError, ServiceUnavailable
-from aiorobo.transport._base import (
+from aiorobo.transport import (
     ClientLink,
+    Codec,
+    EndpointSpec,
     IncomingRequest,
+    LocalEndpoint,
     RequestContext,
     RequestHandler,
     ServiceLink,
@@ -29,7 +33,6 @@ from aiorobo.transport.zenoh._attachment import (
     pack_attachment,
     unpack_attachment,
 )
-from aiorobo.transport.zenoh._matching import LocalEndpoint
 from aiorobo.transport.zenoh._polling import first_reply
 from aiorobo.transport.zenoh._pump import HandlerPump
 
@@ -39,7 +42,7 @@ if TYPE_CHECKING:
 __all__ = ["ZenohClient", "ZenohServer"]
 
 _log = logging.getLogger("aiorobo.transport.zenoh")
-#: rcl_action's result requests wait as long as the goal runs
+#: what an unbounded reply timeout (``math.inf``) becomes for Zenoh's querier
 _UNBOUNDED_S = 10.0**9
 #: busy_poll servers: queries Zenoh holds for the loop (beyond, its receive thread waits)
 QUERY_FIFO = 1024
@@ -56,10 +59,10 @@ def _cancel(token: Any) -> None:
     token.cancel()
 
 
-def _codec() -> tuple[Any, Any]:
-    from aiorobo.codec import deserialize, serialize
-
-    return serialize, deserialize
+def _codec_of(codec: Codec | None, what: str) -> Codec:
+    if codec is None:
+        raise TypeError(f"a service endpoint needs a {what} codec in its EndpointSpec")
+    return codec
 
 
 class _ZenohRequest(IncomingRequest):
@@ -82,11 +85,10 @@ class _ZenohRequest(IncomingRequest):
         query = self._finish()
         if query is None:
             return
-        serialize, _ = _codec()
         ctx = self.context
         attachment = pack_attachment(ctx.sequence_number, time.time_ns(), ctx.client_gid)
         try:
-            query.reply(self.server.key, serialize(payload), attachment=attachment)
+            query.reply(self.server.key, self.server.encode(payload), attachment=attachment)
         finally:
             _drop(query)
 
@@ -109,13 +111,19 @@ class ZenohServer(ServiceLink):
     """A service server: a complete queryable on the service key."""
 
     def __init__(
-        self, transport: EndpointHost, local: LocalEndpoint, key: str, handler: RequestHandler
+        self,
+        transport: EndpointHost,
+        local: LocalEndpoint,
+        key: str,
+        handler: RequestHandler,
+        spec: EndpointSpec,
     ) -> None:
         self.transport = transport
         self.local = local
         self.key = key
         self.handler = handler
-        self.request_type = local.spec.msg_type.Request
+        self.decode = _codec_of(spec.request, "request").decode
+        self.encode = _codec_of(spec.response, "response").encode
         self.pending: dict[_ZenohRequest, None] = {}
         self.closed = False
         self._bad_sources: set[str] = set()
@@ -181,9 +189,8 @@ class ZenohServer(ServiceLink):
             query.reply_err(f"Uthe server of {self.local.info.name} is closed".encode())
             _drop(query)
             return
-        _, deserialize = _codec()
         try:
-            payload = deserialize(data, self.request_type)
+            payload = self.decode(data)
         except Exception as exc:
             query.reply_err(f"Uthe request could not be decoded: {exc}".encode())
             _drop(query)
@@ -232,19 +239,26 @@ class _ClientEndpoint(LocalEndpoint):
 class ZenohClient(ClientLink):
     """A service client: a querier on the service key (target ALL_COMPLETE, no consolidation)."""
 
-    def __init__(self, transport: EndpointHost, local: LocalEndpoint, key: str) -> None:
+    def __init__(
+        self, transport: EndpointHost, local: LocalEndpoint, key: str, spec: EndpointSpec
+    ) -> None:
         self.transport = transport
         self.local = local
         if isinstance(local, _ClientEndpoint):
             local.client = self
         self.key = key
         self.name = local.info.name
-        self.response_type = local.spec.msg_type.Response
+        self.encode = _codec_of(spec.request, "request").encode
+        self.decode = _codec_of(spec.response, "response").decode
         self.pending: dict[int, _Call] = {}
         self.closed = False
         self._busy_poll = transport.busy_poll
         self._waiters: anyio.CapacityLimiter | None = None  # made at the first polled call
-        timeout = _UNBOUNDED_S if "/_action/get_result" in self.name else None
+        # None: the session's queries_default_timeout; math.inf (an action's get_result):
+        # unbounded, as rmw_zenoh does for result requests
+        timeout = spec.reply_timeout
+        if timeout is not None and math.isinf(timeout):
+            timeout = _UNBOUNDED_S
         self._querier = transport.session.declare_querier(
             key,
             target=zenoh.QueryTarget.ALL_COMPLETE,
@@ -271,11 +285,10 @@ class ZenohClient(ClientLink):
             raise ClosedError(f"the client of {self.name} is closed")
         if not self.local.matched_count():
             raise ServiceUnavailable(f"no server for service {self.name}")
-        serialize, _ = _codec()
         call = _Call()
         self.pending[sequence_number] = call
         if self._busy_poll > 0.0:
-            return await self._polled_request(call, serialize(payload), sequence_number)
+            return await self._polled_request(call, self.encode(payload), sequence_number)
         caller = self.transport.caller
 
         def on_reply(reply: zenoh.Reply) -> None:
@@ -297,7 +310,7 @@ class ZenohClient(ClientLink):
         try:
             self._querier.get(
                 zenoh.handlers.Callback(on_reply, on_done, indirect=False),
-                payload=serialize(payload),
+                payload=self.encode(payload),
                 attachment=attachment,
                 cancellation_token=call.token,
             )
@@ -341,9 +354,8 @@ class ZenohClient(ClientLink):
     def _on_reply(self, call: _Call, data: bytes) -> None:
         if call.done.is_set():
             return  # a second server answered too: the first answer wins
-        _, deserialize = _codec()
         try:
-            call.finish(deserialize(data, self.response_type))
+            call.finish(self.decode(data))
         except Exception as exc:
             call.finish(error=ServiceError("DecodeError", str(exc), service=self.name))
 

@@ -1,13 +1,14 @@
 """Publishers and subscriptions over Zenoh, in rmw_zenoh's format.
 
 A publisher serializes each message once and puts the CDR bytes with the 33-byte attachment.
-A subscription receives into a Zenoh ring channel (KEEP_LAST: it drops its oldest sample when
-full) or FIFO channel (KEEP_ALL), with no Python callback and no GIL per sample; a
-:class:`HandlerPump` empties it on the loop, a batch at a time, checking each sample
-(attachment, type hash in the key, CDR) and decoding it. TRANSIENT_LOCAL subscriptions (Zenoh's
-advanced subscriber) keep a callback that only copies each sample's bytes into a
-:class:`SampleInbox`, which the loop drains the same way. Malformed samples are dropped,
-counted in the channel's ``dropped`` and logged once per source.
+A subscription listens on rmw_zenoh's exact key (type name and hash), so a peer with another
+definition never reaches it, and receives into a Zenoh ring channel (KEEP_LAST: it drops its
+oldest sample when full) or FIFO channel (KEEP_ALL), with no Python callback and no GIL per
+sample; a :class:`HandlerPump` empties it on the loop, a batch at a time, checking each sample
+(attachment, CDR), decoding it and offering it to the subscription's sink. TRANSIENT_LOCAL
+subscriptions (Zenoh's advanced subscriber, which also fetches the publishers' caches) go
+through the same handler and pump. Malformed samples are dropped, counted in the sink's
+``dropped`` and logged once per source.
 """
 
 from __future__ import annotations
@@ -18,19 +19,25 @@ from typing import TYPE_CHECKING, Any
 
 import zenoh
 import zenoh.ext
-from aiorobo._channel import Channel
+
 from aiorobo._errors import ClosedError, WouldBlock
-from aiorobo.codec import deserialize, serialize
 from aiorobo.qos import Durability, History, Reliability
-from aiorobo.transport._base import Origin, PublisherLink, Sample, SubscriptionLink
+from aiorobo.transport import (
+    Codec,
+    EndpointSpec,
+    LocalEndpoint,
+    Origin,
+    PublisherLink,
+    Sample,
+    Sink,
+    SubscriptionLink,
+)
 from aiorobo.transport._graph import EndpointKind, GraphEvent
 from aiorobo.transport.zenoh._allocator import LARGE_SAMPLE, keep_large_buffers
 from aiorobo.transport.zenoh._attachment import (
     AttachmentError,
     unpack_attachment,
 )
-from aiorobo.transport.zenoh._bridge import SampleInbox
-from aiorobo.transport.zenoh._matching import LocalEndpoint
 from aiorobo.transport.zenoh._pump import HandlerPump
 from aiorobo.transport.zenoh._sender import PutSender
 
@@ -49,16 +56,6 @@ RING_MIN = 16
 #: the most samples a KEEP_ALL subscription leaves in Zenoh's FIFO (beyond its own queue);
 #: each pins part of a Zenoh receive buffer (kilobytes, however small the sample) until taken
 FIFO_LIMIT = 64
-
-
-def _miss_detection() -> zenoh.ext.MissDetectionConfig:
-    """rmw_zenoh's reliable TRANSIENT_LOCAL publishers: a sporadic 500 ms heartbeat."""
-    return zenoh.ext.MissDetectionConfig(heartbeat=None, sporadic_heartbeat=0.5)
-
-
-def _recovery() -> zenoh.ext.RecoveryConfig:
-    """rmw_zenoh's reliable TRANSIENT_LOCAL subscriptions: recovery from heartbeats."""
-    return zenoh.ext.RecoveryConfig(periodic_queries=None, heartbeat=True)
 
 
 def _gap_baseline(transport: EndpointHost, topic: str) -> tuple[dict[bytes, int], set[bytes]]:
@@ -82,10 +79,14 @@ def _gap_baseline(transport: EndpointHost, topic: str) -> tuple[dict[bytes, int]
 class ZenohPublisher(PublisherLink):
     """One topic publisher: a Zenoh (advanced) publisher plus its liveliness token."""
 
-    def __init__(self, transport: EndpointHost, local: LocalEndpoint, key: str) -> None:
+    def __init__(
+        self, transport: EndpointHost, local: LocalEndpoint, key: str, spec: EndpointSpec
+    ) -> None:
         self.transport = transport
         self.local = local
         self.key = key
+        assert spec.message is not None, "a publisher has a type"
+        self._encode = spec.message.encode
         qos = local.info.qos
         reliable = qos.reliability is Reliability.RELIABLE
         block = reliable and qos.history is History.KEEP_ALL
@@ -131,7 +132,7 @@ class ZenohPublisher(PublisherLink):
 
     def send_nowait(self, sample: Sample) -> None:
         msg, stamp, seq, _origin = sample
-        payload = serialize(msg)
+        payload = self._encode(msg)
         if len(payload) >= LARGE_SAMPLE:
             keep_large_buffers()
         attachment = _ATTACHMENT.pack(seq, stamp, 16, self.gid)
@@ -145,7 +146,7 @@ class ZenohPublisher(PublisherLink):
 
     def try_send(self, sample: Sample) -> bool:
         msg, stamp, seq, _origin = sample
-        payload = serialize(msg)
+        payload = self._encode(msg)
         if len(payload) >= LARGE_SAMPLE:
             keep_large_buffers()
         attachment = _ATTACHMENT.pack(seq, stamp, 16, self.gid)
@@ -164,7 +165,7 @@ class ZenohPublisher(PublisherLink):
         pending, self._pending = self._pending, None
         if pending is None:
             msg, stamp, seq, _origin = sample
-            pending = (serialize(msg), _ATTACHMENT.pack(seq, stamp, 16, self.gid))
+            pending = (self._encode(msg), _ATTACHMENT.pack(seq, stamp, 16, self.gid))
             if len(pending[0]) >= LARGE_SAMPLE:
                 keep_large_buffers()
         sender = self._sender
@@ -189,47 +190,50 @@ class ZenohPublisher(PublisherLink):
 
 
 class ZenohSubscription(SubscriptionLink):
-    """One topic subscription filling a channel from a Zenoh (advanced) subscriber."""
+    """One topic subscription filling a sink from a Zenoh (advanced) subscriber."""
 
     def __init__(
         self,
         transport: EndpointHost,
         local: LocalEndpoint,
         key: str,
-        channel: Channel[Sample],
-        msg_type: Any,
-        *,
-        subscribe_key: str,
-        raw: bool,
+        sink: Sink,
+        codec: Codec | None,
     ) -> None:
         self.transport = transport
         self.local = local
         self.gid = local.info.gid  # the wire GID, adopted by the subscription
         self.key = key
-        self.channel = channel
-        self.msg_type = msg_type
-        self.raw = raw
-        self._check_key = subscribe_key != key and not raw
-        self._key_expr = zenoh.KeyExpr(key)
+        self.sink = sink
+        self.raw = codec is None
+        self._decode: Any = None if codec is None else codec.decode
         self._origins: dict[bytes, Origin] = {}  # publishers the graph knows -> their Origin
         self._bad_sources: set[str] = set()
         self._graph = transport.graph
         self._provisional: set[bytes] = set()  # publishers the graph does not know yet
         self._stop_listening = self._graph.add_listener(self._on_graph)
         self._refused = local.refused
-        self._decode = deserialize
         qos = local.info.qos
         session = transport.session
-        self.pump: HandlerPump | None = None
-        self._count_gaps = False
+        # KEEP_LAST: a ring (at least RING_MIN) drops its oldest sample when full, in Rust,
+        # without the GIL; what it drops shows as a gap in the publisher's sequence numbers.
+        # The pump moves all it holds into the sink. KEEP_ALL: a FIFO that the pump fills the
+        # sink from only while it has room; when the FIFO (at most FIFO_LIMIT samples) is full
+        # too, Zenoh pushes back on the publisher.
+        keep_last = qos.history is History.KEEP_LAST
+        handler: Any = (
+            zenoh.handlers.RingChannel(max(qos.depth, RING_MIN))
+            if keep_last
+            else zenoh.handlers.FifoChannel(min(qos.depth, FIFO_LIMIT))
+        )
         if qos.durability is Durability.TRANSIENT_LOCAL:
-            self.inbox = SampleInbox(channel, wait=transport.keep_all_wait, accept=self._accept)
-            callback = zenoh.handlers.Callback(self._on_sample, indirect=False)
+            # a late joiner's history starts anywhere in the publisher's sequence: no gaps
+            self._count_gaps = False
             reliable = qos.reliability is Reliability.RELIABLE
             self._sub: Any = zenoh.ext.declare_advanced_subscriber(
                 session,
-                subscribe_key,
-                callback,
+                key,
+                handler,
                 history=zenoh.ext.HistoryConfig(detect_late_publishers=True, max_samples=qos.depth),
                 recovery=zenoh.ext.RecoveryConfig(periodic_queries=None, heartbeat=True)
                 if reliable
@@ -237,48 +241,20 @@ class ZenohSubscription(SubscriptionLink):
                 subscriber_detection=True,
             )
         else:
-            # KEEP_LAST: a ring (at least RING_MIN) drops its oldest sample when full, in Rust,
-            # without the GIL; what it drops shows as a gap in the publisher's sequence
-            # numbers. The pump moves all it holds into the channel. KEEP_ALL: a
-            # FIFO that the pump fills the channel from only while it has room; when the FIFO
-            # (at most FIFO_LIMIT samples) is full too, Zenoh pushes back on the publisher.
-            keep_last = qos.history is History.KEEP_LAST
             self._count_gaps = keep_last
-            self._last_seq, self._count_from_first = _gap_baseline(transport, local.info.name)
-            handler: Any = (
-                zenoh.handlers.RingChannel(max(qos.depth, RING_MIN))
-                if keep_last
-                else zenoh.handlers.FifoChannel(min(qos.depth, FIFO_LIMIT))
-            )
-            self._sub = session.declare_subscriber(subscribe_key, handler)
-            self.pump = HandlerPump(
-                self._sub.handler,
-                self._deliver,
-                name=f"aiorobo-sub {key}",
-                room=None if keep_last else self._room,
-                drop=channel.count_drop,
-                wait=transport.keep_all_wait,
-                busy_poll=transport.busy_poll,
-            )
-
-    # -- on a Zenoh thread -------------------------------------------------------------------
-
-    def _on_sample(self, sample: zenoh.Sample) -> None:
-        """Copy the sample's bytes out (a held Sample pins Zenoh's receive buffer) and queue
-        them; everything else happens on the loop, a batch at a time."""
-        attachment = sample.attachment
-        self.inbox.offer(
-            (
-                None if attachment is None else attachment.to_bytes(),
-                sample.payload.to_bytes(),
-                sample.key_expr,
-            )
+            self._sub = session.declare_subscriber(key, handler)
+        self._last_seq, self._count_from_first = _gap_baseline(transport, local.info.name)
+        self.pump = HandlerPump(
+            self._sub.handler,
+            self._deliver,
+            name=f"aiorobo-sub {key}",
+            room=None if keep_last else sink.room,
+            drop=sink.count_lost,
+            wait=transport.keep_all_wait,
+            busy_poll=transport.busy_poll,
         )
 
     # -- on the loop: checking and decoding ----------------------------------------------------
-
-    def _room(self) -> int:
-        return self.channel.depth - len(self.channel)
 
     def _deliver(self, sample: zenoh.Sample) -> None:
         """Check, decode and queue one sample taken from the handler (on the loop).
@@ -287,8 +263,8 @@ class ZenohSubscription(SubscriptionLink):
         decodes) is handled inline; anything else goes through :meth:`_accept`, which says
         what is wrong.
         """
-        channel = self.channel
-        if channel.closed:
+        sink = self.sink
+        if sink.closed:
             return
         attachment = sample.attachment
         payload = sample.payload.to_bytes()
@@ -299,27 +275,21 @@ class ZenohSubscription(SubscriptionLink):
             origin = self._origins[gid]
             if length != 16 or seq < 0 or stamp < 0 or gid in self._refused:
                 raise ValueError
-            if self._check_key and sample.key_expr != self._key_expr:
-                raise ValueError
-            item = (
-                payload if self.raw else self._decode(payload, self.msg_type),
+            item: Sample | None = (
+                payload if self.raw else self._decode(payload),
                 stamp,
                 seq,
                 origin,
             )
         except Exception:  # let the careful path say what is wrong (or learn the publisher)
-            item = self._accept(  # type: ignore[assignment]
-                (
-                    None if attachment is None else attachment.to_bytes(),
-                    payload,
-                    sample.key_expr if self._check_key else self._key_expr,
-                )
+            item = self._accept(
+                None if attachment is None else attachment.to_bytes(), payload, sample.key_expr
             )
-            if item is None:
-                return
+        if item is None:
+            return
         if self._count_gaps:
             self._count_gap(item[3].gid, item[2])
-        channel.push(item)
+        sink.offer(item)
 
     def _count_gap(self, gid: bytes, seq: int) -> None:
         """Count the samples of ``gid`` lost before ``seq`` (in the ring, on the network)."""
@@ -329,11 +299,11 @@ class ZenohSubscription(SubscriptionLink):
             last = seq - 1 if gid in self._count_from_first else 0
         if seq > last:
             self._last_seq[gid] = seq
-            if seq > last + 1:
-                self.channel.count_drop(seq - last - 1)
+            if seq > last + 1:  # the ring (or the network) lost the ones in between
+                self.sink.count_lost(seq - last - 1)
 
     def _bad(self, source: str, why: str) -> None:
-        self.channel.count_drop(1)
+        self.sink.count_lost(1)
         if source not in self._bad_sources:
             self._bad_sources.add(source)
             _log.warning(
@@ -344,10 +314,10 @@ class ZenohSubscription(SubscriptionLink):
                 why,
             )
 
-    def _accept(self, received: tuple[bytes | None, bytes, zenoh.KeyExpr]) -> Sample | None:
-        """The channel item for ``(attachment, payload, key)``, or None (dropped; counted if
-        malformed)."""
-        attachment, payload, key = received
+    def _accept(
+        self, attachment: bytes | None, payload: bytes, key: zenoh.KeyExpr
+    ) -> Sample | None:
+        """The sink item for a sample, or None (dropped; counted if malformed)."""
         try:
             seq, stamp, length, gid = _ATTACHMENT.unpack(attachment)  # type: ignore[arg-type]
         except (TypeError, struct.error):
@@ -360,14 +330,11 @@ class ZenohSubscription(SubscriptionLink):
             return None
         if self._count_gaps:  # a bad sample is counted once: as itself, not again as a gap
             self._count_gap(gid, seq)
-        if self._check_key and key != self._key_expr:
-            self._bad(gid.hex(), f"another type or type hash ({key})")
-            return None
         origin = self._origins.get(gid) or self._origin(gid)
         if self.raw:
             return (payload, stamp, seq, origin)
         try:
-            return (self._decode(payload, self.msg_type), stamp, seq, origin)
+            return (self._decode(payload), stamp, seq, origin)
         except Exception as exc:  # DecodeError, or anything a bad buffer provokes
             self._bad(gid.hex(), f"bad CDR: {exc}")
             return None
@@ -404,8 +371,6 @@ class ZenohSubscription(SubscriptionLink):
 
     def close(self) -> None:
         self._stop_listening()
-        if self.pump is not None:
-            self.pump.close()
+        self.pump.close()
         if self.transport.withdraw(self.local):
             self.transport.undeclare(self._sub)
-        self.channel.close()

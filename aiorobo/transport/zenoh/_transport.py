@@ -1,15 +1,18 @@
 """The Zenoh transport: nodes of several processes and machines, in rmw_zenoh's wire format.
 
 One Zenoh session per context, opened in a worker thread. The graph comes from rmw_zenoh's
-liveliness tokens (``@ros2_lv/<domain>/**``, with history), fed into the transport's
-:class:`GraphCache` on the loop's thread; local endpoints match against it
-(:mod:`._matching`). See ``research/rmw_zenoh.md`` for every wire fact.
+liveliness tokens (``@ros2_lv/<domain>/**``): as rmw_zenoh does, the session first queries the
+tokens alive (a liveliness GET), then keeps a liveliness subscriber; both feed the
+transport's :class:`GraphCache` on the loop's thread, and local endpoints match against it
+(:mod:`aiorobo.transport._matching`, rmw_zenoh's rule: every QoS matches). See
+``research/rmw_zenoh.md`` for every wire fact.
 """
 
 from __future__ import annotations
 
 import contextlib
 import dataclasses
+import functools
 import itertools
 import logging
 import time
@@ -17,21 +20,22 @@ from collections.abc import Sequence
 from typing import Any
 
 import anyio
-
 import zenoh
-from aiorobo._channel import Channel
+
 from aiorobo._errors import ClosedError, TransportError
-from aiorobo.transport._base import (
+from aiorobo.events import EndpointInfo, NodeInfo
+from aiorobo.transport import (
     ClientLink,
     EndpointSpec,
+    LocalEndpoint,
+    Matcher,
     PublisherLink,
     RequestHandler,
-    Sample,
     ServiceLink,
+    Sink,
     SubscriptionLink,
     Transport,
 )
-from aiorobo.transport._graph import EndpointInfo, NodeInfo
 from aiorobo.transport.zenoh._bridge import LoopCaller
 from aiorobo.transport.zenoh._config import session_config, shm_options
 from aiorobo.transport.zenoh._connectivity import (
@@ -42,7 +46,6 @@ from aiorobo.transport.zenoh._connectivity import (
     require_router_options,
 )
 from aiorobo.transport.zenoh._keys import data_key, dds_type_name, ros_type_name, strip_name
-from aiorobo.transport.zenoh._matching import LocalEndpoint, Matcher
 from aiorobo.transport.zenoh._sender import PutSender
 from aiorobo.transport.zenoh._tokens import (
     LIVELINESS_PREFIX,
@@ -62,6 +65,8 @@ UNSET_HASH = "RIHS00_" + "0" * 64
 FLUSH_TIMEOUT = 5.0
 #: the type chunk of a raw subscription that takes any type
 ANY_TYPE = "aiorobo::msg::dds_::Any_"
+#: how long (s) the initial liveliness query waits for replies
+_QUERY_TIMEOUT_S = 5.0
 
 
 def _registered_hash(type_name: str) -> str:
@@ -143,7 +148,7 @@ class ZenohTransport(Transport):
         self._tokens: dict[bytes, Any] = {}  # wire gid -> liveliness token (local endpoints)
         self._locals: dict[bytes, LocalEndpoint] = {}
         self._invalid_logged: set[str] = set()
-        self.matcher = Matcher()
+        self.matcher = Matcher(self.rules)
         self._graph_sub: Any = None
         self.caller: LoopCaller
         self._senders: list[PutSender] = []
@@ -188,9 +193,34 @@ class ZenohTransport(Transport):
             key, alive = str(sample.key_expr), sample.kind == zenoh.SampleKind.PUT
             caller.call_soon(lambda: self._on_token(key, alive))
 
+        # rmw_zenoh's discovery: the tokens alive now (a liveliness query), then the changes
+        # (a subscriber; its history repeats what the query found, which the graph ignores)
         self._graph_sub = self._session.liveliness().declare_subscriber(
             prefix, zenoh.handlers.Callback(on_token, indirect=False), history=True
         )
+        await self._query_tokens(prefix)
+
+    async def _query_tokens(self, prefix: str) -> None:
+        """The liveliness GET at session start: the tokens alive now are in the graph before
+        ``start()`` returns (bounded by :data:`_QUERY_TIMEOUT_S`)."""
+        caller = self.caller
+        done = anyio.Event()
+
+        def on_reply(reply: zenoh.Reply) -> None:
+            ok = reply.ok
+            if ok is not None:
+                caller.call_soon(functools.partial(self._on_token, str(ok.key_expr), True))
+
+        def on_done() -> None:
+            caller.call_soon(done.set)
+
+        self.session.liveliness().get(
+            prefix,
+            zenoh.handlers.Callback(on_reply, on_done, indirect=False),
+            timeout=_QUERY_TIMEOUT_S,
+        )
+        with anyio.move_on_after(_QUERY_TIMEOUT_S + 1.0):
+            await done.wait()
 
     async def aclose(self) -> None:
         session, self._session = self._session, None
@@ -303,7 +333,7 @@ class ZenohTransport(Transport):
             info.qos, self.enclave,
         )  # fmt: skip
         wire = dataclasses.replace(info, gid=gid_of(token), type_hash=type_hash)
-        local = cls(spec, wire)
+        local = cls(wire, spec.on_event)
         self._locals[wire.gid] = local
         self.graph.add_endpoint(wire)
         self.matcher.add_local(local, self.graph.endpoints(name=info.name))
@@ -348,28 +378,23 @@ class ZenohTransport(Transport):
 
         dds_type, type_hash = self._type_of(spec)
         local = self._declare(spec, dds_type, type_hash, LocalEndpoint)
-        link = ZenohPublisher(self, local, self._key(spec.info.name, dds_type, type_hash))
+        link = ZenohPublisher(self, local, self._key(spec.info.name, dds_type, type_hash), spec)
         self._announce(local)
         return link
 
-    def create_subscription(
-        self, spec: EndpointSpec, channel: Channel[Sample], *, raw: bool = False
-    ) -> SubscriptionLink:
-        from aiorobo.qos import Durability
+    def create_subscription(self, spec: EndpointSpec, sink: Sink) -> SubscriptionLink:
         from aiorobo.transport.zenoh._topics import ZenohSubscription
 
         dds_type, type_hash = self._type_of(spec)
         local = self._declare(spec, dds_type, type_hash, LocalEndpoint)
         name = spec.info.name
-        if not dds_type:
-            key = subscribe_key = f"{self.domain_id}/{strip_name(name)}/*/*"
-        else:
+        if not dds_type:  # a raw subscription of any type
+            key = f"{self.domain_id}/{strip_name(name)}/*/*"
+        elif spec.message is None and not spec.info.type_hash:  # raw, of a type by name only
+            key = self._key(name, dds_type, "*")
+        else:  # rmw_zenoh's exact key: another definition (hash) never reaches us
             key = self._key(name, dds_type, type_hash)
-            volatile = spec.info.qos.durability is Durability.VOLATILE
-            subscribe_key = self._key(name, dds_type, "*") if volatile or raw else key
-        link = ZenohSubscription(
-            self, local, key, channel, spec.msg_type, subscribe_key=subscribe_key, raw=raw
-        )
+        link = ZenohSubscription(self, local, key, sink, spec.message)
         self._announce(local)
         return link
 
@@ -378,7 +403,8 @@ class ZenohTransport(Transport):
 
         dds_type, type_hash = self._type_of(spec)
         local = self._declare(spec, dds_type, type_hash, LocalEndpoint)
-        link = ZenohServer(self, local, self._key(spec.info.name, dds_type, type_hash), handler)
+        key = self._key(spec.info.name, dds_type, type_hash)
+        link = ZenohServer(self, local, key, handler, spec)
         self._announce(local)
         return link
 
@@ -387,7 +413,7 @@ class ZenohTransport(Transport):
 
         dds_type, type_hash = self._type_of(spec)
         local = self._declare(spec, dds_type, type_hash, ZenohClient.endpoint_class)
-        link = ZenohClient(self, local, self._key(spec.info.name, dds_type, type_hash))
+        link = ZenohClient(self, local, self._key(spec.info.name, dds_type, type_hash), spec)
         self._announce(local)
         return link
 
