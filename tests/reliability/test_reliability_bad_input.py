@@ -123,17 +123,18 @@ async def test_forged_samples_are_dropped_and_counted(router: str) -> None:
                 (good_key, valid, b"\x01\x02\x03"),  # a short attachment
                 (good_key, valid, _attachment(1)[:-1] + b""),  # 32 bytes
                 (good_key, valid, struct.pack("<qqB16s", 1, 0, 15, bytes(16))),  # bad length
-                (good_key, b"\x00\x01\x00\x00" + os.urandom(4 << 20), _attachment(2)),  # 4 MB junk
-                (good_key, b"\x00\x01\x00\x00\xff\xff\xff\x7f", _attachment(3)),  # forged length
-                (good_key, b"", _attachment(4)),  # empty payload
+                # sequence numbers from 1: a gap would count as a loss besides the bad sample
+                (good_key, b"\x00\x01\x00\x00" + os.urandom(4 << 20), _attachment(1)),  # 4 MB junk
+                (good_key, b"\x00\x01\x00\x00\xff\xff\xff\x7f", _attachment(2)),  # forged length
+                (good_key, b"", _attachment(3)),  # empty payload
             ]
-            # another type hash: the subscription listens on the exact key, so this one never
-            # reaches it (neither received nor counted)
-            raw.put(wrong_hash_key, valid, attachment=_attachment(1))
+            # another type hash, from a publisher of its own: the subscription listens on the
+            # exact key, so this one never reaches it (neither received nor counted)
+            raw.put(wrong_hash_key, valid, attachment=_attachment(1, b"\x03" * 16))
             for key, payload, attachment in forged:
                 # BLOCK: a loaded machine must not lose a forged sample on the way (4 MB)
                 raw.put(key, payload, attachment=attachment, congestion_control=BLOCK)
-            raw.put(good_key, valid, attachment=_attachment(5), congestion_control=BLOCK)
+            raw.put(good_key, valid, attachment=_attachment(4), congestion_control=BLOCK)
             with anyio.fail_after(60):  # generous: a loaded machine decodes 4 MB slowly
                 warmups = 0
                 while (msg := await sub.receive()).data == "warmup":

@@ -1,8 +1,10 @@
 """A raw zenoh-python peer in rmw_zenoh's format, as an rcl node would appear (no aiorobo node).
 
-``rmw_peer.py ENDPOINT DOMAIN [--describe]``: node ``/raw_node`` publishes
+``rmw_peer.py ENDPOINT DOMAIN [--describe] [--best-effort]``: node ``/raw_node`` publishes
 ``zt_pkg/msg/Reading`` (a type the other processes do not have) on ``/readings`` at 20 Hz,
-with its liveliness tokens and 33-byte attachments; with ``--describe`` it also serves
+with its liveliness tokens and 33-byte attachments (``--best-effort``: as a BEST_EFFORT
+publisher, SensorDataQoS's reliability, in its token and its Zenoh publisher); with
+``--describe`` it also serves
 ``/raw_node/get_type_description`` as rcl does. Prints ``ready``; exits after 60 s or on stdin
 EOF. The CDR of its messages and replies comes from aiorobo's codec (only the bytes matter).
 """
@@ -16,7 +18,7 @@ import time
 import zenoh
 
 from aiorobo import interface_from_definition, serialize
-from aiorobo.qos import QoS
+from aiorobo.qos import QoS, Reliability
 from aiorobo.transport._graph import EndpointKind
 from aiorobo.transport.zenoh._attachment import pack_attachment, unpack_attachment
 from aiorobo.transport.zenoh._config import session_config
@@ -35,24 +37,31 @@ TYPE = "zt_pkg/msg/Reading"
 SOURCE = "# a reading\nfloat64 value\nstring label\n"
 
 
-def main(endpoint: str, domain: int, describe: bool) -> None:
+def main(endpoint: str, domain: int, describe: bool, best_effort: bool = False) -> None:
     reading = interface_from_definition(TYPE, SOURCE)
     session = zenoh.open(session_config(connect=[endpoint]))
     zid = str(session.zid())
     liveliness = session.liveliness()
     tokens = [liveliness.declare_token(node_token(domain, zid, 0, "/", "raw_node"))]
 
-    def token(eid: int, kind: EndpointKind, name: str, type_name: str, type_hash: str) -> str:
+    def token(
+        eid: int, kind: EndpointKind, name: str, type_name: str, type_hash: str, qos: QoS = QoS()
+    ) -> str:
         text = entity_token(
             domain, zid, 0, eid, kind, "/", "raw_node", name, dds_type_name(type_name),
-            type_hash, QoS(depth=10),
+            type_hash, qos,
         )  # fmt: skip
         tokens.append(liveliness.declare_token(text))
         return text
 
     topic_key = data_key(domain, "/readings", dds_type_name(TYPE), reading.__ros_hash__)
-    pub = session.declare_publisher(topic_key)
-    gid = gid_of(token(1, EndpointKind.PUBLISHER, "/readings", TYPE, reading.__ros_hash__))
+    reliability = Reliability.BEST_EFFORT if best_effort else Reliability.RELIABLE
+    pub = session.declare_publisher(
+        topic_key,
+        reliability=zenoh.Reliability.BEST_EFFORT if best_effort else zenoh.Reliability.RELIABLE,
+    )
+    pub_qos = QoS(depth=10, reliability=reliability)
+    gid = gid_of(token(1, EndpointKind.PUBLISHER, "/readings", TYPE, reading.__ros_hash__, pub_qos))
     queryable = None
     if describe:
         service = "/raw_node/get_type_description"
@@ -105,4 +114,4 @@ def main(endpoint: str, domain: int, describe: bool) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1], int(sys.argv[2]), "--describe" in sys.argv)
+    main(sys.argv[1], int(sys.argv[2]), "--describe" in sys.argv, "--best-effort" in sys.argv)
