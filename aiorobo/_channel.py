@@ -15,7 +15,9 @@ offers; :meth:`~Channel.push` offers or raises :class:`~aiorobo.WouldBlock`), an
 :meth:`Channel._take` (behind :meth:`~Channel.get_nowait`, :meth:`~Channel.get` and
 :meth:`~Channel.drain`; :class:`SampleReader`, a subscription's ``async for``, takes a ready
 item itself, the one copy of the common case). Nothing outside this module touches the
-channel's fields; :func:`fan_out`, the in-process transport's zero-copy path, lives here for
+channel's fields, except the publisher's inline copy of :meth:`Channel.offer`'s first
+branches for its one direct peer (``items``, ``limit``, ``evicting``, ``evicted``);
+:class:`FanOut`, the in-process transport's zero-copy path, lives here for
 that reason.
 
 Waiting uses one one-shot signal per wait (a bare future on asyncio, an anyio event
@@ -46,7 +48,7 @@ import anyio.lowlevel
 
 from aiorobo._errors import ClosedError, WouldBlock
 
-__all__ = ["CHECKPOINT_EVERY", "Channel", "SampleReader", "fan_out"]
+__all__ = ["CHECKPOINT_EVERY", "Channel", "FanOut", "SampleReader"]
 
 T = TypeVar("T")
 
@@ -103,14 +105,14 @@ class Channel(Generic[T]):
         "_checkpoint_at",
         "_closed",
         "_depth",
-        "_evicting",
-        "_items",
         "_keep_all",
         "_last_taken",
-        "_limit",
         "_reader",
         "_room_waiters",
         "evicted",
+        "evicting",
+        "items",
+        "limit",
         "lost",
         "taken",
     )
@@ -118,14 +120,18 @@ class Channel(Generic[T]):
     def __init__(self, depth: int, *, keep_all: bool = False) -> None:
         self._depth = depth
         self._keep_all = keep_all
+        # The producer's fast-path state, public for one reader outside this module: a
+        # publisher with this channel as its only, direct peer does offer()'s first two
+        # branches inline (aiorobo._publisher: a call costs more than the append). Nothing
+        # else outside this module reads or writes them.
         # KEEP_LAST: a bounded deque drops its oldest item by itself on append
-        self._items: deque[T] = deque(maxlen=None if keep_all else depth)
+        self.items: deque[T] = deque(maxlen=None if keep_all else depth)
         #: how many items offer() may add without looking further: ``depth``; 0 once closed
         #: or while a reader waits, so that the common case needs a single comparison for
         #: "full, closed, or a reader to wake" (the slow path sorts them out)
-        self._limit = depth
+        self.limit = depth
         #: a full queue takes the item and drops its oldest (open KEEP_LAST, no reader waiting)
-        self._evicting = not keep_all
+        self.evicting = not keep_all
         self._reader: _Signal | None = None
         self._room_waiters: deque[_Signal] = deque()
         self._closed = False
@@ -149,12 +155,12 @@ class Channel(Generic[T]):
     @property
     def received(self) -> int:
         """Items accepted into the queue (after a KEEP_LAST drop, the new item still counts)."""
-        return self.taken + len(self._items) + self.evicted
+        return self.taken + len(self.items) + self.evicted
 
     @property
     def last(self) -> T | None:
         """The newest item accepted (even if already taken or dropped), None before the first."""
-        items = self._items
+        items = self.items
         return items[-1] if items else self._last_taken
 
     @property
@@ -178,11 +184,11 @@ class Channel(Generic[T]):
         return self._closed
 
     def __len__(self) -> int:
-        return len(self._items)
+        return len(self.items)
 
     def room(self) -> int:
         """How many items :meth:`offer` takes now without dropping or refusing one."""
-        return self._depth - len(self._items)
+        return self._depth - len(self.items)
 
     # -- producer side: offer() is the one write path -----------------------------------------
 
@@ -190,17 +196,17 @@ class Channel(Generic[T]):
         """Add ``item`` without waiting; return False (adding nothing) only when a KEEP_ALL
         queue is full. KEEP_LAST drops its oldest item when full; a closed channel discards
         ``item`` and returns True."""
-        items = self._items
-        if len(items) < self._limit:
+        items = self.items
+        if len(items) < self.limit:
             items.append(item)
             return True
-        if self._evicting:  # full, open KEEP_LAST: the append pushes the oldest out
+        if self.evicting:  # full, open KEEP_LAST: the append pushes the oldest out
             self.evicted += 1
             items.append(item)
             return True
         if self._reader is not None:  # the queue is empty: wake the reader, then add
-            self._wake_reader()  # (which gives _limit back unless closed)
-            if len(items) < self._limit:
+            self._wake_reader()  # (which gives limit back unless closed)
+            if len(items) < self.limit:
                 items.append(item)
                 return True
         if self._closed:
@@ -246,8 +252,8 @@ class Channel(Generic[T]):
         event = self._reader
         if event is None:
             event = self._reader = _new_signal()
-            self._limit = 0
-            self._evicting = False
+            self.limit = 0
+            self.evicting = False
         return event
 
     def _wake_reader(self) -> None:
@@ -255,8 +261,8 @@ class Channel(Generic[T]):
         if reader is not None:
             self._reader = None
             if not self._closed:
-                self._limit = self._depth
-                self._evicting = not self._keep_all
+                self.limit = self._depth
+                self.evicting = not self._keep_all
             _fire(reader)
 
     # -- consumer side: _take() is the one read path ------------------------------------------
@@ -264,7 +270,7 @@ class Channel(Generic[T]):
     def _take(self) -> T:
         """Take the oldest item (there is one) and wake a producer waiting for room."""
         self.taken += 1
-        item = self._last_taken = self._items.popleft()
+        item = self._last_taken = self.items.popleft()
         if self._room_waiters:
             _fire(self._room_waiters.popleft())
             self._waiters_changed()
@@ -284,7 +290,7 @@ class Channel(Generic[T]):
     def get_nowait(self) -> T:
         """Take the oldest item; raise :class:`~aiorobo.WouldBlock` when empty (ClosedError
         once closed and drained)."""
-        if not self._items:
+        if not self.items:
             if self._closed:
                 raise ClosedError("the subscription is closed")
             raise WouldBlock("no item is waiting")
@@ -296,7 +302,7 @@ class Channel(Generic[T]):
 
     async def get(self) -> T:
         """Take the oldest item, waiting for one; ClosedError once closed and drained."""
-        items = self._items
+        items = self.items
         if not items:
             while not items:
                 if self._closed:
@@ -317,7 +323,7 @@ class Channel(Generic[T]):
     def drain(self) -> list[T]:
         """Take every queued item at once."""
         taken = []
-        while self._items:
+        while self.items:
             taken.append(self._take())
         while self._room_waiters:
             _fire(self._room_waiters.popleft())
@@ -327,8 +333,8 @@ class Channel(Generic[T]):
     def close(self) -> None:
         """Stop accepting items; wake every waiter (readers get ClosedError once drained)."""
         self._closed = True
-        self._limit = 0
-        self._evicting = False
+        self.limit = 0
+        self.evicting = False
         self._wake_reader()
         while self._room_waiters:
             _fire(self._room_waiters.popleft())
@@ -356,7 +362,7 @@ class SampleReader:
 
     async def __anext__(self) -> Any:
         channel = self._channel
-        items = channel._items
+        items = channel.items
         taken = channel.taken
         if items and taken < channel._checkpoint_at:
             # Channel._take() without its waiter check: ``_checkpoint_at`` is 0 while a
@@ -373,22 +379,57 @@ class SampleReader:
         return sample[0]
 
 
-def fan_out(sinks: Iterable[Any], item: Any) -> None:
-    """The zero-copy path: offer one shared ``item`` to every sink, in order.
+class FanOut:
+    """The zero-copy path: one shared item offered to a fixed tuple of sinks, in order.
 
-    For a :class:`Channel` with room, or a full KEEP_LAST one, this is :meth:`Channel.offer`'s
-    first branches without the call (a call costs more than the append); every other case goes
-    through ``offer``. KEEP_ALL
-    sinks must have room (the caller checked), or they refuse the item.
+    For a :class:`Channel` with room, or a full KEEP_LAST one, :meth:`offer` does
+    :meth:`Channel.offer`'s first branches without the call (a call costs more than the
+    append); every other case goes through the sink's ``offer``. Built once per change of the
+    sinks (a match or unmatch), so that the type of each sink is looked at then, not per item.
     """
-    for sink in sinks:
-        if type(sink) is Channel:
-            items = sink._items
-            if len(items) < sink._limit:
-                items.append(item)
-                continue
-            if sink._evicting:  # full, open KEEP_LAST: the append pushes the oldest out
-                sink.evicted += 1
-                items.append(item)
-                continue
-        sink.offer(item)
+
+    __slots__ = ("_channels", "_keep_all", "_sinks")
+
+    def __init__(self, sinks: Iterable[Any], keep_all: Iterable[Any] = ()) -> None:
+        self._sinks = tuple(sinks)
+        #: the KEEP_ALL sinks among them, whose room :meth:`offer_if_room` checks
+        self._keep_all = tuple(keep_all)
+        #: True when every sink is a Channel (the common case: no type check per item)
+        self._channels = all(type(s) is Channel for s in (*self._sinks, *self._keep_all))
+
+    def offer(self, item: Any) -> None:
+        """Offer ``item`` to every sink (full KEEP_ALL sinks refuse it: check first)."""
+        if self._channels:
+            for sink in self._sinks:
+                items = sink.items
+                if len(items) < sink.limit:
+                    items.append(item)
+                elif sink.evicting:  # full, open KEEP_LAST: the append pushes the oldest out
+                    sink.evicted += 1
+                    items.append(item)
+                else:
+                    sink.offer(item)
+            return
+        for sink in self._sinks:
+            sink.offer(item)
+
+    def full(self) -> bool:
+        """True when one of the KEEP_ALL sinks is full (and open)."""
+        if self._channels:
+            for sink in self._keep_all:
+                if len(sink.items) >= sink._depth and not sink._closed:
+                    return True
+            return False
+        return any(sink.room() <= 0 and not sink.closed for sink in self._keep_all)
+
+    def offer_if_room(self, item: Any) -> bool:
+        """:meth:`offer` ``item`` and return True, unless a KEEP_ALL sink is full: then offer
+        nothing and return False."""
+        if self._channels:  # full(), inline: this runs once per publish
+            for sink in self._keep_all:
+                if len(sink.items) >= sink._depth and not sink._closed:
+                    return False
+        elif self.full():
+            return False
+        self.offer(item)
+        return True

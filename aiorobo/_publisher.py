@@ -11,7 +11,7 @@ from typing import Any, Generic, TypeVar
 import anyio
 import anyio.lowlevel
 
-from aiorobo._channel import CHECKPOINT_EVERY
+from aiorobo._channel import CHECKPOINT_EVERY, Channel
 from aiorobo._endpoint import (
     Endpoint,
     EndpointOwner,
@@ -50,6 +50,8 @@ class Publisher(Endpoint, Generic[M]):
         self.last_publish_ns = self._now_ns()
         #: the one channel samples go to unchanged (an in-process link's only peer), else None
         self._direct: Sink | None = None
+        #: the same, when it is the runtime's own Channel (offered to inline), else None
+        self._direct_channel: Channel[Any] | None = None
         self._link: PublisherLink = owner.transport.create_publisher(self._spec())
         self._link.on_direct_change = self._direct_changed
         self._direct_changed()
@@ -61,7 +63,8 @@ class Publisher(Endpoint, Generic[M]):
             owner.spawn_monitor(self._watch_lease(), f"liveliness of publisher {name}")
 
     def _direct_changed(self) -> None:
-        self._direct = self._link.direct
+        direct = self._direct = self._link.direct
+        self._direct_channel = direct if type(direct) is Channel else None
 
     def _sample(self, msg: Any) -> Sample:
         if type(msg) is not self._accepts:
@@ -92,10 +95,17 @@ class Publisher(Endpoint, Generic[M]):
         seq = self._seq = self._seq + 1
         now = self.last_publish_ns = self._now_ns()
         sample = (msg, now, seq, self._origin)
-        direct = self._direct
-        if direct is not None:  # one in-process peer: the zero-copy path
-            if not direct.offer(sample):  # KEEP_ALL and full
-                await direct.put(sample)  # waits for room: the scheduler ran meanwhile
+        channel = self._direct_channel
+        if channel is not None:
+            # one in-process peer: the zero-copy path, Channel.offer's first branches inline
+            items = channel.items
+            if len(items) < channel.limit:
+                items.append(sample)
+            elif channel.evicting:  # full KEEP_LAST: the append pushes the oldest out
+                channel.evicted += 1
+                items.append(sample)
+            elif not channel.offer(sample):  # a reader to wake, KEEP_ALL full, or closed
+                await channel.put(sample)  # waits for room: the scheduler ran meanwhile
                 self._waited = True
         else:
             link = self._link

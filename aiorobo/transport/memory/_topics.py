@@ -1,7 +1,7 @@
 """Publishers and subscriptions in one process: samples handed to sinks by reference.
 
 A publisher keeps the sinks of its matched subscriptions and offers each sample to them
-(:func:`aiorobo._channel.fan_out`, the zero-copy path); with a single such sink and nothing to
+(:class:`aiorobo._channel.FanOut`, the zero-copy path); with a single such sink and nothing to
 transform, it hands that sink to the runtime's publisher as its ``direct`` sink, which then
 offers to it without any call into the link. ``memory+cdr`` serializes each sample once and
 delivers the decoded copy; raw subscriptions get the CDR bytes, serialized once per publish on
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from collections import deque
 
-from aiorobo._channel import fan_out
+from aiorobo._channel import FanOut
 from aiorobo._errors import WouldBlock
 from aiorobo.events import EndpointInfo, RemoteLiveliness
 from aiorobo.qos import Durability
@@ -83,6 +83,8 @@ class MemoryPublisher(LocalEndpoint, PublisherLink):
         self.sinks = tuple(s.sink for s in subs if not s.raw)
         self.raw_sinks = tuple(s.sink for s in subs if s.raw)
         self.keep_all_sinks = tuple(s.sink for s in subs if s.keep_all)
+        self._fan_out = FanOut(self.sinks, self.keep_all_sinks)
+        self._fan_out_raw = FanOut(self.raw_sinks)
         self.blocking = bool(self.keep_all_sinks)
         #: True when a sample goes out as it is (no CDR round trip, history or raw peers)
         self.as_is = not self.registry.cdr and self.history is None and not self.raw_sinks
@@ -103,24 +105,20 @@ class MemoryPublisher(LocalEndpoint, PublisherLink):
         msg, stamp, seq, origin = sample
         return (self.codec.encode(msg), stamp, seq, origin)
 
-    def _full(self) -> Sink | None:
-        """A KEEP_ALL sink without room, if any."""
-        for sink in self.keep_all_sinks:
-            if sink.room() <= 0 and not sink.closed:
-                return sink
-        return None
-
     def _deliver(self, sample: Sample) -> None:
         if self.as_is:
-            fan_out(self.sinks, sample)
+            self._fan_out.offer(sample)
             return
         sample = self._prepare(sample)
-        fan_out(self.sinks, sample)
+        self._fan_out.offer(sample)
         if self.raw_sinks:
-            fan_out(self.raw_sinks, self._raw_sample(sample))
+            self._fan_out_raw.offer(self._raw_sample(sample))
 
     def send_nowait(self, sample: Sample) -> None:
-        if self.blocking and self._full() is not None:
+        if self.as_is and not self.blocking:
+            self._fan_out.offer(sample)
+            return
+        if self.blocking and self._fan_out.full():
             raise WouldBlock(
                 f"a KEEP_ALL subscription on {self.info.name} is full; use `await publish()` "
                 "to wait for room"
@@ -128,7 +126,9 @@ class MemoryPublisher(LocalEndpoint, PublisherLink):
         self._deliver(sample)
 
     def try_send(self, sample: Sample) -> bool:
-        if self.blocking and self._full() is not None:
+        if self.as_is:  # the room check and the fan-out in one call
+            return self._fan_out.offer_if_room(sample)
+        if self.blocking and self._fan_out.full():
             return False
         self._deliver(sample)
         return True
