@@ -143,6 +143,9 @@ async def test_best_effort_rmw_zenoh_publisher_reaches_a_default_subscription(
     try:
         context = Context("zenoh", domain_id=DOMAIN, **zenoh_options(router))
         async with context as ctx, Node("listener", context=ctx) as node:
+            # the graph knows the publisher before the subscription exists, so that its samples
+            # count from the first one delivered (one put before the route is no loss)
+            await wait_until(lambda: node.graph.publishers("scan"), timeout=WAIT)
             sub = node.create_subscription(String, "scan")  # the default: RELIABLE
             assert await sub.wait_for_publishers(1, timeout=WAIT)
             with anyio.fail_after(WAIT):
@@ -178,6 +181,8 @@ async def test_rmw_zenoh_publisher_with_another_hash_is_one_incompatible_type(
     try:
         context = Context("zenoh", domain_id=DOMAIN, **zenoh_options(router))
         async with context as ctx, Node("listener", context=ctx) as node:
+            # both publishers in the graph first: their samples count from the first delivered
+            await wait_until(lambda: len(node.graph.publishers("scan2")) == 2, timeout=WAIT)
             sub = node.create_subscription(String, "scan2")
             assert await sub.wait_for_publishers(1, timeout=WAIT)
             with anyio.fail_after(WAIT):
