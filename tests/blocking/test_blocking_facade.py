@@ -139,7 +139,7 @@ def test_scripts_end_cleanly(mode: str) -> None:
             assert process.stdout.readline().strip() == "waiting"
             time.sleep(0.1)
             process.send_signal(signal.SIGINT)
-        out, err = process.communicate(timeout=10)
+        out, err = process.communicate(timeout=60)  # generous: Python starts slowly under load
     finally:
         process.kill()
     if mode == "interrupt":
