@@ -78,3 +78,27 @@ def test_the_counter_sees_a_cycle_and_a_private_access(tmp_path: Path) -> None:
     modules = structure.load(tmp_path)
     assert structure.cycles(modules) == [["aiorobo.a", "aiorobo.b"]]
     assert structure.private_accesses(modules) == ["aiorobo.a:4 ._hidden"]
+
+
+def _layer_entries() -> list[str]:
+    import tomllib
+
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
+    (layers,) = [
+        c["layers"]
+        for c in config["tool"]["importlinter"]["contracts"]
+        if c["type"] == "layers" and not c.get("containers")
+    ]
+    return [name.strip() for layer in layers for name in layer.split("|")]
+
+
+def test_every_module_is_in_a_layer_of_the_import_contract(
+    modules: dict[str, structure.Module],
+) -> None:
+    entries = _layer_entries()
+    assert all("(" not in entry for entry in entries), "no optional layer entries"
+    missing = [name for name in modules if name != "aiorobo" and not _in(name, tuple(entries))]
+    assert missing == [], (
+        "modules in no layer: add them to the layers of [tool.importlinter] in pyproject.toml "
+        "(and to docs/architecture.md)"
+    )
