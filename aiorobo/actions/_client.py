@@ -282,9 +282,15 @@ class ActionClient(Generic[A]):
                     handle._on_status(GoalState(status.status))
 
     def server_is_ready(self) -> bool:
-        """True when the action's three services have a server."""
-        return all(
-            c.service_is_ready() for c in (self._send_goal, self._cancel_goal, self._get_result)
+        """True when the action's three services have a server and its status and feedback
+        topics a publisher, as rcl_action checks: a goal sent earlier could lose its first
+        feedback."""
+        return (
+            all(
+                c.service_is_ready() for c in (self._send_goal, self._cancel_goal, self._get_result)
+            )
+            and self._status.publisher_count > 0
+            and self._feedback.publisher_count > 0
         )
 
     async def wait_for_server(self, timeout: float | None = None) -> bool:

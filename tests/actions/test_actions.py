@@ -466,3 +466,25 @@ async def test_bad_arguments() -> None:
         client = node.create_action_client(Fibonacci, "f")
         with pytest.raises(TypeError, match="Fibonacci_Goal"):
             client.send_goal(Result())  # type: ignore[arg-type]
+
+
+async def test_server_is_ready_needs_the_status_and_feedback_publishers_too() -> None:
+    """As rcl_action checks: the three services alone are not a server a goal can be sent
+    to without losing its first feedback."""
+
+    async def never(request: Any) -> Any:
+        raise AssertionError("not called")
+
+    async with Node("services_only") as half, Node("client") as cnode:
+        client = cnode.create_action_client(Fibonacci, "/fib")
+        half.create_service(Fibonacci.SendGoal, "/fib/_action/send_goal", never)
+        half.create_service(CancelGoal, "/fib/_action/cancel_goal", never)
+        half.create_service(Fibonacci.GetResult, "/fib/_action/get_result", never)
+        names = [f"/fib/_action/{name}" for name in ("send_goal", "cancel_goal", "get_result")]
+        await wait_until(lambda: all(cnode.graph.services(name) for name in names))
+        assert not client.server_is_ready()
+        assert not await client.wait_for_server(timeout=0.05)
+        async with Node("server") as server:
+            server.create_action_server(Fibonacci, "/fib", fibonacci)
+            assert await client.wait_for_server(timeout=10)
+            assert client.server_is_ready()
