@@ -19,12 +19,15 @@ def _fqn(name: str) -> str:
     return name if name.startswith("/") else f"/{name}"
 
 
-def _known_node(node: Any, name: str) -> str:
+async def _known_node(node: Any, name: str) -> str:
+    """The node's fully qualified name once the graph has it (a loaded machine can take longer
+    than the settle to discover it); a CliError naming the known ones after ``_TIMEOUT`` s."""
     from aiorobo.tools.introspection import node_names
 
     fqn = _fqn(name)
-    names = node_names(node, include_hidden=True)
-    if fqn not in names:
+    if fqn not in node_names(node, include_hidden=True):
+        await node.graph.wait_for_node(fqn, timeout=_TIMEOUT)
+    if fqn not in node_names(node, include_hidden=True):
         shown = ", ".join(node_names(node)) or "none"
         raise CliError(f"unknown node {fqn} (known nodes: {shown})")
     return fqn
@@ -63,7 +66,7 @@ def node_info(
     async def main() -> None:
         async with introspection_node() as node:
             await settle(node)
-            fqn = _known_node(node, name)
+            fqn = await _known_node(node, name)
             info = node_endpoints(node, fqn)
             print(fqn)
             for title, group in (
@@ -84,7 +87,7 @@ def node_info(
 async def _remote(node: Any, name: str) -> Any:
     from aiorobo import RemoteParameters
 
-    return RemoteParameters(node, _known_node(node, name))
+    return RemoteParameters(node, await _known_node(node, name))
 
 
 def _param_command(fn: Any) -> Any:
