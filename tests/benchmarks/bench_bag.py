@@ -3,7 +3,7 @@
 Each case publishes at a fixed target rate for a few seconds into (a) a plain generic
 subscription that only counts (the baseline: the cost of delivery alone) and (b) a bag
 recorder (zstd chunks, flushed every second). It prints the sustained rates, the drops and
-the recorder/baseline ratio. Run: /work/venv/bin/python tests/benchmarks/bench_bag.py
+the recorder/baseline ratio. Run: python tests/benchmarks/bench_bag.py
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """aiorobo's CDR codec against rosbags (measured in the same run), plus memcpy and zero-copy checks.
 
-Run: /work/venv/bin/python tests/benchmarks/bench_codec.py
+Run: python tests/benchmarks/bench_codec.py
 Ratio = rosbags time / aiorobo time (>= 1.0: aiorobo is at least as fast). Best of several
 repeats. Deserialization includes building the (pydantic-based) message objects and sealing
 them; rosbags builds plain dataclasses. rosbags decodes its own serialize_cdr output (a

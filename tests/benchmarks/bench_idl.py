@@ -1,6 +1,6 @@
 """aiorobo.idl parsing and RIHS01 hashing against rosbags (measured in the same run).
 
-Run: /work/venv/bin/python tests/benchmarks/bench_idl.py
+Run: python tests/benchmarks/bench_idl.py
 Workload: every .msg file under interfaces/ parsed from text, then the RIHS01 hash of every
 parsed type (rosbags parses only .msg, so the comparison uses those). Fresh objects per round,
 so no cache survives between rounds. Ratio = rosbags time / aiorobo time (> 1: aiorobo faster).

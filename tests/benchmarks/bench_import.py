@@ -1,6 +1,6 @@
 """Import time of aiorobo plus one interface module, and message construction/sealing costs.
 
-Run: /work/venv/bin/python tests/benchmarks/bench_import.py
+Run: python tests/benchmarks/bench_import.py
 Ratios are against baselines measured in the same run (bare interpreter start, plain pydantic
 models of the same shape, an empty method call).
 """

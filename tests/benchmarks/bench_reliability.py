@@ -5,7 +5,7 @@
   KEEP_ALL publisher's rate vs its reader's (backpressure: close to 1);
 - fuzz: inputs per second of the mutation loops.
 
-Run: /work/venv/bin/python tests/benchmarks/bench_reliability.py
+Run: python tests/benchmarks/bench_reliability.py
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Sequential service round trips per second: aiorobo (memory transport) against a raw
 request/response pair of anyio memory object streams between two tasks, in the same run.
 
-Run: ``/work/venv/bin/python tests/benchmarks/bench_services.py [--backend trio] [-n 20000]``.
+Run: ``python tests/benchmarks/bench_services.py [--backend trio] [-n 20000]``.
 Target: aiorobo >= 0.5x the raw pair.
 """
 

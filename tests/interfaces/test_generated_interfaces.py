@@ -11,7 +11,7 @@ from pydantic import ValidationError
 from aiorobo._message import Action, Message, Service
 from aiorobo.idl import ActionSpec, MessageSpec, ServiceSpec
 
-# Reference hashes: /work/shared/research/interfaces_cdr_rihs.md (Jazzy).
+# Reference hashes: the RIHS01 values of ROS 2 Jazzy's generated type descriptions.
 # ruff: noqa: E501
 REFERENCE_HASHES = {
     "std_msgs/msg/String": "df668c740482bbd48fb39d76a70dfd4bd59db1288021743503259e948f6b1a18",
