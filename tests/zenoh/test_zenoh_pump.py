@@ -178,3 +178,70 @@ async def test_busy_poll_out_of_range_is_refused(router: str, bad: float) -> Non
     with pytest.raises(TransportError, match="busy_poll"):
         async with Context("zenoh", **zenoh_options(router), busy_poll=bad):
             pass
+
+
+class _Handler:
+    """A stand-in for a Zenoh ring handler holding ``items`` (``recv`` blocks until closed)."""
+
+    def __init__(self, items: list[int]) -> None:
+        self.items = list(items)
+        self.closed = threading.Event()
+        self.taken_at_most = 0  # the most samples taken in one pump turn (set by the test)
+
+    def recv(self) -> int:
+        if self.items:
+            return self.items.pop(0)
+        self.closed.wait()
+        raise RuntimeError("closed")
+
+    def try_recv(self) -> int | None:
+        return self.items.pop(0) if self.items else None
+
+
+async def _pump_into_channel(count: int, slow_reader: float) -> tuple[list[int], int]:
+    """Pump ``count`` ready samples into a KEEP_LAST(10) channel while a reader takes them;
+    return what the reader got (until the handler is empty and the channel drained) and how
+    many the channel pushed out."""
+    from aiorobo._channel import Channel
+
+    channel: Channel[int] = Channel(10)
+    handler = _Handler(list(range(count)))
+    drained = anyio.Event()
+
+    def deliver(item: int) -> None:
+        channel.offer(item)
+        if item == count - 1:
+            drained.set()
+
+    pump = HandlerPump(
+        handler,
+        deliver,
+        name="test-pump",
+        room=channel.room,
+        keep_last=True,
+        slow_reader=slow_reader,
+    )
+    got: list[int] = []
+    try:
+        with anyio.fail_after(WAIT):
+            while not (drained.is_set() and not len(channel)):
+                got.append(await channel.get())
+    finally:
+        pump.close()
+        handler.closed.set()
+    return got, channel.evicted
+
+
+async def test_keep_last_pump_moves_no_more_than_a_keeping_up_reader_has_room_for() -> None:
+    """While the reader keeps up, what would push queued samples out waits in the handler (in
+    Zenoh: the ring, which drops in Rust): the reader gets every sample, none is evicted."""
+    got, evicted = await _pump_into_channel(2000, slow_reader=float("inf"))
+    assert got == list(range(2000))
+    assert evicted == 0
+
+
+async def test_keep_last_pump_gives_a_slow_reader_the_newest() -> None:
+    """A slow reader gets whole batches: its queue keeps the newest and counts the rest."""
+    got, evicted = await _pump_into_channel(200, slow_reader=0.0)
+    assert got[-1] == 199 and got == sorted(got)
+    assert evicted > 0 and len(got) + evicted == 200

@@ -25,7 +25,7 @@ import sniffio
 from aiorobo.transport.zenoh._bridge import loop_scheduler
 from aiorobo.transport.zenoh._polling import yield_core
 
-__all__ = ["BUDGET", "RETRY", "RETRY_MAX", "HandlerPump"]
+__all__ = ["BUDGET", "RETRY", "RETRY_MAX", "SLOW_READER", "HandlerPump"]
 
 _log = logging.getLogger("aiorobo.transport.zenoh")
 
@@ -35,6 +35,9 @@ BUDGET = 512
 RETRY = 0.001
 #: the longest it waits between two looks while the channel stays full
 RETRY_MAX = 0.05
+#: a KEEP_LAST reader that let this many seconds pass after a pump turn is slow: the
+#: pump then brings it the newest samples (its queue drops its oldest) instead of the oldest
+SLOW_READER = 0.005
 
 
 class HandlerPump:
@@ -47,10 +50,15 @@ class HandlerPump:
     off to :data:`RETRY_MAX`), so a FIFO handler fills and Zenoh pushes back on the publisher.
     If there is still no room after ``wait`` seconds the pump takes what queued and counts it
     with ``drop(n)`` (a stalled reader must not stall the whole session), and goes on doing so
-    until room appears. ``busy_poll`` > 0: after a sample the loop itself keeps polling the
-    handler (between its other callbacks) for that many seconds before it parks on the waiter
-    again, which saves request/reply traffic two thread wake-ups per sample at the cost of a
-    busy core meanwhile.
+    until room appears. ``keep_last``: ``room()`` only bounds a turn while the reader keeps up
+    (it made room since the last turn, which ended less than ``slow_reader`` seconds ago), so
+    that what the reader would not get to before newer samples push it out is left in Zenoh's ring,
+    which drops its oldest in Rust, unchecked and undecoded (the losses show as sequence gaps);
+    a reader that made no room for longer than that is slow: it gets a whole batch, and its
+    queue keeps the newest.
+    ``busy_poll`` > 0: after a sample the loop itself keeps polling the handler (between its
+    other callbacks) for that many seconds before it parks on the waiter again, which saves
+    request/reply traffic two thread wake-ups per sample at the cost of a busy core meanwhile.
     Create the pump on the loop that should receive; :meth:`close` it there. Undeclaring the
     Zenoh subscriber also ends the waiter thread (its ``recv()`` then fails).
     """
@@ -65,6 +73,8 @@ class HandlerPump:
         drop: Callable[[int], None] | None = None,
         wait: float = 1.0,
         busy_poll: float = 0.0,
+        keep_last: bool = False,
+        slow_reader: float = SLOW_READER,
     ) -> None:
         self._recv = handler.recv
         self._try_recv = handler.try_recv
@@ -72,6 +82,9 @@ class HandlerPump:
         self._room = room
         self._drop = drop
         self._wait_limit = wait
+        self._keep_last = keep_last
+        self._slow_reader = slow_reader
+        self._last_turn = 0.0
         self._busy_poll = busy_poll
         self._poll_until = 0.0
         self._full_since: float | None = None
@@ -123,10 +136,23 @@ class HandlerPump:
         local = sniffio.thread_local
         previous, local.name = local.name, self._library
         try:
-            limit = BUDGET if self._room is None else min(BUDGET, self._room())
-            taken = self._take(limit) if limit > 0 else self._full()
+            room = self._room
+            if room is None:
+                limit = BUDGET
+            elif self._keep_last:
+                limit = self._keep_last_limit(room())
+            else:
+                limit = min(BUDGET, room())
+            if limit > 0:
+                taken = self._take(limit)
+            elif self._keep_last:  # the reader made no room since the last turn: look again
+                taken = 0
+            else:  # KEEP_ALL: the reader is slow
+                taken = self._full()
         finally:
             local.name = previous
+        if self._keep_last and limit > 0:  # the reader's time starts now
+            self._last_turn = time.monotonic()
         if limit <= 0:  # no room: the waiter looks again after RETRY
             self._retry = True
             self._resume.set()
@@ -142,6 +168,14 @@ class HandlerPump:
             # the GIL on the way to their reply)
             self._retry = False
             self._soon(self._resume.set)
+
+    def _keep_last_limit(self, room: int) -> int:
+        """How many samples a KEEP_LAST turn takes: no more than the queue has room for while
+        the reader keeps up (none while it made no room since the last turn that took some); a
+        batch once that turn is more than ``slow_reader`` seconds ago."""
+        if time.monotonic() - self._last_turn > self._slow_reader:
+            return BUDGET
+        return min(BUDGET, room)  # 0: look again after RETRY
 
     def _poll(self) -> None:
         """Busy polling: look again after the other ready callbacks, until ``busy_poll``

@@ -217,9 +217,11 @@ class ZenohSubscription(SubscriptionLink):
         session = transport.session
         # KEEP_LAST: a ring (at least RING_MIN) drops its oldest sample when full, in Rust,
         # without the GIL; what it drops shows as a gap in the publisher's sequence numbers.
-        # The pump moves all it holds into the sink. KEEP_ALL: a FIFO that the pump fills the
-        # sink from only while it has room; when the FIFO (at most FIFO_LIMIT samples) is full
-        # too, Zenoh pushes back on the publisher.
+        # While the reader keeps up, the pump moves no more into the sink than it has room
+        # for (the rest waits in the ring, where an overflow costs no decoding); a slow
+        # reader gets a whole batch, and the sink keeps the newest. KEEP_ALL: a FIFO
+        # that the pump fills the sink from only while it has room; when the FIFO (at most
+        # FIFO_LIMIT samples) is full too, Zenoh pushes back on the publisher.
         keep_last = qos.history is History.KEEP_LAST
         handler: Any = (
             zenoh.handlers.RingChannel(max(qos.depth, RING_MIN))
@@ -248,10 +250,11 @@ class ZenohSubscription(SubscriptionLink):
             self._sub.handler,
             self._deliver,
             name=f"aiorobo-sub {key}",
-            room=None if keep_last else sink.room,
+            room=sink.room,
             drop=sink.count_lost,
             wait=transport.keep_all_wait,
             busy_poll=transport.busy_poll,
+            keep_last=keep_last,
         )
 
     # -- on the loop: checking and decoding ----------------------------------------------------
