@@ -29,7 +29,9 @@ wait goes through a checkpoint, and the number of items between checkpoints adap
 reader's pace, doubling up to :data:`CHECKPOINT_EVERY` while a run of items takes under
 :data:`CHECKPOINT_INTERVAL` seconds and falling back to one when the reader is slow (a slow
 handler, where Ctrl-C must take effect at once). The clock is read once per checkpoint, never
-per item.
+per item. Each wake-up a channel gives (its reader, a producer waiting for room, a fairness
+yield) counts in :data:`aiorobo._wakeups.IN_FLIGHT` until its task runs, so that a driver of
+virtual time knows when the tasks it woke wait again.
 
 The producer counts only evictions; the consumer counts ``taken`` and keeps the newest taken
 item, and ``received`` and ``last`` are derived from those, the queue and ``evicted``.
@@ -47,8 +49,9 @@ import anyio
 import anyio.lowlevel
 
 from aiorobo._errors import ClosedError, WouldBlock
+from aiorobo._wakeups import IN_FLIGHT
 
-__all__ = ["CHECKPOINT_EVERY", "Channel", "FanOut", "SampleReader"]
+__all__ = ["CHECKPOINT_EVERY", "Channel", "FanOut", "SampleReader", "yield_counted"]
 
 T = TypeVar("T")
 
@@ -62,10 +65,13 @@ class _EventSignal:
     """A one-shot wake-up on backends other than asyncio: an ``anyio.Event`` behind the part
     of the ``asyncio.Future`` API the channel uses (``done``, ``set_result``, ``await``)."""
 
-    __slots__ = ("_event",)
+    __slots__ = ("_event", "abandoned")
 
     def __init__(self) -> None:
         self._event = anyio.Event()
+        #: its waiter was cancelled (an asyncio future is then done): a later wake-up is not
+        #: counted in flight, since no task takes it
+        self.abandoned = False
 
     def done(self) -> bool:
         return self._event.is_set()
@@ -90,9 +96,32 @@ def _new_signal() -> _Signal:
     return loop.create_future()
 
 
-def _fire(signal: _Signal) -> None:
-    if not signal.done():  # a cancelled waiter's future is done
-        signal.set_result(None)
+def _fire(signal: _Signal) -> bool:
+    """Wake the waiter of ``signal`` (counted in flight until it runs); False if it was
+    already woken or cancelled."""
+    if signal.done():  # a cancelled waiter's future is done
+        return False
+    signal.set_result(None)
+    if type(signal) is _EventSignal and signal.abandoned:
+        return False
+    IN_FLIGHT.pending += 1
+    return True
+
+
+def _was_fired(signal: _Signal) -> bool:
+    """True when ``signal`` was woken by :func:`_fire` (not cancelled)."""
+    if type(signal) is _EventSignal:
+        return signal.done()
+    return signal.done() and not signal.cancelled()  # type: ignore[union-attr]
+
+
+async def yield_counted() -> None:
+    """A checkpoint that counts its task in flight until it runs again."""
+    IN_FLIGHT.pending += 1
+    try:
+        await anyio.lowlevel.checkpoint()
+    finally:
+        IN_FLIGHT.pending -= 1
 
 
 class Channel(Generic[T]):
@@ -109,6 +138,7 @@ class Channel(Generic[T]):
         "_last_taken",
         "_reader",
         "_room_waiters",
+        "_wakes",
         "evicted",
         "evicting",
         "items",
@@ -133,6 +163,8 @@ class Channel(Generic[T]):
         #: a full queue takes the item and drops its oldest (open KEEP_LAST, no reader waiting)
         self.evicting = not keep_all
         self._reader: _Signal | None = None
+        #: reader wake-ups fired whose reader has not run yet (counted in flight meanwhile)
+        self._wakes = 0
         self._room_waiters: deque[_Signal] = deque()
         self._closed = False
         #: items a reader takes between checkpoints (adapts to its pace, see the docstring)
@@ -233,7 +265,11 @@ class Channel(Generic[T]):
             self._room_waiters.append(event)
             self._checkpoint_at = 0  # the reader's next take goes through get(), which wakes us
             try:
-                await event
+                try:
+                    await event
+                finally:
+                    if _was_fired(event):
+                        IN_FLIGHT.pending -= 1
             except BaseException:
                 if event in self._room_waiters:
                     self._room_waiters.remove(event)
@@ -263,7 +299,8 @@ class Channel(Generic[T]):
             if not self._closed:
                 self.limit = self._depth
                 self.evicting = not self._keep_all
-            _fire(reader)
+            if _fire(reader):
+                self._wakes += 1
 
     # -- consumer side: _take() is the one read path ------------------------------------------
 
@@ -307,13 +344,25 @@ class Channel(Generic[T]):
             while not items:
                 if self._closed:
                     raise ClosedError("the subscription is closed")
-                await self._wait_for_items()
+                signal = self._wait_for_items()
+                try:
+                    await signal
+                except BaseException:
+                    if self._wakes and _was_fired(signal):  # woken, then cancelled
+                        self._wakes -= 1
+                        IN_FLIGHT.pending -= 1
+                    elif type(signal) is _EventSignal and not signal.done():
+                        signal.abandoned = True  # cancelled (an asyncio future is then done)
+                    raise
+                if self._wakes:  # woken by _wake_reader: this task took the wake-up
+                    self._wakes -= 1
+                    IN_FLIGHT.pending -= 1
             # we suspended: the fairness budget starts again
             self._budget_end = self.taken + self._budget
             self._budget_started = time.perf_counter()
         elif self.taken >= self._budget_end:
             self._renew_budget()
-            await anyio.lowlevel.checkpoint()
+            await yield_counted()
             if not items:
                 return await self.get()
         item = self._take()

@@ -8,10 +8,7 @@ from __future__ import annotations
 
 from typing import Any, Generic, TypeVar
 
-import anyio
-import anyio.lowlevel
-
-from aiorobo._channel import CHECKPOINT_EVERY, Channel
+from aiorobo._channel import CHECKPOINT_EVERY, Channel, yield_counted
 from aiorobo._endpoint import (
     Endpoint,
     EndpointOwner,
@@ -118,7 +115,7 @@ class Publisher(Endpoint, Generic[M]):
             if self._waited:
                 self._waited = False
             else:
-                await anyio.lowlevel.checkpoint()
+                await yield_counted()
 
     def publish_nowait(self, msg: M) -> None:
         """Publish without waiting; raises :class:`~aiorobo.WouldBlock` if a KEEP_ALL

@@ -21,6 +21,7 @@ import anyio
 from aiorobo._endpoint import Endpoint, EndpointOwner, message_codec, type_name_of
 from aiorobo._errors import ServiceTimeout, ServiceUnavailable
 from aiorobo._message import Message
+from aiorobo._wakeups import set_counted, wait_counted
 from aiorobo.events import EndpointEvent, EndpointKind, IncompatibleQoS, IncompatibleType, Matched
 from aiorobo.qos import QoS
 from aiorobo.transport import ClientLink, EndpointSpec, IncomingRequest, ServiceLink
@@ -146,7 +147,7 @@ class ServiceServer(Endpoint, Generic[S]):
         if self._idle:
             idle = self._idle.pop()
             idle.request = request
-            idle.event.set()
+            set_counted(idle.event)  # in flight until the worker runs
         elif self._workers < self.concurrency:
             self._workers += 1
             self.owner.spawn_monitor(self._work(request), f"service {self.service_name}")
@@ -180,7 +181,7 @@ class ServiceServer(Endpoint, Generic[S]):
                     continue
                 idle = _Idle()
                 self._idle.append(idle)
-                await idle.event.wait()
+                await wait_counted(idle.event)
                 current, idle = idle.request, None
         except BaseException:
             reason = f"the server of {self.service_name} is shutting down"
@@ -255,7 +256,7 @@ class ServiceServer(Endpoint, Generic[S]):
             scope.cancel()
         self._link.close()
         for idle in self._idle:
-            idle.event.set()  # its request is None: the worker ends
+            set_counted(idle.event)  # its request is None: the worker ends
         self.owner.forget(self)
 
     def __repr__(self) -> str:

@@ -35,6 +35,7 @@ from aiorobo._errors import ClosedError, NotStartedError
 from aiorobo._publisher import Publisher
 from aiorobo._service import DEFAULT_CONCURRENCY, Client, ServiceHandler, ServiceServer
 from aiorobo._subscription import GenericSubscription, Subscription
+from aiorobo._wakeups import IN_FLIGHT
 from aiorobo.qos import QoS, as_qos
 
 if TYPE_CHECKING:
@@ -109,6 +110,8 @@ class Supervisor:
         #: what was created before the node started, built when it starts
         self._declared: list[Callable[[], None]] = []
         self._task_group: anyio.abc.TaskGroup | None = None
+        #: handler tasks spawned that have not started yet (counted in flight meanwhile)
+        self._unstarted = 0
         self._handler_scopes: set[anyio.CancelScope] = set()
         self._cancelling = False
 
@@ -196,6 +199,8 @@ class Supervisor:
         if self._task_group is None:
             self.node.logger.debug("node %s is closed: %s not started", self.node.fqn, name)
             return
+        self._unstarted += 1
+        IN_FLIGHT.pending += 1  # ready to run: until it starts (see aiorobo._wakeups)
         self._task_group.start_soon(self._guard, fn, name, name=f"{self.node.fqn}:{name}")
 
     def spawn_monitor(self, coro: Coroutine[Any, Any, None], name: str) -> None:
@@ -366,9 +371,14 @@ class Supervisor:
             raise
         finally:
             watchdog.cancel()
+            # tasks cancelled before their first step never ran _guard: not in flight any more
+            IN_FLIGHT.pending -= self._unstarted
+            self._unstarted = 0
         return True
 
     async def _guard(self, fn: Callable[[], Awaitable[Any]], name: str) -> None:
+        self._unstarted -= 1
+        IN_FLIGHT.pending -= 1
         key = id(fn) ^ id(name)
         self.running_handlers[key] = name
         with anyio.CancelScope() as scope:

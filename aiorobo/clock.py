@@ -24,6 +24,9 @@ from typing import Any
 import anyio
 import anyio.lowlevel
 
+from aiorobo._channel import yield_counted
+from aiorobo._wakeups import set_counted, wait_counted
+
 __all__ = [
     "Clock",
     "ClockType",
@@ -126,11 +129,11 @@ class ManualClock(Clock):
 
     async def sleep_until_ns(self, deadline_ns: int) -> None:
         if deadline_ns <= self._now:
-            await anyio.lowlevel.checkpoint()
+            await yield_counted()
             return
         event = anyio.Event()
         heapq.heappush(self._sleepers, (deadline_ns, next(self._order), event))
-        await event.wait()
+        await wait_counted(event)  # a cancelled sleeper's event is set: skipped below
 
     def next_deadline_ns(self) -> int | None:
         """When the earliest sleeper wakes, or None if nobody sleeps."""
@@ -143,8 +146,9 @@ class ManualClock(Clock):
         if now_ns < self._now and not allow_backwards:
             return
         self._now = now_ns
-        while self._sleepers and self._sleepers[0][0] <= now_ns:
-            heapq.heappop(self._sleepers)[2].set()
+        sleepers = self._sleepers
+        while sleepers and sleepers[0][0] <= now_ns:
+            set_counted(heapq.heappop(sleepers)[2])  # in flight until the sleeper runs
 
 
 class VirtualClock(ManualClock):

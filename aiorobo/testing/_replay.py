@@ -4,24 +4,27 @@
 at their recorded times on a :class:`~aiorobo.testing.VirtualClock`, and ``/clock`` with the
 bag's time (for nodes with ``use_sim_time``). Between two messages the clock jumps to the next
 recorded time, stopping at every sleeper's wake-up on the way, and the tasks woken run until
-they wait again (on asyncio: until no task is ready to run, bounded; elsewhere: the clock's
-``settle`` scheduler passes), so a 60 s bag goes through a pipeline as fast as the pipeline
-consumes it, and the same bag gives the same outputs in the same order on every run. Messages
-recorded at the same time are published together, after one ``/clock`` message (sent while
-something subscribes to ``/clock``).
+they wait again: until every wake-up the runtime counted (a message for a waiting reader, a
+clock sleeper's time, a service request or reply, a handler task started, a fairness yield:
+:mod:`aiorobo._wakeups`) has been taken, the same way on every anyio backend. So a 60 s bag
+goes through a pipeline as fast as the pipeline consumes it, and the same bag gives the same
+outputs in the same order on every run. Messages recorded at the same time are published
+together, after one ``/clock`` message (sent while something subscribes to ``/clock``).
 """
 
 from __future__ import annotations
 
-import asyncio
-from collections.abc import Iterable
+import types
+from collections.abc import Awaitable, Callable, Generator, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import anyio.lowlevel
+import sniffio
 
 from aiorobo._context import Context
+from aiorobo._wakeups import IN_FLIGHT
 from aiorobo.clock import VirtualClock
 from aiorobo.qos import QoS
 
@@ -31,7 +34,7 @@ if TYPE_CHECKING:
 __all__ = ["ReplaySummary", "replay"]
 
 NS = 1_000_000_000
-#: at most this many scheduler passes for the woken tasks to settle, per step (asyncio)
+#: at most this many scheduler passes for the woken tasks to settle, per step
 MAX_PASSES = 500
 
 
@@ -73,35 +76,43 @@ async def replay(
     return await _replay(read(bag, topics), target, clock, rate, publish_clock)
 
 
-async def _settle(clock: VirtualClock) -> None:
-    """Let the tasks that are ready run until every one waits again.
+def _checkpoint_of_this_loop() -> Callable[[], Awaitable[None]]:
+    """The backend's own checkpoint (on asyncio ``asyncio.sleep(0)``, which is what anyio's
+    checkpoint does there, without the backend look-up per call)."""
+    if sniffio.current_async_library() == "asyncio":
+        return _asyncio_checkpoint
+    return anyio.lowlevel.checkpoint
 
-    On asyncio the event loop's ready queue says when that is (so a two-stage pipeline costs
-    two or three passes per message, not ``settle``); elsewhere, or on a loop without one, the
-    clock's own ``settle`` passes.
+
+@types.coroutine
+def _asyncio_checkpoint() -> Generator[None, None, None]:
+    yield  # what asyncio.sleep(0) does: back to the event loop for one pass
+
+
+async def _settle(checkpoint: Callable[[], Awaitable[None]]) -> None:
+    """Let the tasks the runtime woke run until every one waits again.
+
+    The runtime counts its wake-ups in flight (a message for a waiting reader, a clock
+    sleeper's time, a fairness yield: :mod:`aiorobo._wakeups`); each pass lets the woken tasks
+    run, and those they wake in turn, so a two-stage pipeline costs two passes per message.
+    Bounded, in case a task keeps yielding.
     """
-    try:
-        ready = getattr(asyncio.get_running_loop(), "_ready", None)
-    except RuntimeError:  # not asyncio
-        ready = None
-    if ready is None:
-        for _ in range(clock.settle):
-            await anyio.lowlevel.checkpoint()
-        return
     for _ in range(MAX_PASSES):
-        if not ready:  # nothing was woken: nothing to wait for
+        if IN_FLIGHT.pending <= 0:
             return
-        await anyio.lowlevel.checkpoint()
+        await checkpoint()
 
 
-async def _move_to(clock: VirtualClock, due: int) -> None:
+async def _move_to(
+    clock: VirtualClock, due: int, checkpoint: Callable[[], Awaitable[None]]
+) -> None:
     """Move the clock to ``due``, stopping at every sleeper's wake-up on the way."""
     while True:
         wake = clock.next_deadline_ns()
         if wake is None or wake > due:
             break
         clock.set_ns(wake)
-        await _settle(clock)
+        await _settle(checkpoint)
     clock.set_ns(due)
 
 
@@ -116,34 +127,49 @@ async def _replay(
     from aiorobo._msgs.rosgraph_msgs.msg import Clock as ClockMessage
 
     summary = ReplaySummary()
+    checkpoint = _checkpoint_of_this_loop()
     publishers: dict[str, Any] = {}
     clock_pub = None
     if publish_clock:
         clock_pub = node.create_publisher(ClockMessage, "/clock", QoS.clock())
-    start_virtual = 0
+    for _ in range(clock.settle):  # tasks started just before the replay reach their first wait
+        await checkpoint()
+    published: dict[str, int] = {}
+    start_bag = start_virtual = 0
     instant: int | None = None
     for topic, msg, log_time in messages:
-        if not summary.published:
-            summary.start_ns = log_time
-            if clock.now_ns() < log_time:
-                clock.set_ns(log_time)
-            start_virtual = clock.now_ns()
         if log_time != instant:
-            if instant is not None:
-                await _settle(clock)  # the messages of the previous instant go through
+            if instant is None:  # the first message: the clock starts at the bag's start
+                summary.start_ns = start_bag = log_time
+                if clock.now_ns() < log_time:
+                    clock.set_ns(log_time)
+                start_virtual = clock.now_ns()
+            else:  # the messages of the previous instant go through (_settle, inline)
+                passes = 0
+                while IN_FLIGHT.pending > 0 and passes < MAX_PASSES:
+                    await checkpoint()
+                    passes += 1
             instant = log_time
-            due = start_virtual + round((log_time - summary.start_ns) / rate)
+            offset = log_time - start_bag
+            due = start_virtual + (offset if rate == 1.0 else round(offset / rate))
             if due > clock.now_ns():
-                await _move_to(clock, due)
+                wake = clock.next_deadline_ns()
+                if wake is None or wake > due:
+                    clock.set_ns(due)
+                else:
+                    await _move_to(clock, due, checkpoint)
             if clock_pub is not None and clock_pub.subscription_count:  # sim-time listeners
                 sec, nanosec = divmod(log_time, NS)
                 await clock_pub.publish(ClockMessage(clock=Time(sec=sec, nanosec=nanosec)))
         pub = publishers.get(topic)
         if pub is None:
             pub = publishers[topic] = node.create_publisher(type(msg), topic, QoS(depth=1000))
+            published[topic] = 0
         await pub.publish(msg)
-        summary.published[topic] = summary.published.get(topic, 0) + 1
-        summary.end_ns = log_time
-    await _settle(clock)  # let the last messages through
+        published[topic] += 1
+    summary.published = published
+    if instant is not None:
+        summary.end_ns = instant
+    await _settle(checkpoint)  # let the last messages through
     await clock.advance(0)
     return summary

@@ -6,12 +6,15 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import anyio
 import pytest
 
 import aiorobo
 from aiorobo import Context, Node, QoS, Reliability
+from aiorobo._wakeups import IN_FLIGHT
 from aiorobo.bag import BagWriter
 from aiorobo.testing import VirtualClock, replay
+from interfaces.example_interfaces.srv import AddTwoInts
 from interfaces.rosgraph_msgs.msg import Clock as ClockMessage
 from interfaces.sensor_msgs.msg import Imu
 from interfaces.std_msgs.msg import Float64
@@ -98,3 +101,71 @@ async def test_replay_from_a_node_faster_than_recorded(tmp_path: Path) -> None:
         assert sub.statistics().received == 10
         assert (clock.now_ns() - max(before, START)) == pytest.approx(0.09 * NS, abs=1000)
     assert summary.published == {"/imu": 10}
+
+
+async def test_replay_waits_for_every_stage_without_drops(tmp_path: Path) -> None:
+    """Tasks the test starts itself, two stages deep behind one-deep queues: each message goes
+    through both stages at its recorded time, and none is dropped (as in a real-time run)."""
+    bag = _bag(tmp_path / "imu", seconds=0.3, hz=1000.0)
+    clock = VirtualClock()
+    seen: list[tuple[int, float]] = []
+    async with (
+        Context(clock=clock) as ctx,
+        Node("stages", context=ctx) as node,
+        anyio.create_task_group() as tg,
+    ):
+        imu = node.create_subscription(Imu, "/imu", qos=1)
+        first = node.create_publisher(Float64, "/first", qos=1)
+        first_in = node.create_subscription(Float64, "/first", qos=1)
+        second = node.create_publisher(Float64, "/second", qos=1)
+        second_in = node.create_subscription(Float64, "/second", qos=1)
+
+        async def stage_one() -> None:
+            async for msg in imu:
+                await first.publish(Float64(data=msg.linear_acceleration.x))
+
+        async def stage_two() -> None:
+            async for value in first_in:
+                await second.publish(Float64(data=value.data + 0.5))
+
+        async def monitor() -> None:
+            async for value in second_in:
+                seen.append((clock.now_ns(), value.data))
+
+        for stage in (stage_one, stage_two, monitor):
+            tg.start_soon(stage)
+        await replay(bag, ctx, clock=clock)
+        tg.cancel_scope.cancel()
+    assert [v for _, v in seen] == [n + 0.5 for n in range(300)]
+    assert [t for t, _ in seen] == [START + n * NS // 1000 for n in range(300)]
+    assert imu.statistics().dropped == first_in.statistics().dropped == 0
+    assert IN_FLIGHT.idle()  # every wake-up the runtime counted was taken
+
+
+async def test_replay_waits_for_a_service_call_per_message(tmp_path: Path) -> None:
+    bag = _bag(tmp_path / "imu", seconds=0.05, hz=1000.0)
+    clock = VirtualClock()
+    answers: list[tuple[int, int]] = []
+    async with (
+        Context(clock=clock) as ctx,
+        Node("server", context=ctx) as server,
+        Node("caller", context=ctx) as caller,
+    ):
+
+        @server.service(AddTwoInts, "/add")
+        async def add(request: AddTwoInts.Request) -> AddTwoInts.Response:
+            return AddTwoInts.Response(sum=request.a + request.b)
+
+        client = caller.create_client(AddTwoInts, "/add")
+        imu = caller.create_subscription(Imu, "/imu", qos=1)
+
+        @caller.task()
+        async def calling() -> None:
+            async for msg in imu:
+                n = int(msg.linear_acceleration.x)
+                reply = await client.call(AddTwoInts.Request(a=n, b=1000), timeout=30.0)
+                answers.append((clock.now_ns(), reply.sum))
+
+        await replay(bag, ctx, clock=clock)
+    assert answers == [(START + n * NS // 1000, n + 1000) for n in range(50)]
+    assert IN_FLIGHT.idle()

@@ -15,6 +15,7 @@ from typing import Any
 import anyio
 
 from aiorobo._errors import ClosedError, ServiceError, ServiceUnavailable
+from aiorobo._wakeups import set_counted, wait_counted
 from aiorobo.transport import (
     ClientLink,
     Codec,
@@ -56,7 +57,7 @@ class _MemoryRequest(IncomingRequest):
     def _finish(self) -> None:
         self.finished = True
         self.server.pending.pop(self, None)
-        self.done.set()
+        set_counted(self.done)  # in flight until the caller runs
 
     def reply(self, payload: Any) -> None:
         if self.finished:
@@ -145,7 +146,7 @@ class MemoryClient(LocalEndpoint, ClientLink):
         server.pending[request] = None
         try:
             server.handler(request)
-            await request.done.wait()
+            await wait_counted(request.done)
         finally:
             del self.pending[sequence_number]
             request.withdraw()
@@ -160,5 +161,5 @@ class MemoryClient(LocalEndpoint, ClientLink):
         for request in list(self.pending.values()):
             request.withdraw()
             request.error = ClosedError(f"the client of {self.info.name} was closed")
-            request.done.set()
+            set_counted(request.done)
         self.registry.withdraw(self)
