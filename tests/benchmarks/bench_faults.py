@@ -3,8 +3,9 @@ of the fault layer with no rule in force.
 
 1. Replay of a 60 s bag (1 kHz IMU + 10 Hz LaserScan + 30 Hz small Image: 62,400 messages)
    through a two-node pipeline (a filter node republishes each message's stamp on /stamps, a
-   monitor node keeps them) on a VirtualClock: wall time (target <= 2 s) and identical outputs
-   on two runs.
+   monitor node keeps them) on a VirtualClock: wall time (target <= 2 s; the median of 3 runs
+   interleaved with the floor: the same bag read and decoded the same way through the same
+   pipeline of bare asyncio tasks, no runtime) and identical outputs on every run.
 2. Loss p=0.2 over 10,000 messages: the drops fall within the binomial 99.9% bounds, and the
    same seed drops the same messages.
 3. Delay 50 ms with 10 ms jitter over 10,000 messages: the measured (virtual) mean and spread of
@@ -18,11 +19,13 @@ Run: python tests/benchmarks/bench_faults.py [--quick]
 
 from __future__ import annotations
 
+import asyncio
 import math
 import statistics
 import sys
 import tempfile
 import time
+from collections import deque
 from pathlib import Path
 from typing import Any
 
@@ -38,6 +41,7 @@ QUICK = "--quick" in sys.argv
 NS = 1_000_000_000
 START = 1_700_000_000 * NS
 SECONDS = 10 if QUICK else 60
+REPLAY_REPEATS = 3
 LOSS_N = 10_000
 COST_N, COST_REPEATS = (30_000, 3) if QUICK else (100_000, 7)
 BEST_EFFORT = QoS(depth=100_000, reliability=Reliability.BEST_EFFORT)
@@ -127,18 +131,105 @@ async def _replay_pipeline(bag: Path) -> tuple[list[tuple[str, int, int]], float
     return outputs, wall, cpu
 
 
+async def _replay_floor(bag: Path) -> tuple[list[tuple[str, int, int]], float]:
+    """The floor: the same work with no runtime. The bag read and decoded the same way, the
+    same three relays and three watchers as bare asyncio tasks over deques and futures, a
+    clock set to each recorded time, and a driver that knows its pipeline: it waits for the
+    watchers to have seen every message of an instant (no idleness to find out)."""
+    from aiorobo.bag import read
+
+    loop = asyncio.get_running_loop()
+    now = 0
+    outputs: list[tuple[str, int, int]] = []
+    waiting: list[int] = [0]  # outputs the driver still waits for
+    driver: list[asyncio.Future[None] | None] = [None]
+
+    class Queue:
+        def __init__(self) -> None:
+            self.items: deque[Any] = deque()
+            self.reader: asyncio.Future[None] | None = None
+
+        def put(self, item: Any) -> None:
+            self.items.append(item)
+            if self.reader is not None:
+                self.reader.set_result(None)
+                self.reader = None
+
+        async def get(self) -> Any:
+            while not self.items:
+                self.reader = loop.create_future()
+                await self.reader
+            return self.items.popleft()
+
+    topics = ("/imu", "/scan", "/image")
+    inputs = {t: Queue() for t in topics}
+    stamps = {t: Queue() for t in topics}
+
+    async def relay(source: Queue, sink: Queue) -> None:
+        while True:
+            sink.put((await source.get()).header.stamp)
+
+    async def watch(topic: str, source: Queue) -> None:
+        while True:
+            stamp = await source.get()
+            outputs.append((topic, stamp.sec * NS + stamp.nanosec, now))
+            waiting[0] -= 1
+            if not waiting[0] and driver[0] is not None:
+                driver[0].set_result(None)
+                driver[0] = None
+
+    tasks = [asyncio.ensure_future(relay(inputs[t], stamps[t])) for t in topics]
+    tasks += [asyncio.ensure_future(watch(t, stamps[t])) for t in topics]
+    await asyncio.sleep(0)
+    start = time.perf_counter()
+    instant = None
+    for topic, msg, log_time in read(bag):
+        if log_time != instant:
+            if waiting[0]:
+                done = driver[0] = loop.create_future()
+                await done
+            instant = now = log_time
+        waiting[0] += 1
+        inputs[topic].put(msg)
+    if waiting[0]:
+        done = driver[0] = loop.create_future()
+        await done
+    wall = time.perf_counter() - start
+    for task in tasks:
+        task.cancel()
+    return outputs, wall
+
+
 async def bench_replay() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         bag = Path(tmp) / "sensors"
         count = _write_bag(bag)
-        first, wall_1, cpu_1 = await _replay_pipeline(bag)
-        second, wall_2, cpu_2 = await _replay_pipeline(bag)
-    complete = len(first) == count
+        runs: list[list[tuple[str, int, int]]] = []
+        walls: list[float] = []
+        cpus: list[float] = []
+        floors: list[float] = []
+        for repeat in range(REPLAY_REPEATS):  # interleaved, each going first every other time
+            for kind in ("floor", "aiorobo") if repeat % 2 else ("aiorobo", "floor"):
+                if kind == "floor":
+                    floor_outputs, floor_wall = await _replay_floor(bag)
+                    floors.append(floor_wall)
+                    continue
+                outputs, wall, cpu = await _replay_pipeline(bag)
+                runs.append(outputs)
+                walls.append(wall)
+                cpus.append(cpu)
+    complete = len(runs[0]) == count
+    identical = all(run == runs[0] for run in runs)
+    same_as_floor = sorted(floor_outputs) == sorted(runs[0])
+    wall, floor = statistics.median(walls), statistics.median(floors)
     print(
-        f"replay: {SECONDS} s bag, {count} messages through filter -> monitor on a VirtualClock: "
-        f"{wall_1:.2f} s and {wall_2:.2f} s wall, {cpu_1:.2f} s and {cpu_2:.2f} s CPU "
-        f"(target <= 2 s wall for 60 s); outputs complete: {complete}, identical on both runs: "
-        f"{first == second}"
+        f"replay: {SECONDS} s bag, {count} messages through filter -> monitor on a VirtualClock, "
+        f"median of {REPLAY_REPEATS} interleaved: {wall:.2f} s wall "
+        f"({', '.join(f'{w:.2f}' for w in walls)}; CPU {statistics.median(cpus):.2f} s; "
+        f"target <= 2 s for 60 s); the floor (same bag, read and decoded the same way, bare "
+        f"asyncio tasks, no runtime) {floor:.2f} s ({', '.join(f'{f:.2f}' for f in floors)}): "
+        f"ratio {wall / floor:.2f}; outputs complete: {complete}, identical on all runs: "
+        f"{identical}, the floor's the same: {same_as_floor}"
     )
 
 
