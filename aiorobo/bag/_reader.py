@@ -161,8 +161,35 @@ class Bag:
         """``(topic, message, log_time)`` decoded (see :meth:`raw_messages` for filters)."""
         from aiorobo.codec import deserialize
 
-        for raw in self.raw_messages(topics, start, end):
-            yield raw.topic, deserialize(raw.data, self.message_class(raw.schema)), raw.log_time
+        wanted = None if topics is None else set(topics)
+        for path in self.files:
+            # per channel: (topic, class), or None for a topic not asked for (not decoded)
+            decoding: dict[int, tuple[str, type[Any]] | None] = {}
+            report = self.reports[path] = ScanReport(path)
+            for record in scan(report, start=start, end=end):
+                log_time = record.log_time
+                if (start is not None and log_time < start) or (
+                    end is not None and log_time >= end
+                ):
+                    continue
+                channel_id = record.channel_id
+                if channel_id in decoding:
+                    how = decoding[channel_id]
+                else:
+                    how = decoding[channel_id] = self._decoding(report, channel_id, wanted)
+                if how is not None:
+                    yield how[0], deserialize(record.data, how[1]), log_time
+            for problem in report.problems:
+                logger.warning("bag file %s: %s", path, problem)
+
+    def _decoding(
+        self, report: ScanReport, channel_id: int, wanted: set[str] | None
+    ) -> tuple[str, type[Any]] | None:
+        channel = report.channels[channel_id]
+        if wanted is not None and channel.topic not in wanted:
+            return None
+        schema = TopicSchema.of(channel, report.schemas.get(channel.schema_id))
+        return schema.topic, self.message_class(schema)
 
 
 def _class_for(schema: TopicSchema) -> type[Any]:

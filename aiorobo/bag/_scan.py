@@ -169,19 +169,20 @@ class _Walker:
             body = pos + 9
             if body + length > end:
                 return pos
-            c = _Cursor(buf, body, body + length)
-            if opcode == _MESSAGE:
+            if opcode == _MESSAGE:  # the common record: no cursor
+                if length < 22:
+                    raise ValueError("a field runs past the end of its record")
                 channel_id, sequence, log_time, publish_time = _MESSAGE_HEAD.unpack_from(buf, body)
-                data = bytes(buf[body + 22 : body + length])
+                data = buf[body + 22 : body + length]
                 out.append(MessageRecord(channel_id, sequence, log_time, publish_time, data))
             elif opcode == _SCHEMA:
-                schema = _schema(c)
+                schema = _schema(_Cursor(buf, body, body + length))
                 self.report.schemas.setdefault(schema.id, schema)
             elif opcode == _CHANNEL:
-                channel = _channel(c)
+                channel = _channel(_Cursor(buf, body, body + length))
                 self.report.channels.setdefault(channel.id, channel)
             elif opcode == _METADATA:
-                self.report.metadata.append(_metadata(c))
+                self.report.metadata.append(_metadata(_Cursor(buf, body, body + length)))
             pos = body + length
         return pos
 
