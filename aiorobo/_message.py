@@ -149,8 +149,22 @@ def _compile_factory(cls: type[Message], plan: _FieldPlan) -> Callable[[dict[str
         elif kind != _NESTED:
             lines.append(f"    v = values[{name!r}]")
             lines.append(f"    if type(v) is not _SL: values[{name!r}] = _SL(v)")
-    lines += ["    msg = _new(_cls)", "    _set_dict(msg, values)", "    return msg"]
-    ns: dict[str, Any] = {"_new": _new, "_set_dict": _set_dict, "_SL": SealedList, "_cls": cls}
+    # the seal mark is set here, not left to __getattr__ on first use: publishing a decoded
+    # message (or a nested one) reads it at once, and the fallback costs far more than the set
+    lines += [
+        "    msg = _new(_cls)",
+        "    _set_dict(msg, values)",
+        "    _set_private(msg, _SEAL)",
+        "    return msg",
+    ]
+    ns: dict[str, Any] = {
+        "_new": _new,
+        "_set_dict": _set_dict,
+        "_set_private": _set_private,
+        "_SEAL": _SHARED_SEAL,
+        "_SL": SealedList,
+        "_cls": cls,
+    }
     exec(compile("\n".join(lines) + "\n", f"<sealed factory of {cls.__qualname__}>", "exec"), ns)
     factory: Callable[[dict[str, Any]], Any] = ns["factory"]
     return factory

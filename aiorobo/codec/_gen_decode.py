@@ -186,8 +186,16 @@ class _Dec(Emitter):
         else:
             dt = self.const("DT", prim.dtype)
             self.line(f"{a} = _fb(buf, {dt}, {count}, {offset})")
-            if prim.size > 1:
+            if prim.size > 1 and self.view:
                 self.line(f"if not {a}.flags.aligned: {a} = {a}.copy()")
+            elif prim.size > 1:
+                # bytes: a slice is a new, aligned buffer, cheaper than copying the array
+                self.line(f"if not {a}.flags.aligned:")
+                self.line(
+                    f"    {a} = _fb(buf[{offset}:({offset}) + ({count}) * {prim.size}], {dt}, "
+                    f"{count})"
+                )
+                self.line(f"    if not {a}.flags.aligned: {a} = {a}.copy()")
         return a
 
     def prim_array(self, fld: FieldPlan) -> str:
