@@ -5,13 +5,16 @@ Throughput (64 B std_msgs/String, 1 MB sensor_msgs/Image): a sender publishes N 
 fast as it can, RELIABLE KEEP_ALL, to a receiver in another process that counts from its first
 message to its last (aiorobo: ``async for`` on a KEEP_ALL(1000) subscription; the baseline: a
 WaitSet loop taking and deserializing with the binding). Round trip: ping-pong medians over
-RTT_N exchanges (aiorobo at both ends; the baseline with WaitSets). Every participant is
+RTT_N exchanges (aiorobo at both ends; the baseline with WaitSets; the asyncio floor, the
+cheapest asyncio program on the binding, described at ``_floor_entities``). Every participant is
 unicast on 127.0.0.1 with multicast off, inside a private network namespace where the machine
 allows it (root).
 
 Targets (issue #20): throughput >= 1.0x at 64 B and >= 0.8x at 1 MB; round trip <= 1.3x.
 
-Run: python tests/benchmarks/bench_dds.py [--quick]
+Run: python tests/benchmarks/bench_dds.py [--quick] [--only throughput|rtt] [--runs N]
+(about 3.5 minutes in all, the round trip alone about 1.5; the medians of RUNS throughput and
+RTT_RUNS round-trip runs, each kind's runs taking turns with the others').
 """
 
 from __future__ import annotations
@@ -26,7 +29,7 @@ import threading
 import time
 from typing import Any
 
-SMALL_N, LARGE_N, RTT_N, RUNS = 50_000, 500, 1_000, 3
+SMALL_N, LARGE_N, RTT_N, RUNS, RTT_RUNS = 50_000, 500, 2_000, 3, 5
 DOMAIN = 17
 SMALL_TEXT = "x" * 56  # 4 (encapsulation) + 4 (length) + 57 (text, NUL) ~ 64 B of CDR
 
@@ -175,23 +178,48 @@ def binding_ping(size: str, n: int) -> None:
 
 
 def _floor_entities(names: list[tuple[str, str]]) -> tuple[dict[str, Any], Any]:
-    """Binding entities taking and writing raw CDR bytes; a listener wakes the asyncio loop."""
+    """Binding entities taking and writing raw CDR bytes; the reader's listener wakes the
+    asyncio loop, and a task that awaits a bare future takes and writes.
+
+    The cheapest program measured here that does what an aiorobo node does on this stack:
+    the listener keeps its Cyclone thread's Python thread state and only writes an eventfd
+    that the loop watches (one syscall at each end; ``call_soon_threadsafe`` costs more), the
+    loop's reader callback completes the future, and the task takes and writes raw bytes (no
+    decoding, no encoding). It is the same shape as aiorobo's path, with nothing else in it.
+    """
     import asyncio
 
     from cyclonedds.core import Listener
 
     e = _binding_entities(names, "64B", reader=True, writer=True)
     loop = asyncio.get_running_loop()
-    arrived: asyncio.Queue[None] = asyncio.Queue()
-
-    kept: set[int] = set()
+    fd = os.eventfd(0, os.EFD_NONBLOCK | os.EFD_CLOEXEC)
+    waiting: list[asyncio.Future[None]] = []
+    kept = threading.local()
+    poke = os.eventfd_write
 
     def on_data(_reader: Any) -> None:
-        if os.environ.get("FLOOR_KEEP_STATE", "1") == "1" and threading.get_ident() not in kept:
+        if not getattr(kept, "kept", False):
+            kept.kept = True
             ctypes.pythonapi.PyGILState_Ensure()  # keep this Cyclone thread's thread state
-            kept.add(threading.get_ident())
-        loop.call_soon_threadsafe(arrived.put_nowait, None)
+        poke(fd, 1)
 
+    def woken() -> None:
+        try:  # noqa: SIM105 (a context manager would cost the floor three calls)
+            os.eventfd_read(fd)
+        except BlockingIOError:
+            pass
+        if waiting:
+            future = waiting.pop()
+            if not future.done():
+                future.set_result(None)
+
+    def arrived() -> asyncio.Future[None]:
+        future = loop.create_future()
+        waiting.append(future)
+        return future
+
+    loop.add_reader(fd, woken)
     e["reader"].set_listener(Listener(on_data_available=on_data))
     return e, arrived
 
@@ -206,8 +234,11 @@ async def _floor_echo(size: str, n: int) -> None:
     reader, writer = e["reader"]._ref, e["writer"]._ref
     done = 0
     while done < n:
-        await arrived.get()
-        for data, info in ddspy_take(reader, mask, 16):
+        taken = ddspy_take(reader, mask, 16)
+        if not taken:
+            await arrived()
+            continue
+        for data, info in taken:
             ddspy_write_ts(writer, data, info.source_timestamp)
             done += 1
 
@@ -233,7 +264,7 @@ async def _floor_ping(size: str, n: int) -> None:
         t0 = time.perf_counter()
         ddspy_write_ts(writer, data, time.time_ns())
         while not ddspy_take(reader, mask, 1):
-            await arrived.get()
+            await arrived()
         rtts.append(time.perf_counter() - t0)
     print(json.dumps({"rtt": statistics.median(rtts)}), flush=True)
 
@@ -370,47 +401,84 @@ def _pair(kind: str, size: str, n: int, waiter: str, driver: str, key: str) -> f
     return float(result)
 
 
-def _interleaved(kinds: tuple[str, ...], runs: int, measure: Any) -> dict[str, float]:
-    """The median of ``runs`` measurements of each kind, the kinds taking turns."""
+def _interleaved(kinds: tuple[str, ...], runs: int, measure: Any) -> dict[str, list[float]]:
+    """``runs`` measurements of each kind, the kinds taking turns."""
     seen: dict[str, list[float]] = {kind: [] for kind in kinds}
     for _ in range(runs):
         for kind in kinds:
             seen[kind].append(measure(kind))
-    return {kind: statistics.median(values) for kind, values in seen.items()}
+    return seen
 
 
-def main() -> None:
-    quick = "--quick" in sys.argv
-    runs = 1 if quick else RUNS
-    how = _isolate()
-    print(f"DDS benchmark, two processes, loopback unicast only ({how}); "
-          f"medians of {runs} interleaved runs")  # fmt: skip
+def _spread(values: list[float], scale: float = 1.0, fmt: str = "{:.0f}") -> str:
+    return "/".join(fmt.format(v * scale) for v in values)
+
+
+def _load() -> str:
+    return "load {:.1f} {:.1f} {:.1f}".format(*os.getloadavg())
+
+
+def _throughput(quick: bool, runs: int) -> None:
     for size, n in (
         ("64B", SMALL_N // (5 if quick else 1)),
         ("1MB", LARGE_N // (5 if quick else 1)),
     ):
-        rates = _interleaved(
+        seen = _interleaved(
             ("binding", "aiorobo"),
             runs,
             lambda kind, size=size, n=n: _pair(kind, size, n, "recv", "send", "rate"),
         )
+        rates = {kind: statistics.median(values) for kind, values in seen.items()}
         ratio = rates["aiorobo"] / rates["binding"]
         target = 1.0 if size == "64B" else 0.8
         print(
             f"throughput {size:>4}: aiorobo {rates['aiorobo']:10.0f} msg/s, binding IDL pair "
-            f"{rates['binding']:10.0f} msg/s, ratio {ratio:.2f}x (target >= {target}x)"
+            f"{rates['binding']:10.0f} msg/s, ratio {ratio:.2f}x (target >= {target}x)  "
+            f"[runs: aiorobo {_spread(seen['aiorobo'])}, pair {_spread(seen['binding'])}; "
+            f"{_load()}]"
         )
+
+
+def _round_trip(quick: bool, runs: int) -> None:
     n = RTT_N // (5 if quick else 1)
-    rtts = _interleaved(("binding", "floor", "aiorobo"), runs,
+    seen = _interleaved(("binding", "floor", "aiorobo"), runs,
                         lambda kind: _pair(kind, "64B", n, "echo", "ping", "rtt"))  # fmt: skip
+    rtts = {kind: statistics.median(values) for kind, values in seen.items()}
     ratio = rtts["aiorobo"] / rtts["binding"]
     print(f"round trip  64B: aiorobo {rtts['aiorobo'] * 1e6:8.0f} us, binding IDL pair "
-          f"{rtts['binding'] * 1e6:8.0f} us, ratio {ratio:.2f}x (target <= 1.3x)")  # fmt: skip
+          f"{rtts['binding'] * 1e6:8.0f} us, ratio {ratio:.2f}x (target <= 1.3x)  "
+          f"[{_load()}]")  # fmt: skip
     print(
-        f"  asyncio floor (the binding's listener waking an asyncio loop, raw bytes, no "
-        f"aiorobo): {rtts['floor'] * 1e6:8.0f} us, {rtts['floor'] / rtts['binding']:.2f}x "
-        f"the binding pair; aiorobo {rtts['aiorobo'] / rtts['floor']:.2f}x the floor"
+        f"  asyncio floor (the binding's listener waking an asyncio loop through an eventfd, "
+        f"raw bytes, no aiorobo): {rtts['floor'] * 1e6:8.0f} us, "
+        f"{rtts['floor'] / rtts['binding']:.2f}x the binding pair; aiorobo "
+        f"{rtts['aiorobo'] / rtts['floor']:.2f}x the floor"
     )
+    per_run = [a / b for a, b in zip(seen["aiorobo"], seen["binding"], strict=True)]
+    print(
+        f"  runs (us): aiorobo {_spread(seen['aiorobo'], 1e6)}; pair "
+        f"{_spread(seen['binding'], 1e6)}; floor {_spread(seen['floor'], 1e6)}; "
+        f"aiorobo / pair per run {_spread(per_run, fmt='{:.2f}')}"
+    )
+
+
+def main() -> None:
+    args = sys.argv[1:]
+    quick = "--quick" in args
+    only = args[args.index("--only") + 1] if "--only" in args else ""
+    if only not in ("", "throughput", "rtt"):
+        sys.exit("--only takes throughput or rtt")
+    throughput_runs = 1 if quick else RUNS
+    rtt_runs = 1 if quick else RTT_RUNS
+    if "--runs" in args:
+        throughput_runs = rtt_runs = int(args[args.index("--runs") + 1])
+    how = _isolate()
+    print(f"DDS benchmark, two processes, loopback unicast only ({how}); medians of interleaved "
+          f"runs ({throughput_runs} throughput, {rtt_runs} round trip); {_load()}")  # fmt: skip
+    if only != "rtt":
+        _throughput(quick, throughput_runs)
+    if only != "throughput":
+        _round_trip(quick, rtt_runs)
 
 
 if __name__ == "__main__":

@@ -112,7 +112,11 @@ class DdsTransport(Transport):
         from aiorobo.transport.dds._services import ErrorChannel
 
         self.caller = LoopCaller()
-        self._participant = open_participant(self.domain_id, self.config, self.enclave)
+        try:
+            self._participant = open_participant(self.domain_id, self.config, self.enclave)
+        except BaseException:
+            self.caller.release()
+            raise
         self.participant_gid = bytes(self._participant.guid.bytes)
         self.dds_publisher = Publisher(self._participant)
         self.dds_subscriber = Subscriber(self._participant)
@@ -133,6 +137,7 @@ class DdsTransport(Transport):
         participant, self._participant = self._participant, None
         self._topics.clear()
         close_participant(self.domain_id, participant)
+        self.caller.release()  # no listener of the participant's runs any more
 
     # -- what endpoints use --------------------------------------------------------------------
 
