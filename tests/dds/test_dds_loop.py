@@ -4,6 +4,7 @@ eventfd the loop watches, freed on release, after which calls are ignored withou
 
 from __future__ import annotations
 
+import functools
 import os
 import threading
 
@@ -33,7 +34,7 @@ async def test_calls_from_another_thread_run_on_the_loop_in_order() -> None:
 
     def queue_all() -> None:
         for i in range(100):
-            caller.call_soon(lambda i=i: record(i))
+            caller.call_soon(functools.partial(record, i))
 
     await anyio.to_thread.run_sync(queue_all)
     with anyio.fail_after(30):
