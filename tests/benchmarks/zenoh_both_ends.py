@@ -8,6 +8,10 @@ off). Pairs, measured interleaved:
             (a hand-written zenoh-python program);
   aiorobo   ``await pub.publish(msg)`` -> ``async for msg in sub`` (RELIABLE, KEEP_ALL(1000),
             or KEEP_LAST(1000) with ``keep_last``).
+  floor     (1 MB) the least a zenoh-python program does to hand a message to Python code: the
+            CDR bytes built per message with one copy of the data (``b"".join``), BLOCK put ->
+            ``to_bytes()`` and a numpy view of the data in the callback; with aiorobo's malloc
+            settings (no page fault per sample). What aiorobo cannot beat with this binding.
 The receiver counts from its first sample to its last; the sender says how many it sent, the
 receiver how many it received and (aiorobo) how many its subscription counted as dropped.
 Also: the CPU seconds one publisher spends per 100 k 64 B messages with no subscriber
@@ -28,6 +32,10 @@ from typing import Any
 HERE = __file__
 #: KEEP_LAST runs: messages sent slowly after the burst (counted as sent)
 TAIL = 20
+#: the CDR bytes before a UInt8MultiArray's data (header, no dims, data_offset, length)
+_FLOOR_PREFIX = 16
+#: 1 MB runs: at least this many, of this many times bench_zenoh's count of 1 MB messages
+LARGE_RUNS, LARGE_SCALE = 5, 3
 
 
 def _session(endpoint: str) -> Any:
@@ -161,7 +169,15 @@ def receive(kind: str, size: str, endpoint: str, count: int, keep_last: bool) ->
 
         session = zenoh.open(_session(endpoint))
         decode: Any = None
-        if kind == "hand":
+        if kind == "floor":  # the least a program can do to hand the payload to Python
+            import numpy as np
+
+            from aiorobo.transport.zenoh._allocator import keep_large_buffers
+
+            keep_large_buffers()  # the same malloc settings as aiorobo's (no page fault per MB)
+
+            decode = lambda data: np.frombuffer(data, np.uint8, offset=_FLOOR_PREFIX)  # noqa: E731
+        elif kind == "hand":
             from rosbags.typesys import Stores, get_typestore
 
             store = get_typestore(Stores.ROS2_JAZZY)
@@ -246,6 +262,15 @@ def send(kind: str, size: str, endpoint: str, count: int, keep_last: bool) -> No
             payload = serialize(msg)
             for seq in range(1, count + 1):
                 put(payload, attachment=pack(seq, time.time_ns(), 16, gid))
+        elif kind == "floor":  # the CDR bytes built per message with one copy of the data
+            from aiorobo import serialize
+            from aiorobo.transport.zenoh._allocator import keep_large_buffers
+
+            keep_large_buffers()
+
+            prefix, data = serialize(msg)[:_FLOOR_PREFIX], msg.data
+            for seq in range(1, count + 1):
+                put(b"".join((prefix, data)), attachment=pack(seq, time.time_ns(), 16, gid))
         else:
             from rosbags.typesys import Stores, get_typestore
 
@@ -482,13 +507,16 @@ def run(runs: int, small_n: int, large_n: int) -> None:
         "\naiorobo at BOTH ends: 3 processes (loopback router, sender, receiver), "
         f"SHM off, median (min-max) of {runs} interleaved runs"
     )
-    for size, count, kinds in (
-        ("small", small_n, ("raw", "hand", "aiorobo")),
-        ("large", large_n, ("raw", "aiorobo")),
+    # 1 MB: a run lasts about a second, so the figure swings with the load: more messages and
+    # more runs (the same for every pair)
+    large_runs = 1 if runs == 1 else max(runs, LARGE_RUNS)
+    for size, count, kinds, n_runs in (
+        ("small", small_n, ("raw", "hand", "aiorobo"), runs),
+        ("large", large_n * LARGE_SCALE, ("raw", "floor", "aiorobo"), large_runs),
     ):
         rates: dict[str, list[float]] = {k: [] for k in kinds}
         lost = bad = 0
-        for _ in range(runs):
+        for _ in range(n_runs):
             for kind in kinds:
                 result = pair(kind, size, count)
                 rates[kind].append(result["rate"])
@@ -498,13 +526,20 @@ def run(runs: int, small_n: int, large_n: int) -> None:
         med = {k: statistics.median(v) for k, v in rates.items()}
         label = "64 B" if size == "small" else "1 MB"
         print(
-            f"{label:>5} KEEP_ALL(1000) msgs/s: "
+            f"{label:>5} KEEP_ALL(1000) msgs/s, {count} per run, {n_runs} runs: "
             + "  ".join(f"{k} {_spread(v)}" for k, v in rates.items())
-            + f"  ({lost} of {runs * count} lost, {bad} malformed)"
+            + f"  ({lost} of {n_runs * count} lost, {bad} malformed)"
         )
         line = f"       -> aiorobo {med['aiorobo'] / med['raw']:.2f}x raw"
         if "hand" in med:
             line += f", {med['aiorobo'] / med['hand']:.2f}x hand-written"
+        if "floor" in med:
+            each = sorted(a / r for a, r in zip(rates["aiorobo"], rates["raw"], strict=True))
+            line += (
+                f" (run by run {each[0]:.2f}-{each[-1]:.2f}x); the floor "
+                f"{med['floor'] / med['raw']:.2f}x raw, aiorobo "
+                f"{med['aiorobo'] / med['floor']:.2f}x the floor"
+            )
         print(line)
     delivered: dict[str, list[float]] = {"hand": [], "aiorobo": []}
     exact = []

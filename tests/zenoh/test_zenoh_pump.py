@@ -245,3 +245,32 @@ async def test_keep_last_pump_gives_a_slow_reader_the_newest() -> None:
     got, evicted = await _pump_into_channel(200, slow_reader=0.0)
     assert got[-1] == 199 and got == sorted(got)
     assert evicted > 0 and len(got) + evicted == 200
+
+
+async def test_large_samples_are_taken_a_few_at_a_time() -> None:
+    """Samples whose sizes add up to BYTES_BUDGET end a pump turn: the reader runs (and frees
+    their buffers) before more are taken, all of them in order."""
+    from aiorobo._channel import Channel
+    from aiorobo.transport.zenoh._pump import BYTES_BUDGET
+
+    count = 40
+    channel: Channel[int] = Channel(count, keep_all=True)
+    handler = _Handler(list(range(count)))
+    queued: list[int] = []
+
+    def deliver(item: int) -> int:
+        channel.offer(item)
+        queued.append(len(channel))
+        return BYTES_BUDGET // 2  # two per turn
+
+    pump = HandlerPump(handler, deliver, name="test-pump", room=channel.room)
+    got: list[int] = []
+    try:
+        with anyio.fail_after(WAIT):
+            while len(got) < count:
+                got.append(await channel.get())
+    finally:
+        pump.close()
+        handler.closed.set()
+    assert got == list(range(count))
+    assert max(queued) < count  # not all in one turn

@@ -25,12 +25,16 @@ import sniffio
 from aiorobo.transport.zenoh._bridge import loop_scheduler
 from aiorobo.transport.zenoh._polling import yield_core
 
-__all__ = ["BUDGET", "RETRY", "RETRY_MAX", "SLOW_READER", "HandlerPump"]
+__all__ = ["BUDGET", "BYTES_BUDGET", "RETRY", "RETRY_MAX", "SLOW_READER", "HandlerPump"]
 
 _log = logging.getLogger("aiorobo.transport.zenoh")
 
 #: the most samples one loop turn takes before letting other tasks run
 BUDGET = 512
+#: the most payload bytes one loop turn takes (as ``deliver`` reports them): large samples are
+#: then read while the ones before them are still in the cache, and their buffers, freed by
+#: the reader in between, are reused instead of growing the heap (a page fault per 4 KiB)
+BYTES_BUDGET = 4 * 1024 * 1024
 #: how often (s) a pump whose channel is full looks for room again
 RETRY = 0.001
 #: the longest it waits between two looks while the channel stays full
@@ -44,18 +48,19 @@ class HandlerPump:
     """Moves samples from ``handler`` (a Zenoh ring or FIFO handler) to ``deliver`` on the loop.
 
     ``deliver(sample)`` runs on the loop's thread for every sample, in arrival order; it must
-    not raise (an exception is logged and the sample lost). ``room()``, if given, says how many
-    samples may be delivered now (KEEP_ALL: the room left in the channel); while it is 0 the
-    pump leaves the rest in the handler and looks again after :data:`RETRY` seconds (backing
+    not raise (an exception is logged and the sample lost), and may return the sample's size in
+    bytes, which counts towards the turn's :data:`BYTES_BUDGET`. ``room()``, if given, says how
+    many samples may be delivered now (KEEP_ALL: the room left in the channel); while it is 0
+    the pump leaves the rest in the handler and looks again after :data:`RETRY` seconds (backing
     off to :data:`RETRY_MAX`), so a FIFO handler fills and Zenoh pushes back on the publisher.
     If there is still no room after ``wait`` seconds the pump takes what queued and counts it
     with ``drop(n)`` (a stalled reader must not stall the whole session), and goes on doing so
     until room appears. ``keep_last``: ``room()`` only bounds a turn while the reader keeps up
     (it made room since the last turn, which ended less than ``slow_reader`` seconds ago), so
-    that what the reader would not get to before newer samples push it out is left in Zenoh's ring,
-    which drops its oldest in Rust, unchecked and undecoded (the losses show as sequence gaps);
-    a reader that made no room for longer than that is slow: it gets a whole batch, and its
-    queue keeps the newest.
+    that what the reader would not get to before newer samples push it out is left in Zenoh's
+    ring, which drops its oldest in Rust, unchecked and undecoded (the losses show as sequence
+    gaps); a reader that made no room for longer than that is slow: it gets a whole batch, and
+    its queue keeps the newest.
     ``busy_poll`` > 0: after a sample the loop itself keeps polling the handler (between its
     other callbacks) for that many seconds before it parks on the waiter again, which saves
     request/reply traffic two thread wake-ups per sample at the cost of a busy core meanwhile.
@@ -66,7 +71,7 @@ class HandlerPump:
     def __init__(
         self,
         handler: Any,
-        deliver: Callable[[Any], None],
+        deliver: Callable[[Any], int | None],
         *,
         name: str,
         room: Callable[[], int] | None = None,
@@ -231,24 +236,27 @@ class HandlerPump:
         return dropped
 
     def _take(self, limit: int) -> int:
-        """Deliver the waiting sample and whatever else is queued (up to ``limit``)."""
+        """Deliver the waiting sample and whatever else is queued (up to ``limit`` samples,
+        or until :data:`BYTES_BUDGET` is reached, which counts as ``limit``)."""
         self._full_since = None
         self._retry_delay = RETRY
         first, self._first = self._first, None
         if self._closed:
             return 0
         deliver, try_recv = self._deliver, self._try_recv
-        taken = 0
+        taken = size = 0
         try:
             if first is not None:
                 taken = 1
-                deliver(first)
+                size = deliver(first) or 0
             while taken < limit:
+                if size >= BYTES_BUDGET:  # as if the limit was reached: more may be queued
+                    return limit
                 sample = try_recv()
                 if sample is None:
                     break
                 taken += 1
-                deliver(sample)
+                size += deliver(sample) or 0
         except Exception:
             if not self._closed:
                 _log.exception("delivering a Zenoh sample failed")

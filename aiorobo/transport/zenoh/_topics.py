@@ -259,8 +259,9 @@ class ZenohSubscription(SubscriptionLink):
 
     # -- on the loop: checking and decoding ----------------------------------------------------
 
-    def _deliver(self, sample: zenoh.Sample) -> None:
-        """Check, decode and queue one sample taken from the handler (on the loop).
+    def _deliver(self, sample: zenoh.Sample) -> int:
+        """Check, decode and queue one sample taken from the handler (on the loop); return
+        its payload's size.
 
         The common case (a well-formed attachment from a publisher seen before, CDR that
         decodes) is handled inline; anything else goes through :meth:`_accept`, which says
@@ -268,10 +269,11 @@ class ZenohSubscription(SubscriptionLink):
         """
         sink = self.sink
         if sink.closed:
-            return
+            return 0
         attachment = sample.attachment
         payload = sample.payload.to_bytes()
-        if len(payload) >= LARGE_SAMPLE:
+        size = len(payload)
+        if size >= LARGE_SAMPLE:
             keep_large_buffers()
         try:
             seq, stamp, length, gid = _ATTACHMENT.unpack(attachment.to_bytes())  # type: ignore[union-attr]
@@ -289,10 +291,11 @@ class ZenohSubscription(SubscriptionLink):
                 None if attachment is None else attachment.to_bytes(), payload, sample.key_expr
             )
         if item is None:
-            return
+            return size
         if self._count_gaps:
             self._count_gap(item[3].gid, item[2])
         sink.offer(item)
+        return size
 
     def _count_gap(self, gid: bytes, seq: int) -> None:
         """Count the samples of ``gid`` lost before ``seq`` (in the ring, on the network)."""
