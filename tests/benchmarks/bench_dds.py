@@ -291,7 +291,8 @@ def _qos() -> Any:
 def _context() -> Any:
     from aiorobo import Context
 
-    return Context("dds", config=_config(), domain_id=DOMAIN, discovery_range="SYSTEM_DEFAULT")
+    return Context("dds", config=_config(), domain_id=DOMAIN, discovery_range="SYSTEM_DEFAULT",
+                   busy_poll=float(os.environ.get("BENCH_DDS_BUSY_POLL", "0")))  # fmt: skip
 
 
 async def _aiorobo_recv(size: str, n: int) -> None:
@@ -379,9 +380,16 @@ ASYNC_ROLES = {
 }
 
 
+#: the busy_poll row's option (seconds), as the Zenoh benchmark's
+BUSY_POLL = 0.002
+
+
 def _spawn(role: str, size: str, n: int) -> subprocess.Popen[str]:
+    env = dict(os.environ)
+    if role.startswith("busy_"):  # aiorobo with Context(..., busy_poll=BUSY_POLL)
+        role, env["BENCH_DDS_BUSY_POLL"] = "aiorobo_" + role.removeprefix("busy_"), str(BUSY_POLL)
     return subprocess.Popen([sys.executable, __file__, "--role", role, size, str(n)],
-                            stdout=subprocess.PIPE, text=True)  # fmt: skip
+                            stdout=subprocess.PIPE, text=True, env=env)  # fmt: skip
 
 
 def _pair(kind: str, size: str, n: int, waiter: str, driver: str, key: str) -> float:
@@ -441,7 +449,7 @@ def _throughput(quick: bool, runs: int) -> None:
 
 def _round_trip(quick: bool, runs: int) -> None:
     n = RTT_N // (5 if quick else 1)
-    seen = _interleaved(("binding", "floor", "aiorobo"), runs,
+    seen = _interleaved(("binding", "floor", "aiorobo", "busy"), runs,
                         lambda kind: _pair(kind, "64B", n, "echo", "ping", "rtt"))  # fmt: skip
     rtts = {kind: statistics.median(values) for kind, values in seen.items()}
     ratio = rtts["aiorobo"] / rtts["binding"]
@@ -454,10 +462,15 @@ def _round_trip(quick: bool, runs: int) -> None:
         f"{rtts['floor'] / rtts['binding']:.2f}x the binding pair; aiorobo "
         f"{rtts['aiorobo'] / rtts['floor']:.2f}x the floor"
     )
+    print(
+        f"  with busy_poll={BUSY_POLL} (its own row, not the default): "
+        f"{rtts['busy'] * 1e6:8.0f} us, {rtts['busy'] / rtts['binding']:.2f}x the binding pair"
+    )
     per_run = [a / b for a, b in zip(seen["aiorobo"], seen["binding"], strict=True)]
     print(
         f"  runs (us): aiorobo {_spread(seen['aiorobo'], 1e6)}; pair "
-        f"{_spread(seen['binding'], 1e6)}; floor {_spread(seen['floor'], 1e6)}; "
+        f"{_spread(seen['binding'], 1e6)}; floor {_spread(seen['floor'], 1e6)}; busy_poll "
+        f"{_spread(seen['busy'], 1e6)}; "
         f"aiorobo / pair per run {_spread(per_run, fmt='{:.2f}')}"
     )
 

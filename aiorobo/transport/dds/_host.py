@@ -35,6 +35,11 @@ class DdsHost(Protocol):
         ...
 
     @property
+    def busy_poll(self) -> float:
+        """Seconds a subscription keeps polling after a sample (0: it waits for a wake-up)."""
+        ...
+
+    @property
     def caller(self) -> LoopCaller:
         """Hands work from Cyclone's threads to the loop."""
         ...

@@ -144,6 +144,24 @@ class LoopCaller:
         except RuntimeError:  # the loop is closed (trio's RunFinishedError is one too)
             self._due = False
 
+    def call_next(self, fn: Call) -> None:
+        """Run ``fn()`` after the loop's other ready callbacks (from the loop's thread only;
+        exceptions are logged, never raised)."""
+        if not self._closed:
+            self._again(functools.partial(self._run_one, fn))
+
+    def _run_one(self, fn: Call) -> None:
+        if self._closed:
+            return
+        local = sniffio.thread_local
+        previous, local.name = local.name, self._library
+        try:
+            fn()
+        except Exception:
+            _log.exception("a DDS event handler failed")
+        finally:
+            local.name = previous
+
     def call_later(self, delay: float, fn: Call) -> None:
         """Run ``fn()`` on the loop after ``delay`` seconds (from the loop's thread only)."""
         if not self._closed:

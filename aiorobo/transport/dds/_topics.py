@@ -6,14 +6,18 @@ KEEP_LAST takes the samples at once into a bounded inbox (the oldest dropped and
 it overflows), so that nothing is lost uncounted inside DDS; KEEP_ALL leaves them in the DDS
 reader, bounded by its depth, so that a full subscription holds reliable writers back, and the
 loop takes only what its queue has room for. Either way one loop wake-up per batch decodes
-and queues the samples. DDS does not pass a writer's sequence numbers through the binding: a
-sample's sequence number is its rank among those received from its publisher.
+and queues the samples; with ``busy_poll`` the loop keeps looking for the next sample itself
+for a while after one arrived, and the listener wakes nobody meanwhile. DDS does not pass a
+writer's sequence numbers through the binding: a sample's sequence number is its rank among
+those received from its publisher.
 """
 
 from __future__ import annotations
 
 import logging
+import os
 import threading
+import time
 from collections import deque
 from typing import TYPE_CHECKING, Any
 
@@ -53,6 +57,14 @@ BATCH = 256
 #: publisher starts there and doubles up to RETRY_MAX)
 RETRY = 0.001
 RETRY_MAX = 0.02
+
+
+def yield_core() -> None:
+    """Let the other runnable threads and processes of this core run first (busy polling:
+    the sample polled for needs the peer and Cyclone's threads to run)."""
+    sched_yield = getattr(os, "sched_yield", None)
+    if sched_yield is not None:
+        sched_yield()
 
 
 class DdsPublisher(PublisherLink):
@@ -143,6 +155,9 @@ class DdsSubscription(SubscriptionLink):
         self._lock = threading.Lock()
         self._lost = 0
         self._due = False
+        self._busy_poll = transport.busy_poll
+        self._polling = False
+        self._poll_until = 0.0
         self._retry_due = False
         self._closed = False
         self._origins: dict[int, Origin] = {}
@@ -188,15 +203,55 @@ class DdsSubscription(SubscriptionLink):
 
     def _drain(self) -> None:
         self._due = False
+        if self._deliver() and self._busy_poll > 0.0 and not self._polling:
+            # busy polling: the loop looks again between its other callbacks, and the
+            # listener wakes nobody meanwhile (the loop is awake)
+            self._due = self._polling = True
+            self._poll_until = time.monotonic() + self._busy_poll
+            self.transport.caller.call_next(self._poll)
+
+    @property
+    def busy_polling(self) -> bool:
+        """True while the loop polls the reader itself (``busy_poll``), not the listener."""
+        return self._polling
+
+    def _poll(self) -> None:
+        """Busy polling: look again after the other ready callbacks, until ``busy_poll``
+        seconds passed without a sample; then wait for the listener's wake-up again."""
         if self._closed or self.sink.closed:
+            self._polling = False
             return
+        if self._deliver(from_reader=True):
+            self._poll_until = time.monotonic() + self._busy_poll
+        elif time.monotonic() >= self._poll_until:
+            self._polling = self._due = False
+            if self._deliver(from_reader=True):  # came while the listener woke nobody
+                self._due = self._polling = True
+                self._poll_until = time.monotonic() + self._busy_poll
+            else:
+                return
+        yield_core()
+        self.transport.caller.call_next(self._poll)
+
+    def _deliver(self, *, from_reader: bool = False) -> int:
+        """Offer what arrived to the sink; how many samples that was. ``from_reader``: KEEP_LAST
+        also takes from the DDS reader (busy polling does not wait for the listener)."""
+        if self._closed or self.sink.closed:
+            return 0
         if self.keep_all:
-            self._drain_keep_all()
-            return
+            return self._drain_keep_all()
         with self._lock:
+            if from_reader:
+                taken = ddspy_take(self._ref, _ANY, BATCH)
+                if isinstance(taken, list) and taken:
+                    self._inbox.extend(taken)
             items = list(self._inbox)
             self._inbox.clear()
             lost, self._lost = self._lost, 0
+        excess = len(items) - self.depth
+        if excess > 0:  # KEEP_LAST keeps the newest
+            del items[:excess]
+            lost += excess
         if lost:
             self.sink.count_lost(lost)
         offer = self.sink.offer
@@ -204,26 +259,29 @@ class DdsSubscription(SubscriptionLink):
             item = self._item(data, sample_info)
             if item is not None:
                 offer(item)
+        return len(items)
 
-    def _drain_keep_all(self) -> None:
+    def _drain_keep_all(self) -> int:
         sink = self.sink
+        delivered = 0
         while True:
             room = sink.room()
             if room <= 0:
                 if not self._retry_due:
                     self._retry_due = True
                     self.transport.caller.call_later(RETRY, self._retry)
-                return
+                return delivered
             wanted = min(room, BATCH)
             taken = ddspy_take(self._ref, _ANY, wanted)
             if not isinstance(taken, list) or not taken:
-                return
+                return delivered
+            delivered += len(taken)
             for data, sample_info in taken:
                 item = self._item(data, sample_info)
                 if item is not None:
                     sink.offer(item)
             if len(taken) < wanted:
-                return  # the reader is empty: what arrives next calls the listener again
+                return delivered  # the reader is empty: what arrives next calls the listener
 
     def _retry(self) -> None:
         self._retry_due = False

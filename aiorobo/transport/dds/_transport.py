@@ -59,7 +59,9 @@ class DdsTransport(Transport):
     ``ROS_STATIC_PEERS``), ``config`` (Cyclone XML or a ``file://`` URI, else
     ``CYCLONEDDS_URI``; applied after aiorobo's discovery fragment), ``lease`` (seconds after
     which a participant that stopped answering leaves the graph and its endpoints unmatch:
-    Cyclone's 10 s by default), ``enclave``.
+    Cyclone's 10 s by default), ``enclave``, ``busy_poll`` (seconds a subscription's loop
+    keeps polling its DDS reader for the next sample after one arrived, 0: lower latency for
+    request/reply traffic, a busy core while it polls; as on Zenoh).
     """
 
     name = "dds"
@@ -75,9 +77,13 @@ class DdsTransport(Transport):
         config: str | None = None,
         lease: float | None = None,
         enclave: str = "/",
+        busy_poll: float = 0.0,
     ) -> None:
         super().__init__()
         self.domain_id = int(domain_id)
+        if not 0.0 <= busy_poll <= 1.0:
+            raise TransportError(f"busy_poll must be 0 to 1 seconds, not {busy_poll!r}")
+        self.busy_poll = float(busy_poll)
         if not 0 <= self.domain_id <= 232:
             raise TransportError(f"a DDS domain id is 0 to 232, not {domain_id!r}")
         self.enclave = enclave
