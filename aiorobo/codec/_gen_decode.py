@@ -2,7 +2,8 @@
 
 The generated function reads runs of fixed-size primitives with one precompiled
 ``struct.Struct.unpack_from``, decodes strings straight from slices, returns numeric arrays as
-zero-copy ``np.frombuffer`` views (copied only when a view would be misaligned in memory) and
+zero-copy ``np.frombuffer`` views (from a slice when a view would be misaligned in memory, as
+8-byte elements from ``bytes`` always are) and
 builds sealed messages bottom-up with ``cls._sealed_factory()``. It does not explain failures: any
 exception it raises (``Bad``, ``struct.error``, ``IndexError``, ``UnicodeDecodeError``...)
 makes the caller rerun the checking reader, which raises the precise DecodeError. Counts are
@@ -185,16 +186,20 @@ class _Dec(Emitter):
             self.line(f"{a} = {a}.view(_BOOL)")
         else:
             dt = self.const("DT", prim.dtype)
+            piece = f"buf[{offset}:({offset}) + ({count}) * {prim.size}]"
+            if prim.size == 8 and not self.view:
+                # From bytes, CDR puts 8-byte elements 4 bytes off an 8-byte boundary (the
+                # header) of a buffer CPython aligns: a view would be misaligned, so take a
+                # slice at once (a new, aligned buffer; cheaper than copying the array)
+                self.line(f"{a} = _fb({piece}, {dt}, {count})")
+                self.line(f"if not {a}.flags.aligned: {a} = {a}.copy()")
+                return a
             self.line(f"{a} = _fb(buf, {dt}, {count}, {offset})")
             if prim.size > 1 and self.view:
                 self.line(f"if not {a}.flags.aligned: {a} = {a}.copy()")
-            elif prim.size > 1:
-                # bytes: a slice is a new, aligned buffer, cheaper than copying the array
+            elif prim.size > 1:  # from bytes: a slice is a new, aligned buffer (see above)
                 self.line(f"if not {a}.flags.aligned:")
-                self.line(
-                    f"    {a} = _fb(buf[{offset}:({offset}) + ({count}) * {prim.size}], {dt}, "
-                    f"{count})"
-                )
+                self.line(f"    {a} = _fb({piece}, {dt}, {count})")
                 self.line(f"    if not {a}.flags.aligned: {a} = {a}.copy()")
         return a
 
