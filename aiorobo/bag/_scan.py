@@ -10,6 +10,7 @@ damage: every problem becomes a line of :attr:`ScanReport.problems`.
 from __future__ import annotations
 
 import mmap
+import operator
 import struct
 import zlib
 from collections.abc import Iterator
@@ -39,6 +40,7 @@ _U64 = struct.Struct("<Q")
 _RECORD = struct.Struct("<BQ")
 _MESSAGE_HEAD = struct.Struct("<HIQQ")
 _CHUNK_HEAD = struct.Struct("<QQQI")
+_LOG_TIME = operator.attrgetter("log_time")
 
 
 @dataclass(frozen=True, slots=True)
@@ -164,17 +166,21 @@ class _Walker:
 
     def records(self, buf: Any, pos: int, end: int, out: list[MessageRecord]) -> int:
         """Handle the records in ``buf[pos:end]``; return where parsing stopped."""
+        record, message_head, append = _RECORD.unpack_from, _MESSAGE_HEAD.unpack_from, out.append
         while pos + 9 <= end:
-            opcode, length = _RECORD.unpack_from(buf, pos)
+            opcode, length = record(buf, pos)
             body = pos + 9
             if body + length > end:
                 return pos
             if opcode == _MESSAGE:  # the common record: no cursor
                 if length < 22:
                     raise ValueError("a field runs past the end of its record")
-                channel_id, sequence, log_time, publish_time = _MESSAGE_HEAD.unpack_from(buf, body)
-                data = buf[body + 22 : body + length]
-                out.append(MessageRecord(channel_id, sequence, log_time, publish_time, data))
+                channel_id, sequence, log_time, publish_time = message_head(buf, body)
+                append(
+                    MessageRecord(
+                        channel_id, sequence, log_time, publish_time, buf[body + 22 : body + length]
+                    )
+                )
             elif opcode == _SCHEMA:
                 schema = _schema(_Cursor(buf, body, body + length))
                 self.report.schemas.setdefault(schema.id, schema)
@@ -206,7 +212,7 @@ class _Walker:
         found: list[MessageRecord] = []
         if self.records(data, 0, len(data), found) != len(data):
             raise ValueError("its records are cut short")
-        found.sort(key=lambda m: m.log_time)
+        found.sort(key=_LOG_TIME)
         out.extend(found)
 
     def resync(self, pos: int) -> int | None:
