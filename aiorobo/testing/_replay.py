@@ -24,6 +24,7 @@ import anyio.lowlevel
 import sniffio
 
 from aiorobo._context import Context
+from aiorobo._message import sealed_factory
 from aiorobo._wakeups import IN_FLIGHT
 from aiorobo.clock import VirtualClock
 from aiorobo.qos import QoS
@@ -34,6 +35,7 @@ if TYPE_CHECKING:
 __all__ = ["ReplaySummary", "replay"]
 
 NS = 1_000_000_000
+INT32_MAX = 2**31 - 1
 #: at most this many scheduler passes for the woken tasks to settle, per step
 MAX_PASSES = 500
 
@@ -126,6 +128,7 @@ async def _replay(
     from aiorobo._msgs.builtin_interfaces.msg import Time
     from aiorobo._msgs.rosgraph_msgs.msg import Clock as ClockMessage
 
+    make_time, make_clock = sealed_factory(Time), sealed_factory(ClockMessage)
     summary = ReplaySummary()
     checkpoint = _checkpoint_of_this_loop()
     publishers: dict[str, Any] = {}
@@ -160,7 +163,11 @@ async def _replay(
                     await _move_to(clock, due, checkpoint)
             if clock_pub is not None and clock_pub.subscription_count:  # sim-time listeners
                 sec, nanosec = divmod(log_time, NS)
-                await clock_pub.publish(ClockMessage(clock=Time(sec=sec, nanosec=nanosec)))
+                if sec <= INT32_MAX:  # valid fields: built without validation (5x cheaper)
+                    tick = make_clock({"clock": make_time({"sec": sec, "nanosec": nanosec})})
+                else:  # past 2038: the validating constructor says what is wrong
+                    tick = ClockMessage(clock=Time(sec=sec, nanosec=nanosec))
+                await clock_pub.publish(tick)
         pub = publishers.get(topic)
         if pub is None:
             pub = publishers[topic] = node.create_publisher(type(msg), topic, QoS(depth=1000))
