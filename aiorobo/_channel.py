@@ -286,10 +286,12 @@ class Channel(Generic[T]):
     def _wait_for_items(self) -> _Signal:
         """The reader's signal; offers take their slow path (which fires it) meanwhile."""
         event = self._reader
-        if event is None:
+        if event is None or event.done():  # done: an asyncio waiter's future, cancelled
             event = self._reader = _new_signal()
             self.limit = 0
             self.evicting = False
+        elif type(event) is _EventSignal:
+            event.abandoned = False  # (a cancelled waiter's) event waited on again
         return event
 
     def _wake_reader(self) -> None:

@@ -11,7 +11,7 @@ import anyio
 import pytest
 
 from aiorobo import Context, Node
-from aiorobo.testing import wait_until
+from aiorobo.testing import next_message, wait_until
 from aiorobo.testing.processes import (
     LineReader,
     free_port,
@@ -36,6 +36,22 @@ async def test_wait_until_returns_once_the_condition_holds() -> None:
         tg.start_soon(tick)
         await wait_until(lambda: len(ticks) == 5)
     assert ticks == [0, 1, 2, 3, 4]
+
+
+@pytest.mark.anyio
+async def test_a_receive_that_timed_out_leaves_the_subscription_usable() -> None:
+    async with Context() as ctx, Node("patient", context=ctx) as node:
+        pub = node.create_publisher(String, "/later", qos=10)
+        sub = node.create_subscription(String, "/later", qos=10)
+        with pytest.raises(AssertionError, match="no message on /later"):
+            await next_message(sub, timeout=0.01)
+        async with anyio.create_task_group() as tg:
+            tg.start_soon(pub.publish, String(data="at last"))  # once the receive below waits
+            try:
+                got = await next_message(sub, timeout=30.0)
+            except anyio.get_cancelled_exc_class():  # (escaping, it would end the test quietly)
+                pytest.fail("the receive was cancelled: the timed-out one's wait was reused")
+        assert got.data == "at last"
 
 
 @pytest.mark.anyio
