@@ -51,6 +51,8 @@ _log = logging.getLogger("aiorobo.transport.dds")
 _ANY = SampleState.Any | ViewState.Any | InstanceState.Any
 _NS = 1_000_000_000
 _TIMEOUT = -10  # DDS_RETCODE_TIMEOUT
+#: what a raw publisher writes as it is (CDR bytes); a tuple, cheaper to test than a union
+_RAW = (bytes, bytearray, memoryview)
 #: the most samples one take moves
 BATCH = 256
 #: how often (s) a full KEEP_ALL subscription looks for room again (a blocked KEEP_ALL
@@ -93,7 +95,7 @@ class DdsPublisher(PublisherLink):
 
     def send_nowait(self, sample: Sample) -> None:
         msg, stamp, _seq, _origin = sample
-        data = msg if isinstance(msg, bytes | bytearray | memoryview) else self._encode(msg)
+        data = msg if isinstance(msg, _RAW) else self._encode(msg)
         ret = ddspy_write_ts(self._ref, data, stamp)
         if ret < 0:
             if ret == _TIMEOUT:
@@ -102,7 +104,7 @@ class DdsPublisher(PublisherLink):
 
     def try_send(self, sample: Sample) -> bool:
         msg, stamp, _seq, _origin = sample
-        data = msg if isinstance(msg, bytes | bytearray | memoryview) else self._encode(msg)
+        data = msg if isinstance(msg, _RAW) else self._encode(msg)
         ret = ddspy_write_ts(self._ref, data, stamp)
         if ret >= 0:
             return True
@@ -112,7 +114,7 @@ class DdsPublisher(PublisherLink):
 
     async def send(self, sample: Sample) -> None:
         msg, stamp, _seq, _origin = sample
-        data = msg if isinstance(msg, bytes | bytearray | memoryview) else self._encode(msg)
+        data = msg if isinstance(msg, _RAW) else self._encode(msg)
         ref, delay = self._ref, RETRY
         while True:
             ret = ddspy_write_ts(ref, data, stamp)  # a KEEP_ALL writer returns at once if full
@@ -203,7 +205,10 @@ class DdsSubscription(SubscriptionLink):
 
     def _drain(self) -> None:
         self._due = False
-        if self._deliver() and self._busy_poll > 0.0 and not self._polling:
+        if self._closed or self.sink.closed:
+            return
+        delivered = self._drain_keep_all() if self.keep_all else self._drain_inbox(False)
+        if delivered and self._busy_poll > 0.0 and not self._polling:
             # busy polling: the loop looks again between its other callbacks, and the
             # listener wakes nobody meanwhile (the loop is awake)
             self._due = self._polling = True
@@ -221,11 +226,11 @@ class DdsSubscription(SubscriptionLink):
         if self._closed or self.sink.closed:
             self._polling = False
             return
-        if self._deliver(from_reader=True):
+        if self._deliver():
             self._poll_until = time.monotonic() + self._busy_poll
         elif time.monotonic() >= self._poll_until:
             self._polling = self._due = False
-            if self._deliver(from_reader=True):  # came while the listener woke nobody
+            if self._deliver():  # came while the listener woke nobody
                 self._due = self._polling = True
                 self._poll_until = time.monotonic() + self._busy_poll
             else:
@@ -233,13 +238,16 @@ class DdsSubscription(SubscriptionLink):
         yield_core()
         self.transport.caller.call_next(self._poll)
 
-    def _deliver(self, *, from_reader: bool = False) -> int:
-        """Offer what arrived to the sink; how many samples that was. ``from_reader``: KEEP_LAST
-        also takes from the DDS reader (busy polling does not wait for the listener)."""
+    def _deliver(self) -> int:
+        """Busy polling: offer what arrived to the sink, taken from the DDS reader (not waiting
+        for the listener); how many samples that was."""
         if self._closed or self.sink.closed:
             return 0
-        if self.keep_all:
-            return self._drain_keep_all()
+        return self._drain_keep_all() if self.keep_all else self._drain_inbox(True)
+
+    def _drain_inbox(self, from_reader: bool) -> int:
+        """KEEP_LAST: offer the inbox (and, ``from_reader``, what the DDS reader holds) to the
+        sink, the newest ``depth`` of it; how many samples that was."""
         with self._lock:
             if from_reader:
                 taken = ddspy_take(self._ref, _ANY, BATCH)
