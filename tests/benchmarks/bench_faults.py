@@ -131,7 +131,7 @@ async def _replay_pipeline(bag: Path) -> tuple[list[tuple[str, int, int]], float
     return outputs, wall, cpu
 
 
-async def _replay_floor(bag: Path) -> tuple[list[tuple[str, int, int]], float]:
+async def _replay_floor(bag: Path) -> tuple[list[tuple[str, int, int]], float, float]:
     """The floor: the same work with no runtime. The bag read and decoded the same way, the
     same three relays and three watchers as bare asyncio tasks over deques and futures, a
     clock set to each recorded time, and a driver that knows its pipeline: it waits for the
@@ -181,7 +181,7 @@ async def _replay_floor(bag: Path) -> tuple[list[tuple[str, int, int]], float]:
     tasks = [asyncio.ensure_future(relay(inputs[t], stamps[t])) for t in topics]
     tasks += [asyncio.ensure_future(watch(t, stamps[t])) for t in topics]
     await asyncio.sleep(0)
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     instant = None
     for topic, msg, log_time in read(bag):
         if log_time != instant:
@@ -194,10 +194,10 @@ async def _replay_floor(bag: Path) -> tuple[list[tuple[str, int, int]], float]:
     if waiting[0]:
         done = driver[0] = loop.create_future()
         await done
-    wall = time.perf_counter() - start
+    wall, cpu = time.perf_counter() - start, time.process_time() - cpu
     for task in tasks:
         task.cancel()
-    return outputs, wall
+    return outputs, wall, cpu
 
 
 async def bench_replay() -> None:
@@ -208,11 +208,13 @@ async def bench_replay() -> None:
         walls: list[float] = []
         cpus: list[float] = []
         floors: list[float] = []
+        floor_cpus: list[float] = []
         for repeat in range(REPLAY_REPEATS):  # interleaved, each going first every other time
             for kind in ("floor", "aiorobo") if repeat % 2 else ("aiorobo", "floor"):
                 if kind == "floor":
-                    floor_outputs, floor_wall = await _replay_floor(bag)
+                    floor_outputs, floor_wall, floor_cpu = await _replay_floor(bag)
                     floors.append(floor_wall)
+                    floor_cpus.append(floor_cpu)
                     continue
                 outputs, wall, cpu = await _replay_pipeline(bag)
                 runs.append(outputs)
@@ -222,13 +224,15 @@ async def bench_replay() -> None:
     identical = all(run == runs[0] for run in runs)
     same_as_floor = sorted(floor_outputs) == sorted(runs[0])
     wall, floor = statistics.median(walls), statistics.median(floors)
+    cpu, floor_cpu = statistics.median(cpus), statistics.median(floor_cpus)
     print(
         f"replay: {SECONDS} s bag, {count} messages through filter -> monitor on a VirtualClock, "
         f"median of {REPLAY_REPEATS} interleaved: {wall:.2f} s wall "
-        f"({', '.join(f'{w:.2f}' for w in walls)}; CPU {statistics.median(cpus):.2f} s; "
+        f"({', '.join(f'{w:.2f}' for w in walls)}; CPU {cpu:.2f} s; "
         f"target <= 2 s for 60 s); the floor (same bag, read and decoded the same way, bare "
-        f"asyncio tasks, no runtime) {floor:.2f} s ({', '.join(f'{f:.2f}' for f in floors)}): "
-        f"ratio {wall / floor:.2f}; outputs complete: {complete}, identical on all runs: "
+        f"asyncio tasks, no runtime) {floor:.2f} s ({', '.join(f'{f:.2f}' for f in floors)}; "
+        f"CPU {floor_cpu:.2f} s): ratio {wall / floor:.2f} (CPU {cpu / floor_cpu:.2f}); "
+        f"outputs complete: {complete}, identical on all runs: "
         f"{identical}, the floor's the same: {same_as_floor}"
     )
 
