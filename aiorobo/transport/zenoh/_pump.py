@@ -59,8 +59,8 @@ class HandlerPump:
     (it made room since the last turn, which ended less than ``slow_reader`` seconds ago), so
     that what the reader would not get to before newer samples push it out is left in Zenoh's
     ring, which drops its oldest in Rust, unchecked and undecoded (the losses show as sequence
-    gaps); a reader that made no room for longer than that is slow: it gets a whole batch, and
-    its queue keeps the newest.
+    gaps); a reader that made no room since the last turn, or for longer than that, gets a whole
+    batch, and its queue keeps the newest.
     ``busy_poll`` > 0: after a sample the loop itself keeps polling the handler (between its
     other callbacks) for that many seconds before it parks on the waiter again, which saves
     request/reply traffic two thread wake-ups per sample at the cost of a busy core meanwhile.
@@ -148,15 +148,10 @@ class HandlerPump:
                 limit = self._keep_last_limit(room())
             else:
                 limit = min(BUDGET, room())
-            if limit > 0:
-                taken = self._take(limit)
-            elif self._keep_last:  # the reader made no room since the last turn: look again
-                taken = 0
-            else:  # KEEP_ALL: the reader is slow
-                taken = self._full()
+            taken = self._take(limit) if limit > 0 else self._full()
         finally:
             local.name = previous
-        if self._keep_last and limit > 0:  # the reader's time starts now
+        if self._keep_last:  # the reader's time starts now
             self._last_turn = time.monotonic()
         if limit <= 0:  # no room: the waiter looks again after RETRY
             self._retry = True
@@ -176,11 +171,12 @@ class HandlerPump:
 
     def _keep_last_limit(self, room: int) -> int:
         """How many samples a KEEP_LAST turn takes: no more than the queue has room for while
-        the reader keeps up (none while it made no room since the last turn that took some); a
-        batch once that turn is more than ``slow_reader`` seconds ago."""
-        if time.monotonic() - self._last_turn > self._slow_reader:
+        the reader keeps up; a batch when it made no room since the last turn (it is busy, or
+        does not read: the newest must be there when it looks) or that turn is more than
+        ``slow_reader`` seconds ago."""
+        if room <= 0 or time.monotonic() - self._last_turn > self._slow_reader:
             return BUDGET
-        return min(BUDGET, room)  # 0: look again after RETRY
+        return min(BUDGET, room)
 
     def _poll(self) -> None:
         """Busy polling: look again after the other ready callbacks, until ``busy_poll``
