@@ -22,7 +22,14 @@ from aiorobo._endpoint import Endpoint, EndpointOwner, message_codec, type_name_
 from aiorobo._errors import ServiceTimeout, ServiceUnavailable
 from aiorobo._message import Message
 from aiorobo._wakeups import set_counted, wait_counted
-from aiorobo.events import EndpointEvent, EndpointKind, IncompatibleQoS, IncompatibleType, Matched
+from aiorobo.events import (
+    EndpointEvent,
+    EndpointInfo,
+    EndpointKind,
+    IncompatibleQoS,
+    IncompatibleType,
+    Matched,
+)
 from aiorobo.qos import QoS
 from aiorobo.transport import ClientLink, EndpointSpec, IncomingRequest, ServiceLink
 
@@ -78,6 +85,22 @@ def _errortype_name_of(exc: BaseException) -> str:
     return f"{cls.__module__}.{cls.__qualname__}"
 
 
+def _service_spec(
+    info: EndpointInfo,
+    on_event: Callable[[EndpointEvent], None],
+    srv: Any,
+    reply_timeout: float | None = None,
+) -> EndpointSpec:
+    """What the transport needs of a server or client of ``srv``: codecs for both halves."""
+    return EndpointSpec(
+        info,
+        on_event,
+        request=message_codec(srv.Request),
+        response=message_codec(srv.Response),
+        reply_timeout=reply_timeout,
+    )
+
+
 class _Idle:
     """A worker waiting for a request."""
 
@@ -124,13 +147,7 @@ class ServiceServer(Endpoint, Generic[S]):
         self._link: ServiceLink = owner.transport.create_service(self._spec(), self._on_request)
 
     def _spec(self) -> EndpointSpec:
-        srv: Any = self.msg_type
-        return EndpointSpec(
-            self.info,
-            self._on_event,
-            request=message_codec(srv.Request),
-            response=message_codec(srv.Response),
-        )
+        return _service_spec(self.info, self._on_event, self.msg_type)
 
     @property
     def service_name(self) -> str:
@@ -295,14 +312,7 @@ class Client(Endpoint, Generic[S_co]):
         return self.info.name
 
     def _spec(self) -> EndpointSpec:
-        srv: Any = self.msg_type
-        return EndpointSpec(
-            self.info,
-            self._on_event,
-            request=message_codec(srv.Request),
-            response=message_codec(srv.Response),
-            reply_timeout=self.reply_timeout,
-        )
+        return _service_spec(self.info, self._on_event, self.msg_type, self.reply_timeout)
 
     def service_is_ready(self) -> bool:
         """True when at least one server is matched."""

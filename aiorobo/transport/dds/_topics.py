@@ -15,7 +15,6 @@ those received from its publisher.
 from __future__ import annotations
 
 import logging
-import os
 import threading
 import time
 from collections import deque
@@ -38,6 +37,7 @@ from aiorobo.transport import (
     Sink,
     SubscriptionLink,
 )
+from aiorobo.transport._cores import yield_core
 from aiorobo.transport.dds._entities import MatchState, delete_entity, event_listener
 from aiorobo.transport.dds._names import format_user_data, topic_name
 from aiorobo.transport.dds._qos import to_dds_qos
@@ -59,14 +59,6 @@ BATCH = 256
 #: publisher starts there and doubles up to RETRY_MAX)
 RETRY = 0.001
 RETRY_MAX = 0.02
-
-
-def yield_core() -> None:
-    """Let the other runnable threads and processes of this core run first (busy polling:
-    the sample polled for needs the peer and Cyclone's threads to run)."""
-    sched_yield = getattr(os, "sched_yield", None)
-    if sched_yield is not None:
-        sched_yield()
 
 
 class DdsPublisher(PublisherLink):

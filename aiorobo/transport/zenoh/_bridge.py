@@ -18,7 +18,7 @@ from typing import NamedTuple
 
 import sniffio
 
-from aiorobo.transport.zenoh._polling import yield_core
+from aiorobo.transport._cores import yield_core
 
 __all__ = ["LoopCaller", "LoopSchedulers", "loop_scheduler"]
 

@@ -1,9 +1,7 @@
-"""Busy polling (``busy_poll``): giving the core away between looks, and polling for a reply.
+"""Busy polling (``busy_poll``) for a service reply.
 
-A busy-polling loop looks for the next sample between its other work instead of sleeping until
-a thread wakes it. On a machine with few cores the sample it waits for needs the peer, the
-router or Zenoh's own threads to run, so between two looks the loop calls :func:`yield_core`
-(measured on 2 cores: a round trip of 3-4 ms with a pure spin, about 0.6 ms with it).
+Between two looks the loop gives its core away
+(:func:`aiorobo.transport._cores.yield_core`).
 
 A service reply handed over by a Python callback needs the GIL on Zenoh's thread, which a busy
 loop holds most of the time. A get whose replies go into a channel
@@ -14,7 +12,6 @@ slow server costs a thread, not a busy core.
 
 from __future__ import annotations
 
-import os
 import time
 from collections.abc import Callable
 from typing import Any
@@ -22,14 +19,9 @@ from typing import Any
 import anyio
 import zenoh
 
-__all__ = ["first_reply", "yield_core"]
+from aiorobo.transport._cores import yield_core
 
-
-def yield_core() -> None:
-    """Let the other runnable threads and processes of this core run first."""
-    sched_yield = getattr(os, "sched_yield", None)
-    if sched_yield is not None:
-        sched_yield()
+__all__ = ["first_reply"]
 
 
 def _wait(replies: Any) -> Any:

@@ -22,8 +22,8 @@ from typing import Any
 
 import sniffio
 
+from aiorobo.transport._cores import yield_core
 from aiorobo.transport.zenoh._bridge import loop_scheduler
-from aiorobo.transport.zenoh._polling import yield_core
 
 __all__ = ["BUDGET", "BYTES_BUDGET", "RETRY", "RETRY_MAX", "SLOW_READER", "HandlerPump"]
 
