@@ -49,9 +49,9 @@ import anyio
 import anyio.lowlevel
 
 from aiorobo._errors import ClosedError, WouldBlock
-from aiorobo._wakeups import IN_FLIGHT
+from aiorobo._wakeups import IN_FLIGHT, yield_counted
 
-__all__ = ["CHECKPOINT_EVERY", "Channel", "FanOut", "SampleReader", "yield_counted"]
+__all__ = ["CHECKPOINT_EVERY", "Channel", "FanOut", "SampleReader"]
 
 T = TypeVar("T")
 
@@ -113,15 +113,6 @@ def _was_fired(signal: _Signal) -> bool:
     if type(signal) is _EventSignal:
         return signal.done()
     return signal.done() and not signal.cancelled()  # type: ignore[union-attr]
-
-
-async def yield_counted() -> None:
-    """A checkpoint that counts its task in flight until it runs again."""
-    IN_FLIGHT.pending += 1
-    try:
-        await anyio.lowlevel.checkpoint()
-    finally:
-        IN_FLIGHT.pending -= 1
 
 
 class Channel(Generic[T]):

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Any, Generic, TypeVar
 
-from aiorobo._channel import CHECKPOINT_EVERY, Channel, yield_counted
+from aiorobo._channel import CHECKPOINT_EVERY, Channel
 from aiorobo._endpoint import (
     Endpoint,
     EndpointOwner,
@@ -19,6 +19,7 @@ from aiorobo._endpoint import (
 )
 from aiorobo._errors import WouldBlock
 from aiorobo._message import _SealedPrivate
+from aiorobo._wakeups import yield_counted
 from aiorobo.events import DeadlineMissed, EndpointKind, LivelinessLost
 from aiorobo.qos import Liveliness, QoS
 from aiorobo.transport import Origin, PublisherLink, Sample, Sink

@@ -18,8 +18,9 @@ from __future__ import annotations
 import threading
 
 import anyio
+import anyio.lowlevel
 
-__all__ = ["IN_FLIGHT", "WakeCount", "set_counted", "wait_counted"]
+__all__ = ["IN_FLIGHT", "WakeCount", "set_counted", "wait_counted", "yield_counted"]
 
 
 class WakeCount(threading.local):
@@ -57,3 +58,12 @@ async def wait_counted(event: anyio.Event) -> None:
             IN_FLIGHT.pending -= 1
         else:
             event.set()
+
+
+async def yield_counted() -> None:
+    """A checkpoint (a fairness yield) that counts its task in flight until it runs again."""
+    IN_FLIGHT.pending += 1
+    try:
+        await anyio.lowlevel.checkpoint()
+    finally:
+        IN_FLIGHT.pending -= 1

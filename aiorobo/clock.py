@@ -24,8 +24,7 @@ from typing import Any
 import anyio
 import anyio.lowlevel
 
-from aiorobo._channel import yield_counted
-from aiorobo._wakeups import set_counted, wait_counted
+from aiorobo._wakeups import set_counted, wait_counted, yield_counted
 
 __all__ = [
     "Clock",

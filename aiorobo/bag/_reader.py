@@ -19,7 +19,7 @@ from aiorobo._errors import AioroboError
 from aiorobo.bag._errors import BagError
 from aiorobo.bag._metadata import METADATA_FILE, BagMetadata, read_metadata_yaml
 from aiorobo.bag._qos_yaml import parse_qos_profiles
-from aiorobo.bag._scan import ChannelRecord, ScanReport, SchemaRecord, scan
+from aiorobo.bag._scan import ChannelRecord, MessageRecord, ScanReport, SchemaRecord, scan
 from aiorobo.qos import QoS
 
 __all__ = ["Bag", "BagMessage", "TopicSchema", "bag_files", "read", "read_raw"]
@@ -121,27 +121,44 @@ class Bag:
     ) -> Iterator[BagMessage]:
         """Stored messages in log-time order per file, optionally only ``topics`` and log times
         in ``[start, end)`` (ns since the epoch)."""
+        for record, schema in self._records(topics, start, end):
+            yield BagMessage(
+                schema.topic, schema, record.data, record.log_time, record.publish_time
+            )
+
+    def _records(
+        self, topics: Iterable[str] | None, start: int | None, end: int | None
+    ) -> Iterator[tuple[MessageRecord, TopicSchema]]:
+        """The records wanted, each with its topic's schema (read once per channel and file)."""
         wanted = None if topics is None else set(topics)
         for path in self.files:
-            schemas: dict[int, TopicSchema] = {}
+            # per channel: its schema, or None for a topic not asked for
+            schemas: dict[int, TopicSchema | None] = {}
             report = self.reports[path] = ScanReport(path)
             for record in scan(report, start=start, end=end):
-                if start is not None and record.log_time < start:
+                log_time = record.log_time
+                if (start is not None and log_time < start) or (
+                    end is not None and log_time >= end
+                ):
                     continue
-                if end is not None and record.log_time >= end:
-                    continue
-                schema = schemas.get(record.channel_id)
-                if schema is None:
-                    channel = report.channels[record.channel_id]
-                    schema = TopicSchema.of(channel, report.schemas.get(channel.schema_id))
-                    schemas[record.channel_id] = schema
-                if wanted is not None and schema.topic not in wanted:
-                    continue
-                yield BagMessage(
-                    schema.topic, schema, record.data, record.log_time, record.publish_time
-                )
+                channel_id = record.channel_id
+                if channel_id in schemas:
+                    schema = schemas[channel_id]
+                else:
+                    schema = schemas[channel_id] = self._schema_of(report, channel_id, wanted)
+                if schema is not None:
+                    yield record, schema
             for problem in report.problems:
                 logger.warning("bag file %s: %s", path, problem)
+
+    @staticmethod
+    def _schema_of(
+        report: ScanReport, channel_id: int, wanted: set[str] | None
+    ) -> TopicSchema | None:
+        channel = report.channels[channel_id]
+        if wanted is not None and channel.topic not in wanted:
+            return None
+        return TopicSchema.of(channel, report.schemas.get(channel.schema_id))
 
     def message_class(self, schema: TopicSchema) -> type[Any]:
         """The class that decodes a topic: the shipped one when its hash matches, else one
@@ -161,35 +178,13 @@ class Bag:
         """``(topic, message, log_time)`` decoded (see :meth:`raw_messages` for filters)."""
         from aiorobo.codec import deserialize
 
-        wanted = None if topics is None else set(topics)
-        for path in self.files:
-            # per channel: (topic, class), or None for a topic not asked for (not decoded)
-            decoding: dict[int, tuple[str, type[Any]] | None] = {}
-            report = self.reports[path] = ScanReport(path)
-            for record in scan(report, start=start, end=end):
-                log_time = record.log_time
-                if (start is not None and log_time < start) or (
-                    end is not None and log_time >= end
-                ):
-                    continue
-                channel_id = record.channel_id
-                if channel_id in decoding:
-                    how = decoding[channel_id]
-                else:
-                    how = decoding[channel_id] = self._decoding(report, channel_id, wanted)
-                if how is not None:
-                    yield how[0], deserialize(record.data, how[1]), log_time
-            for problem in report.problems:
-                logger.warning("bag file %s: %s", path, problem)
-
-    def _decoding(
-        self, report: ScanReport, channel_id: int, wanted: set[str] | None
-    ) -> tuple[str, type[Any]] | None:
-        channel = report.channels[channel_id]
-        if wanted is not None and channel.topic not in wanted:
-            return None
-        schema = TopicSchema.of(channel, report.schemas.get(channel.schema_id))
-        return schema.topic, self.message_class(schema)
+        # per schema (kept alive here, so that its id names it): its class
+        classes: dict[int, tuple[TopicSchema, type[Any]]] = {}
+        for record, schema in self._records(topics, start, end):
+            known = classes.get(id(schema))
+            if known is None:
+                known = classes[id(schema)] = (schema, self.message_class(schema))
+            yield schema.topic, deserialize(record.data, known[1]), record.log_time
 
 
 def _class_for(schema: TopicSchema) -> type[Any]:
