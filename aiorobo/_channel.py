@@ -12,13 +12,13 @@ the runtime's implementation of the transport contract's sink (``aiorobo.transpo
 
 There is one write path, :meth:`Channel.offer` (:meth:`~Channel.put` waits for room, then
 offers; :meth:`~Channel.push` offers or raises :class:`~aiorobo.WouldBlock`), and one read path,
-:meth:`Channel._take` (behind :meth:`~Channel.get_nowait`, :meth:`~Channel.get` and
-:meth:`~Channel.drain`; :class:`SampleReader`, a subscription's ``async for``, takes a ready
-item itself, the one copy of the common case). Nothing outside this module touches the
-channel's fields, except the publisher's inline copy of :meth:`Channel.offer`'s first
-branches for its one direct peer (``items``, ``limit``, ``evicting``, ``evicted``);
-:class:`FanOut`, the in-process transport's zero-copy path, lives here for
-that reason.
+:meth:`Channel._take` (behind :meth:`~Channel.get_nowait` and :meth:`~Channel.drain`;
+:meth:`~Channel.get`, a waiting reader's path, and :class:`SampleReader`, a subscription's
+``async for`` taking a ready item, take it themselves: the two copies of the common cases).
+Nothing outside this module touches the channel's fields, except the publisher's inline copy
+of :meth:`Channel.offer`'s first branches for its one direct peer (``items``, ``limit``,
+``evicting``, ``evicted``); :class:`FanOut`, the in-process transport's zero-copy path, lives
+here for that reason.
 
 Waiting uses one one-shot signal per wait (a bare future on asyncio, an anyio event
 elsewhere), created only when a side must block, so a busy stream costs a deque operation per
@@ -40,6 +40,8 @@ item, and ``received`` and ``last`` are derived from those, the queue and ``evic
 from __future__ import annotations
 
 import asyncio
+import os
+import threading
 import time
 from collections import deque
 from collections.abc import Callable, Generator, Iterable
@@ -88,11 +90,26 @@ class _EventSignal:
 _Signal = asyncio.Future[None] | _EventSignal
 
 
+class _RunningLoop(threading.local):
+    """The asyncio loop this thread last ran a signal on (None until then, or after a fork)."""
+
+    loop: asyncio.AbstractEventLoop | None = None
+
+
+#: ``asyncio.get_running_loop()`` costs a system call (it compares the process id, for forked
+#: children), twice per message on a pipeline: the loop is kept per thread instead, and used
+#: while it runs (a thread runs one loop at a time, so a running one is the current one)
+_RUNNING = _RunningLoop()
+os.register_at_fork(after_in_child=lambda: setattr(_RUNNING, "loop", None))
+
+
 def _new_signal() -> _Signal:
-    try:
-        loop = asyncio.get_running_loop()
-    except RuntimeError:  # not asyncio (trio)
-        return _EventSignal()
+    loop = _RUNNING.loop
+    if loop is None or not loop.is_running():
+        try:
+            loop = _RUNNING.loop = asyncio.get_running_loop()
+        except RuntimeError:  # not asyncio (trio)
+            return _EventSignal()
     return loop.create_future()
 
 
@@ -274,17 +291,6 @@ class Channel(Generic[T]):
         """Count items lost before reaching the queue (bridges, gaps in sequence numbers)."""
         self.lost += n
 
-    def _wait_for_items(self) -> _Signal:
-        """The reader's signal; offers take their slow path (which fires it) meanwhile."""
-        event = self._reader
-        if event is None or event.done():  # done: an asyncio waiter's future, cancelled
-            event = self._reader = _new_signal()
-            self.limit = 0
-            self.evicting = False
-        elif type(event) is _EventSignal:
-            event.abandoned = False  # (a cancelled waiter's) event waited on again
-        return event
-
     def _wake_reader(self) -> None:
         reader = self._reader
         if reader is not None:
@@ -292,8 +298,12 @@ class Channel(Generic[T]):
             if not self._closed:
                 self.limit = self._depth
                 self.evicting = not self._keep_all
-            if _fire(reader):
-                self._wakes += 1
+            # _fire(reader), inline: a pipeline's reader waits for every item
+            if not reader.done():
+                reader.set_result(None)
+                if type(reader) is not _EventSignal or not reader.abandoned:
+                    IN_FLIGHT.pending += 1
+                    self._wakes += 1
 
     # -- consumer side: _take() is the one read path ------------------------------------------
 
@@ -337,7 +347,14 @@ class Channel(Generic[T]):
             while not items:
                 if self._closed:
                     raise ClosedError("the subscription is closed")
-                signal = self._wait_for_items()
+                # the reader's signal; offers take their slow path (which fires it) meanwhile
+                signal = self._reader
+                if signal is None or signal.done():  # done: an asyncio waiter's, cancelled
+                    signal = self._reader = _new_signal()
+                    self.limit = 0
+                    self.evicting = False
+                elif type(signal) is _EventSignal:
+                    signal.abandoned = False  # (a cancelled waiter's) event waited on again
                 try:
                     await signal
                 except BaseException:
@@ -358,8 +375,12 @@ class Channel(Generic[T]):
             await yield_counted()
             if not items:
                 return await self.get()
-        item = self._take()
-        self._waiters_changed()
+        # _take() and _waiters_changed(), inline (a pipeline's reader comes here per item)
+        self.taken += 1
+        item = self._last_taken = items.popleft()
+        if self._room_waiters:
+            _fire(self._room_waiters.popleft())
+        self._checkpoint_at = 0 if self._room_waiters else self._budget_end
         return item
 
     def drain(self) -> list[T]:

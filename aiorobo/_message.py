@@ -239,6 +239,20 @@ class Message(BaseModel):
             factory = _FACTORIES[cls] = _compile_factory(cls, _plan(cls))
         return factory  # type: ignore[return-value]
 
+    @classmethod
+    def _sealed_parts(cls) -> tuple[Any, ...]:
+        """What :meth:`_sealed_factory` does, for decoders that inline it (no call per
+        message): ``(allocate, set_fields, set_seal, seal_mark, sealed_list, arrays, lists)``.
+
+        ``msg = allocate(cls)``, ``set_fields(msg, values)`` and ``set_seal(msg, seal_mark)``
+        build the sealed instance, after the arrays named in ``arrays`` were made read-only and
+        the lists named in ``lists`` wrapped in ``sealed_list``.
+        """
+        plan = _PLANS.get(cls) or _plan(cls)
+        arrays = tuple(name for name, kind in plan.seal if kind == _ARRAY)
+        lists = tuple(name for name, kind in plan.seal if kind in (_VALUE_LIST, _MESSAGE_LIST))
+        return (_new, _set_dict, _set_private, _SHARED_SEAL, SealedList, arrays, lists)
+
     if not TYPE_CHECKING:  # (so that mypy still reports unknown attributes)
 
         def __getattr__(self, name: str) -> Any:

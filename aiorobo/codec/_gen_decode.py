@@ -4,7 +4,9 @@ The generated function reads runs of fixed-size primitives with one precompiled
 ``struct.Struct.unpack_from``, decodes strings straight from slices, returns numeric arrays as
 zero-copy ``np.frombuffer`` views (from a slice when a view would be misaligned in memory, as
 8-byte elements from ``bytes`` always are) and
-builds sealed messages bottom-up with ``cls._sealed_factory()``. It does not explain failures: any
+builds sealed messages bottom-up the way ``cls._sealed_factory()`` does, inline (allocate, set
+the fields, set the seal: no call per nested message), once the whole buffer was read and
+checked. It does not explain failures: any
 exception it raises (``Bad``, ``struct.error``, ``IndexError``, ``UnicodeDecodeError``...)
 makes the caller rerun the checking reader, which raises the precise DecodeError. Counts are
 checked against the bytes left before any loop or allocation.
@@ -58,6 +60,8 @@ class _Dec(Emitter):
         self.vars: list[str] = []
         self.float32_vars: list[str] = []
         self.run_k = 0
+        #: the statements that build the messages read so far (emitted after the reads)
+        self.builds: list[str] = []
 
     def off(self, k: int | None = None) -> str:
         k = self.k if k is None else k
@@ -120,13 +124,34 @@ class _Dec(Emitter):
 
     # -- fields ----------------------------------------------------------------------------
     def message(self, plan: MessagePlan) -> str:
-        # The bound classmethod is looked up once, at generation time.
-        make = self.const("K", plan.constructor)
+        if plan.parts is None:  # the class's own constructor, looked up once, here
+            make = self.const("K", plan.constructor)
+            if plan.empty:
+                self.skip(1)
+                return f"{make}({{}})"
+            items = ", ".join(f"{fld.name!r}: {self.field(fld)}" for fld in plan.fields)
+            return f"{make}({{{items}}})"
+        allocate, set_fields, set_seal, mark, sealed_list, arrays, lists = plan.parts
+        self.ns.update(_new=allocate, _sd=set_fields, _sp=set_seal, _SEAL=mark, _SL=sealed_list)
         if plan.empty:
             self.skip(1)
-            return f"{make}({{}})"
-        items = ", ".join(f"{fld.name!r}: {self.field(fld)}" for fld in plan.fields)
-        return f"{make}({{{items}}})"
+        values = []
+        for fld in plan.fields:
+            expr = self.field(fld)
+            if fld.name in arrays:  # what the sealed factory does, here
+                self.builds.append(f"if {expr}.flags.writeable: {expr}.flags.writeable = False")
+            elif fld.name in lists:
+                expr = f"_SL({expr})"
+            values.append(f"{fld.name!r}: {expr}")
+        m, cls = self.fresh("m"), self.const("C", plan.cls)
+        self.builds.append(f"{m} = _new({cls}); _sd({m}, {{{', '.join(values)}}}); _sp({m}, _SEAL)")
+        return m
+
+    def emit_builds(self) -> None:
+        """Emit the statements that build the messages read so far (their reads are done)."""
+        for build in self.builds:
+            self.line(build)
+        self.builds = []
 
     def field(self, fld: FieldPlan) -> str:
         if fld.array is ArrayKind.SCALAR:
@@ -251,6 +276,7 @@ class _Dec(Emitter):
             body.depth = self.depth + 1
             expr = body.element(fld)
             body.flush()
+            body.emit_builds()
             body.line(f"{lst}.append({expr})")
             if body.k:
                 body.sync()
@@ -283,7 +309,8 @@ def build_decoder(plan: MessagePlan, *, view: bool) -> tuple[Callable[[Any], Any
     expr = dec.message(plan)
     dec.flush()
     dec.line(f"if not 0 <= len(buf) - ({dec.off()}) <= 3: raise Bad")
-    dec.line(f"return {expr}")  # built sealed, bottom-up
+    dec.emit_builds()  # built sealed, bottom-up
+    dec.line(f"return {expr}")
     name = "decode_" + plan.name.replace("/", "_")
     source = f"def {name}(buf):\n" + "\n".join(dec.lines) + "\n"
     code = compile(source, f"<aiorobo.codec decoder {plan.name}>", "exec")

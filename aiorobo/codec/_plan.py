@@ -127,6 +127,9 @@ class MessagePlan:
     min_size: int
     #: ``cls._construct_sealed``, bound once (builds the message already sealed).
     constructor: Any = None
+    #: ``cls._sealed_parts()``: how the constructor builds it, for decoders that inline it
+    #: (None for a class without it: the decoders call the constructor)
+    parts: tuple[Any, ...] | None = None
 
 
 def _attr_ok(name: str) -> bool:
@@ -181,6 +184,7 @@ def _build(cls: Any, stack: tuple[str, ...]) -> MessagePlan:
         empty=not fields,
         min_size=min_size,
         constructor=_sealed_constructor(cls),
+        parts=cls._sealed_parts() if hasattr(cls, "_sealed_parts") else None,
     )
 
 

@@ -140,25 +140,32 @@ async def _replay(
     published: dict[str, int] = {}
     start_bag = start_virtual = 0
     instant: int | None = None
+    # looked up once: the loop below runs once per message
+    in_flight, now_ns, next_deadline_ns, set_ns = (
+        IN_FLIGHT,
+        clock.now_ns,
+        clock.next_deadline_ns,
+        clock.set_ns,
+    )
     for topic, msg, log_time in messages:
         if log_time != instant:
             if instant is None:  # the first message: the clock starts at the bag's start
                 summary.start_ns = start_bag = log_time
-                if clock.now_ns() < log_time:
-                    clock.set_ns(log_time)
-                start_virtual = clock.now_ns()
+                if now_ns() < log_time:
+                    set_ns(log_time)
+                start_virtual = now_ns()
             else:  # the messages of the previous instant go through (_settle, inline)
                 passes = 0
-                while IN_FLIGHT.pending > 0 and passes < MAX_PASSES:
+                while in_flight.pending > 0 and passes < MAX_PASSES:
                     await checkpoint()
                     passes += 1
             instant = log_time
             offset = log_time - start_bag
             due = start_virtual + (offset if rate == 1.0 else round(offset / rate))
-            if due > clock.now_ns():
-                wake = clock.next_deadline_ns()
+            if due > now_ns():
+                wake = next_deadline_ns()
                 if wake is None or wake > due:
-                    clock.set_ns(due)
+                    set_ns(due)
                 else:
                     await _move_to(clock, due, checkpoint)
             if clock_pub is not None and clock_pub.subscription_count:  # sim-time listeners
