@@ -116,3 +116,24 @@ async def test_cancelled_put_passes_wakeup_on() -> None:
     assert await channel.get() == 0
     await channel.put(2)
     assert await channel.get() == 2
+
+
+def test_waits_on_loops_run_one_after_another() -> None:
+    """A reader's wait belongs to the loop that runs it, also after another loop (or trio) ran
+    in the same thread."""
+
+    async def one_wait() -> int:
+        channel: Channel[int] = Channel(2)
+        got: list[int] = []
+
+        async def reader() -> None:
+            got.append(await channel.get())
+
+        async with anyio.create_task_group() as tg:
+            tg.start_soon(reader)
+            await anyio.wait_all_tasks_blocked()  # the reader waits on the empty channel
+            channel.push(7)
+        return got[0]
+
+    for backend in ("asyncio", "trio", "asyncio", "asyncio"):
+        assert anyio.run(one_wait, backend=backend) == 7
