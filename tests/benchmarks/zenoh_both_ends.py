@@ -12,6 +12,17 @@ off). Pairs, measured interleaved:
             CDR bytes built per message with one copy of the data (``b"".join``), BLOCK put ->
             ``to_bytes()`` and a numpy view of the data in the callback; with aiorobo's malloc
             settings (no page fault per sample). What aiorobo cannot beat with this binding.
+Service round trips (``services``: AddTwoInts, one client process calling one server process
+through the router), interleaved:
+  raw       a blocking zenoh-python ``querier.get`` loop -> a queryable that replies inside its
+            callback (echoing the request);
+  floor     the cheapest asyncio program on zenoh-python doing what aiorobo with ``busy_poll``
+            does: the client polls its get's FIFO reply channel from its loop, the server drains
+            a FIFO queryable from its loop and replies from there (``struct`` for the CDR, the
+            33-byte attachment both ways, aiorobo's key; each gives its core away between two
+            looks, as a busy-polling loop must on 2 cores);
+  aiorobo   ``await client.call(request, timeout=5)`` -> ``node.create_service`` handler, by
+            default and with ``busy_poll=0.002`` at both ends.
 The receiver counts from its first sample to its last; the sender says how many it sent, the
 receiver how many it received and (aiorobo) how many its subscription counted as dropped.
 Also: the CPU seconds one publisher spends per 100 k 64 B messages with no subscriber
@@ -319,6 +330,11 @@ def serve(kind: str, endpoint: str) -> None:
         threading.Event().wait(120)
         del queryable
         return
+    if kind == "floor":
+        import asyncio
+
+        asyncio.run(_floor_server(endpoint, key))
+        return
     import anyio
 
     from aiorobo import Context, Node
@@ -338,6 +354,81 @@ def serve(kind: str, endpoint: str) -> None:
             await anyio.sleep(120)
 
     anyio.run(run)
+
+
+#: AddTwoInts in CDR: the request (header, a, b) and the response (header, sum)
+_REQUEST, _RESPONSE = __import__("struct").Struct("<4sqq"), __import__("struct").Struct("<4sq")
+
+
+async def _floor_server(endpoint: str, key: str) -> None:
+    """The services floor's server: an asyncio loop that drains a FIFO queryable (filled in
+    Rust, no Python on Zenoh's thread) and answers each query from the loop, giving its core
+    away between two looks as a busy-polling loop must on 2 cores; the request decoded and
+    the response encoded with ``struct``, the reply's attachment packed per reply."""
+    import asyncio
+    import os
+
+    import zenoh
+
+    from aiorobo.transport.zenoh._attachment import pack_attachment
+
+    session = zenoh.open(_session(endpoint))
+    queryable = session.declare_queryable(key, zenoh.handlers.FifoChannel(1024), complete=True)
+    try_recv, sched_yield = queryable.handler.try_recv, os.sched_yield
+    unpack, pack = _REQUEST.unpack, _RESPONSE.pack
+    print("ready", flush=True)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        query = try_recv()
+        if query is None:
+            sched_yield()
+            await asyncio.sleep(0)
+            continue
+        header, a, b = unpack(query.payload.to_bytes())
+        seq = int.from_bytes(query.attachment.to_bytes()[:8], "little")
+        query.reply(
+            key, pack(header, a + b), attachment=pack_attachment(seq, time.time_ns(), bytes(16))
+        )
+        query.drop()
+
+
+async def _floor_client(endpoint: str, key: str, rounds: int) -> list[float]:
+    """The services floor's client: an asyncio loop that sends each request through one
+    querier (ALL_COMPLETE, no consolidation, as aiorobo's) into a FIFO reply channel and polls
+    it from the loop, giving its core away between two looks; the response decoded."""
+    import asyncio
+    import os
+
+    import zenoh
+
+    from aiorobo import serialize
+    from aiorobo.transport.zenoh._attachment import pack_attachment
+    from interfaces.example_interfaces.srv import AddTwoInts
+
+    session = zenoh.open(_session(endpoint))
+    querier = session.declare_querier(
+        key, target=zenoh.QueryTarget.ALL_COMPLETE, consolidation=zenoh.ConsolidationMode.NONE
+    )
+    payload = serialize(AddTwoInts.Request(a=1, b=2))
+    gid, sched_yield, unpack = bytes(16), os.sched_yield, _RESPONSE.unpack
+    await asyncio.sleep(0.5)
+    rtts = []
+    for seq in range(1, rounds + 51):
+        start = time.perf_counter()
+        replies = querier.get(
+            zenoh.handlers.FifoChannel(4),
+            payload=payload,
+            attachment=pack_attachment(seq, time.time_ns(), gid),
+        )
+        reply = replies.try_recv()
+        while reply is None:
+            sched_yield()
+            await asyncio.sleep(0)
+            reply = replies.try_recv()
+        unpack(reply.ok.payload.to_bytes())
+        rtts.append(time.perf_counter() - start)
+    session.close()
+    return rtts
 
 
 def call_rtt(kind: str, rounds: int) -> float:
@@ -373,6 +464,13 @@ def call_rtt(kind: str, rounds: int) -> float:
                     rtts.append(time.perf_counter() - start)
                 session.close()
                 return statistics.median(rtts[50:]) * 1e6
+            if kind == "floor":
+                import asyncio
+
+                name = AddTwoInts.__ros_type__
+                key = data_key(0, "/add", dds_type_name(name), AddTwoInts.__ros_hash__)
+                rtts = asyncio.run(_floor_client(endpoint, key, rounds))
+                return statistics.median(rtts[50:]) * 1e6
             import anyio
 
             from aiorobo import Context, Node
@@ -401,17 +499,19 @@ def call_rtt(kind: str, rounds: int) -> float:
 
 def services(runs: int, rounds: int = 1000) -> None:
     """Print service round trips: raw zenoh-python querier/queryable against aiorobo."""
-    kinds = ("raw", "aiorobo", "aiorobo-poll")
+    kinds = ("raw", "floor", "aiorobo", "aiorobo-poll")
     rtts: dict[str, list[float]] = {k: [] for k in kinds}
     for _ in range(runs):
         for kind in kinds:
             rtts[kind].append(call_rtt(kind, rounds))
     med = {k: statistics.median(v) for k, v in rtts.items()}
     print(
-        f" service round trip median (µs), AddTwoInts: raw {_spread(rtts['raw'])}  aiorobo "
+        f" service round trip median (µs), AddTwoInts, {runs} interleaved runs of {rounds} "
+        f"calls: raw {_spread(rtts['raw'])}  floor {_spread(rtts['floor'])}  aiorobo "
         f"{_spread(rtts['aiorobo'])}  aiorobo busy_poll=0.002 {_spread(rtts['aiorobo-poll'])}"
-        f" -> {med['aiorobo'] / med['raw']:.2f}x raw; with busy_poll "
-        f"{med['aiorobo-poll'] / med['raw']:.2f}x raw"
+        f"\n       -> aiorobo {med['aiorobo'] / med['raw']:.2f}x raw; with busy_poll "
+        f"{med['aiorobo-poll'] / med['raw']:.2f}x raw, {med['aiorobo-poll'] / med['floor']:.2f}x "
+        f"the floor; the floor {med['floor'] / med['raw']:.2f}x raw"
     )
 
 
