@@ -389,13 +389,21 @@ class Client(Endpoint, Generic[S_co]):
                 await self._wait_for_server_with_notice()
             response: Rs = await link.request(request, seq)
             return response
+        if link.server_count():  # a server is there: the link keeps the time limit
+            try:
+                answer: Rs = await link.request_within(request, seq, timeout)
+            except ServiceTimeout:
+                raise ServiceTimeout(
+                    f"service {self.service_name} did not answer within {timeout} s"
+                ) from None
+            return answer
         sent = False
         with anyio.move_on_after(timeout):
             if link.server_count() == 0:
                 await self._wait_for_server()
             sent = True
-            answer: Rs = await link.request(request, seq)
-            return answer
+            late: Rs = await link.request(request, seq)
+            return late
         if not sent:
             raise ServiceUnavailable(
                 f"no server for service {self.service_name} appeared within {timeout} s"

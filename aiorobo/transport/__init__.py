@@ -70,7 +70,9 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, ClassVar, Protocol, runtime_checkable
 
-from aiorobo._errors import WouldBlock
+import anyio
+
+from aiorobo._errors import ServiceTimeout, WouldBlock
 from aiorobo.events import EndpointEvent, EndpointInfo, NodeInfo
 from aiorobo.transport._graph import GraphCache
 from aiorobo.transport._matching import (
@@ -321,6 +323,17 @@ class ClientLink(abc.ABC):
         Raises ServiceUnavailable (no server, the server went away or refused the request),
         ServiceError (the handler raised). Cancelling the call withdraws the request.
         """
+
+    async def request_within(self, payload: Any, sequence_number: int, timeout: float) -> Any:
+        """:meth:`request` with a time limit: raises ServiceTimeout (and withdraws the
+        request) when no reply came within ``timeout`` seconds.
+
+        A link that waits for its reply in its own way (polling) overrides this to check the
+        deadline where it waits, instead of around the call.
+        """
+        with anyio.move_on_after(timeout):
+            return await self.request(payload, sequence_number)
+        raise ServiceTimeout(f"no reply within {timeout} s")
 
     @abc.abstractmethod
     def pending_count(self) -> int:

@@ -28,8 +28,8 @@ POLL = 0.000001
 
 
 @asynccontextmanager
-async def pair(router: str) -> AsyncIterator[tuple[Node, Node]]:
-    options: dict[str, Any] = {**zenoh_options(router), "busy_poll": POLL}
+async def pair(router: str, busy_poll: float = POLL) -> AsyncIterator[tuple[Node, Node]]:
+    options: dict[str, Any] = {**zenoh_options(router), "busy_poll": busy_poll}
     async with (
         Context("zenoh", **options) as a,
         Context("zenoh", **options) as b,
@@ -88,6 +88,28 @@ async def test_a_busy_polled_call_times_out_and_the_next_one_works(router: str) 
         assert await client.wait_for_service(timeout=WAIT)
         with pytest.raises(ServiceTimeout):
             await client.call(AddTwoInts.Request(a=0, b=0), timeout=0.2)
+        hold.set()
+        reply = await client.call(AddTwoInts.Request(a=4, b=5), timeout=WAIT)
+        assert reply.sum == 9
+
+
+async def test_a_call_whose_time_runs_out_while_it_polls_times_out(router: str) -> None:
+    """The deadline passes inside the polling window: the polling loop itself ends the call
+    (no thread wait), with the service's name in the error, and the query is withdrawn."""
+    hold = anyio.Event()
+
+    async def add(request: AddTwoInts.Request) -> AddTwoInts.Response:
+        if request.a == 0:
+            await hold.wait()
+        return AddTwoInts.Response(sum=request.a + request.b)
+
+    async with pair(router, busy_poll=1.0) as (server, client_node):
+        server.create_service(AddTwoInts, "add", add)
+        client = client_node.create_client(AddTwoInts, "add")
+        assert await client.wait_for_service(timeout=WAIT)
+        with pytest.raises(ServiceTimeout, match=r"/add did not answer within 0\.05 s"):
+            await client.call(AddTwoInts.Request(a=0, b=0), timeout=0.05)
+        assert client._state() == {"pending": 0}  # type: ignore[attr-defined]
         hold.set()
         reply = await client.call(AddTwoInts.Request(a=4, b=5), timeout=WAIT)
         assert reply.sum == 9

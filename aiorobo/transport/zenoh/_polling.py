@@ -12,6 +12,7 @@ slow server costs a thread, not a busy core.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from typing import Any
@@ -21,7 +22,10 @@ import zenoh
 
 from aiorobo.transport._cores import yield_core
 
-__all__ = ["first_reply"]
+__all__ = ["TIMED_OUT", "first_reply"]
+
+#: what :func:`first_reply` returns when its deadline passed first
+TIMED_OUT: Any = object()
 
 
 def _wait(replies: Any) -> Any:
@@ -36,13 +40,15 @@ async def first_reply(
     busy_poll: float,
     given_up: Callable[[], bool],
     waiters: anyio.CapacityLimiter | None = None,
+    deadline: float = math.inf,
 ) -> Any:
-    """The first reply in ``replies`` (a get's channel handler), or None when the query ended
-    without one or ``given_up()`` became true (the call was failed meanwhile). After
-    ``busy_poll`` seconds it waits in a worker thread, one of ``waiters`` (so that long calls,
-    an action's result, do not take the threads of the default pool)."""
+    """The first reply in ``replies`` (a get's channel handler), None when the query ended
+    without one or ``given_up()`` became true (the call was failed meanwhile), or
+    :data:`TIMED_OUT` once ``time.monotonic()`` reached ``deadline``. After ``busy_poll``
+    seconds it waits in a worker thread, one of ``waiters`` (so that long calls, an action's
+    result, do not take the threads of the default pool)."""
     try_recv = replies.try_recv
-    deadline = time.monotonic() + busy_poll
+    polling_ends = time.monotonic() + busy_poll
     while True:
         try:
             reply = try_recv()
@@ -52,9 +58,14 @@ async def first_reply(
             return reply
         if given_up():
             return None
-        if time.monotonic() >= deadline:
-            return await anyio.to_thread.run_sync(
-                _wait, replies, abandon_on_cancel=True, limiter=waiters
-            )
+        now = time.monotonic()
+        if now >= deadline:
+            return TIMED_OUT
+        if now >= polling_ends:
+            with anyio.move_on_after(deadline - now):
+                return await anyio.to_thread.run_sync(
+                    _wait, replies, abandon_on_cancel=True, limiter=waiters
+                )
+            return TIMED_OUT
         yield_core()
         await anyio.sleep(0)

@@ -12,12 +12,13 @@ from __future__ import annotations
 import logging
 import math
 import time
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import anyio
 import zenoh
 
-from aiorobo._errors import ClosedError, ServiceError, ServiceUnavailable
+from aiorobo._errors import ClosedError, ServiceError, ServiceTimeout, ServiceUnavailable
 from aiorobo.transport import (
     ClientLink,
     Codec,
@@ -33,7 +34,8 @@ from aiorobo.transport.zenoh._attachment import (
     pack_attachment,
     unpack_attachment,
 )
-from aiorobo.transport.zenoh._polling import first_reply
+from aiorobo.transport.zenoh._bridge import loop_scheduler
+from aiorobo.transport.zenoh._polling import TIMED_OUT, first_reply
 from aiorobo.transport.zenoh._pump import HandlerPump
 
 if TYPE_CHECKING:
@@ -213,18 +215,27 @@ class ZenohServer(ServiceLink):
 
 
 class _Call:
-    __slots__ = ("done", "error", "result", "token")
+    """One pending call: its outcome, and the token that cancels its query. ``done`` is the
+    event a callback-fed call waits on (a polled call looks at ``finished`` instead)."""
 
-    def __init__(self) -> None:
-        self.done = anyio.Event()
+    __slots__ = ("done", "error", "finished", "result", "token")
+
+    def __init__(self, waited: bool) -> None:
+        self.done = anyio.Event() if waited else None
+        self.finished = False
         self.result: Any = None
         self.error: BaseException | None = None
         self.token = zenoh.CancellationToken()
 
+    def is_finished(self) -> bool:
+        return self.finished
+
     def finish(self, result: Any = None, error: BaseException | None = None) -> None:
-        if not self.done.is_set():
+        if not self.finished:
+            self.finished = True
             self.result, self.error = result, error
-            self.done.set()
+            if self.done is not None:
+                self.done.set()
 
 
 class _ClientEndpoint(LocalEndpoint):
@@ -254,6 +265,7 @@ class ZenohClient(ClientLink):
         self.closed = False
         self._busy_poll = transport.busy_poll
         self._waiters: anyio.CapacityLimiter | None = None  # made at the first polled call
+        self._soon: Callable[[Callable[[], None]], None] | None = None  # (on the loop) idem
         # None: the session's queries_default_timeout; math.inf (an action's get_result):
         # unbounded, as rmw_zenoh does for result requests
         timeout = spec.reply_timeout
@@ -280,15 +292,30 @@ class ZenohClient(ClientLink):
             _cancel(call.token)
             call.finish(error=error)
 
-    async def request(self, payload: Any, sequence_number: int) -> Any:
+    def _start(self, sequence_number: int, waited: bool) -> _Call:
         if self.closed:
             raise ClosedError(f"the client of {self.name} is closed")
         if not self.local.matched_count():
             raise ServiceUnavailable(f"no server for service {self.name}")
-        call = _Call()
-        self.pending[sequence_number] = call
+        call = self.pending[sequence_number] = _Call(waited)
+        return call
+
+    async def request_within(self, payload: Any, sequence_number: int, timeout: float) -> Any:
+        if self._busy_poll <= 0.0 or timeout != timeout:  # (NaN: refused as the default is)
+            return await super().request_within(payload, sequence_number, timeout)
+        data = self.encode(payload)
+        deadline = time.monotonic() + timeout
+        call = self._start(sequence_number, waited=False)
+        return await self._polled_request(call, data, sequence_number, deadline)
+
+    async def request(self, payload: Any, sequence_number: int) -> Any:
+        data = self.encode(payload)
         if self._busy_poll > 0.0:
-            return await self._polled_request(call, self.encode(payload), sequence_number)
+            call = self._start(sequence_number, waited=False)
+            return await self._polled_request(call, data, sequence_number, math.inf)
+        call = self._start(sequence_number, waited=True)
+        done = call.done
+        assert done is not None
         caller = self.transport.caller
 
         def on_reply(reply: zenoh.Reply) -> None:
@@ -310,25 +337,32 @@ class ZenohClient(ClientLink):
         try:
             self._querier.get(
                 zenoh.handlers.Callback(on_reply, on_done, indirect=False),
-                payload=self.encode(payload),
+                payload=data,
                 attachment=attachment,
                 cancellation_token=call.token,
             )
-            await call.done.wait()
+            await done.wait()
         finally:
             self.pending.pop(sequence_number, None)
-            if not call.done.is_set():
+            if not call.finished:
                 _cancel(call.token)
         if call.error is not None:
             raise call.error
         return call.result
 
-    async def _polled_request(self, call: _Call, payload: bytes, sequence_number: int) -> Any:
+    async def _polled_request(
+        self, call: _Call, payload: bytes, sequence_number: int, deadline: float
+    ) -> Any:
         """busy_poll: the reply comes into a channel that this task polls between the loop's
-        other work (for ``busy_poll`` seconds, then it waits for it in a worker thread)."""
+        other work (for ``busy_poll`` seconds, then it waits for it in a worker thread), until
+        ``deadline`` (``time.monotonic()``; past it: ServiceTimeout)."""
         if self._waiters is None:
             self._waiters = anyio.CapacityLimiter(REPLY_WAITERS)
+        soon = self._soon
+        if soon is None:
+            soon = self._soon = loop_scheduler().soon
         attachment = pack_attachment(sequence_number, time.time_ns(), self.local.info.gid)
+        answered = False
         try:
             replies = self._querier.get(
                 zenoh.handlers.FifoChannel(4),
@@ -336,23 +370,34 @@ class ZenohClient(ClientLink):
                 attachment=attachment,
                 cancellation_token=call.token,
             )
-            reply = await first_reply(replies, self._busy_poll, call.done.is_set, self._waiters)
+            reply = await first_reply(
+                replies, self._busy_poll, call.is_finished, self._waiters, deadline
+            )
             if reply is None:
                 call.finish(error=ServiceUnavailable(f"no server of {self.name} answered"))
-            elif reply.ok is not None:
-                self._on_reply(call, reply.ok.payload.to_bytes())
+            elif reply is TIMED_OUT:
+                raise ServiceTimeout(f"no reply from {self.name} in time")
             else:
-                err = reply.err
-                self._on_error(call, err.payload.to_bytes() if err is not None else b"U")
+                answered = True
+                ok = reply.ok
+                if ok is not None:
+                    self._on_reply(call, ok.payload.to_bytes())
+                else:
+                    err = reply.err
+                    self._on_error(call, err.payload.to_bytes() if err is not None else b"U")
         finally:
             self.pending.pop(sequence_number, None)
-            _cancel(call.token)
+            if answered:  # what is left of the query (other servers' replies, its end) is
+                # cancelled after the caller went on, off the path of the reply
+                soon(call.token.cancel)
+            else:
+                _cancel(call.token)
         if call.error is not None:
             raise call.error
         return call.result
 
     def _on_reply(self, call: _Call, data: bytes) -> None:
-        if call.done.is_set():
+        if call.finished:
             return  # a second server answered too: the first answer wins
         try:
             call.finish(self.decode(data))
