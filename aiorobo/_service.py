@@ -186,20 +186,31 @@ class ServiceServer(Endpoint, Generic[S]):
                 self._queue.remove(request)
 
     async def _work(self, request: IncomingRequest) -> None:
-        """One worker: serve requests until none is left, then wait idle for the next."""
+        """One worker: serve requests until none is left, then wait idle for the next.
+
+        Its requests run in one cancel scope (not one each): withdrawing the request it serves,
+        or closing the server, cancels that scope, and the worker goes on under a new one."""
         current: IncomingRequest | None = request
         idle: _Idle | None = None
         try:
             while current is not None:
-                await self._serve(current)
-                current = None
-                if self._queue:
-                    current = self._queue.popleft()
-                    continue
-                idle = _Idle()
-                self._idle.append(idle)
-                await wait_counted(idle.event)
-                current, idle = idle.request, None
+                with anyio.CancelScope() as scope:
+                    while current is not None:
+                        await self._serve(current, scope)
+                        current = None
+                        if scope.cancel_called:  # (a handler that did not let it end)
+                            break
+                        if self._queue:
+                            current = self._queue.popleft()
+                            continue
+                        if self._closed:
+                            break
+                        idle = _Idle()
+                        self._idle.append(idle)
+                        await wait_counted(idle.event)
+                        current, idle = idle.request, None
+                if scope.cancel_called:  # the request in hand (if any) was withdrawn
+                    current, idle = self._next_after_cancel(idle), None
         except BaseException:
             reason = f"the server of {self.service_name} is shutting down"
             if current is not None:
@@ -213,31 +224,43 @@ class ServiceServer(Endpoint, Generic[S]):
             if idle is not None and idle in self._idle:
                 self._idle.remove(idle)
 
-    async def _serve(self, request: IncomingRequest) -> None:
+    def _next_after_cancel(self, idle: _Idle | None) -> IncomingRequest | None:
+        """After a worker's scope was cancelled: the request it takes next, if any (the one
+        handed to it while it was idle, else the first queued)."""
+        if idle is not None:
+            if idle.request is not None:
+                return idle.request
+            if idle in self._idle:
+                self._idle.remove(idle)
+        if self._queue and not self._closed:
+            return self._queue.popleft()
+        return None
+
+    async def _serve(self, request: IncomingRequest, scope: anyio.CancelScope) -> None:
+        """Run the handler for ``request`` under ``scope`` (its worker's) and answer."""
         if request.withdrawn:
             return
-        with anyio.CancelScope() as scope:
-            self._running[request] = scope
-            try:
-                result = self.handler(request.payload)
-                if inspect.isawaitable(result):
-                    result = await result
-            except Exception as exc:
-                self.failed += 1
-                self.owner.logger.error(
-                    "service %s: handler %s raised %s: %s",
-                    self.service_name,
-                    getattr(self.handler, "__qualname__", "?"),
-                    type(exc).__name__,
-                    exc,
-                    exc_info=True,
-                )
-                request.reply_error(_errortype_name_of(exc), str(exc))
-                return
-            finally:
-                del self._running[request]
-        if scope.cancelled_caught:
-            return  # withdrawn by the client: nobody waits for an answer
+        self._running[request] = scope
+        try:
+            result = self.handler(request.payload)
+            if inspect.isawaitable(result):
+                result = await result
+        except Exception as exc:
+            self.failed += 1
+            self.owner.logger.error(
+                "service %s: handler %s raised %s: %s",
+                self.service_name,
+                getattr(self.handler, "__qualname__", "?"),
+                type(exc).__name__,
+                exc,
+                exc_info=True,
+            )
+            request.reply_error(_errortype_name_of(exc), str(exc))
+            return
+        finally:
+            del self._running[request]
+        if scope.cancel_called:
+            return  # withdrawn by the client (the handler ended anyway): nobody waits
         if not isinstance(result, self.response_type):
             self.failed += 1
             request.reply_error(

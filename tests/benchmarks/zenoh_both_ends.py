@@ -384,8 +384,10 @@ async def _floor_server(endpoint: str, key: str) -> None:
             sched_yield()
             await asyncio.sleep(0)
             continue
-        header, a, b = unpack(query.payload.to_bytes())
-        seq = int.from_bytes(query.attachment.to_bytes()[:8], "little")
+        payload, attachment = query.payload, query.attachment
+        assert payload is not None and attachment is not None
+        header, a, b = unpack(payload.to_bytes())
+        seq = int.from_bytes(attachment.to_bytes()[:8], "little")
         query.reply(
             key, pack(header, a + b), attachment=pack_attachment(seq, time.time_ns(), bytes(16))
         )
@@ -425,7 +427,9 @@ async def _floor_client(endpoint: str, key: str, rounds: int) -> list[float]:
             sched_yield()
             await asyncio.sleep(0)
             reply = replies.try_recv()
-        unpack(reply.ok.payload.to_bytes())
+        ok = reply.ok
+        assert ok is not None
+        unpack(ok.payload.to_bytes())
         rtts.append(time.perf_counter() - start)
     session.close()
     return rtts

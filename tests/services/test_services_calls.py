@@ -269,6 +269,45 @@ async def test_cancelling_the_caller_withdraws_the_request() -> None:
         assert cli._state() == {"pending": 0}
 
 
+async def test_a_withdrawn_request_lets_its_worker_serve_the_queued_ones() -> None:
+    """One worker: the request it serves is withdrawn (its handler cancelled, or a handler
+    that swallows the cancellation and returns); the requests queued behind it are served,
+    and so are later ones."""
+    async with Node("server") as server, Node("client") as client:
+        started = anyio.Event()
+
+        async def handler(request: Any) -> Any:
+            if request.a < 0:  # stuck until cancelled; -2 swallows the cancellation
+                started.set()
+                try:
+                    await anyio.sleep_forever()
+                except anyio.get_cancelled_exc_class():
+                    if request.a == -1:
+                        raise
+            return AddTwoInts.Response(sum=request.a + request.b)
+
+        srv = server.create_service(AddTwoInts, "one", handler, concurrency=1)
+        cli = client.create_client(AddTwoInts, "one")
+        sums: list[int] = []
+
+        async def queued(n: int) -> None:
+            sums.append((await cli.call(AddTwoInts.Request(a=n, b=1), timeout=30)).sum)
+
+        for stuck in (-1, -2):
+            started = anyio.Event()
+            sums.clear()
+            async with anyio.create_task_group() as tg, anyio.create_task_group() as caller:
+                caller.start_soon(cli.call, AddTwoInts.Request(a=stuck, b=0))
+                await started.wait()
+                tg.start_soon(queued, 1)
+                tg.start_soon(queued, 2)
+                await wait_until(lambda: srv._state()["queued"] == 2, timeout=30)
+                caller.cancel_scope.cancel()  # withdraws the stuck request
+            assert sorted(sums) == [2, 3]
+            assert (await cli.call(AddTwoInts.Request(a=5, b=5), timeout=30)).sum == 10
+            assert srv._state()["running"] == 0 and srv._state()["queued"] == 0
+
+
 async def test_ten_thousand_timeouts_leave_no_state() -> None:
     async with Node("server") as server, Node("client") as client:
         starts = 0
