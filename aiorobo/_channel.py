@@ -51,7 +51,7 @@ import anyio
 import anyio.lowlevel
 
 from aiorobo._errors import ClosedError, WouldBlock
-from aiorobo._wakeups import IN_FLIGHT, yield_counted
+from aiorobo._wakeups import IN_FLIGHT, thread_count, yield_counted
 
 __all__ = ["CHECKPOINT_EVERY", "Channel", "FanOut", "SampleReader"]
 
@@ -141,6 +141,7 @@ class Channel(Generic[T]):
         "_budget_started",
         "_checkpoint_at",
         "_closed",
+        "_count",
         "_depth",
         "_keep_all",
         "_last_taken",
@@ -173,6 +174,9 @@ class Channel(Generic[T]):
         self._reader: _Signal | None = None
         #: reader wake-ups fired whose reader has not run yet (counted in flight meanwhile)
         self._wakes = 0
+        #: where they are counted: the count of this thread (the loop's, where channels are
+        #: made and read), kept (a per-message look-up of the thread costs more than the rest)
+        self._count = thread_count()
         self._room_waiters: deque[_Signal] = deque()
         self._closed = False
         #: items a reader takes between checkpoints (adapts to its pace, see the docstring)
@@ -302,7 +306,7 @@ class Channel(Generic[T]):
             if not reader.done():
                 reader.set_result(None)
                 if type(reader) is not _EventSignal or not reader.abandoned:
-                    IN_FLIGHT.pending += 1
+                    self._count.pending += 1
                     self._wakes += 1
 
     # -- consumer side: _take() is the one read path ------------------------------------------
@@ -360,13 +364,13 @@ class Channel(Generic[T]):
                 except BaseException:
                     if self._wakes and _was_fired(signal):  # woken, then cancelled
                         self._wakes -= 1
-                        IN_FLIGHT.pending -= 1
+                        self._count.pending -= 1
                     elif type(signal) is _EventSignal and not signal.done():
                         signal.abandoned = True  # cancelled (an asyncio future is then done)
                     raise
                 if self._wakes:  # woken by _wake_reader: this task took the wake-up
                     self._wakes -= 1
-                    IN_FLIGHT.pending -= 1
+                    self._count.pending -= 1
             # we suspended: the fairness budget starts again
             self._budget_end = self.taken + self._budget
             self._budget_started = time.perf_counter()

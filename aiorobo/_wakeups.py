@@ -20,21 +20,68 @@ import threading
 import anyio
 import anyio.lowlevel
 
-__all__ = ["IN_FLIGHT", "WakeCount", "set_counted", "wait_counted", "yield_counted"]
+__all__ = [
+    "IN_FLIGHT",
+    "ThisThreadCount",
+    "WakeCount",
+    "set_counted",
+    "thread_count",
+    "wait_counted",
+    "yield_counted",
+]
 
 
-class WakeCount(threading.local):
-    """The per-thread count of wake-ups whose task has not run yet (``pending``)."""
+class WakeCount:
+    """One thread's count of wake-ups whose task has not run yet (``pending``)."""
 
-    pending = 0
+    __slots__ = ("pending",)
+
+    def __init__(self) -> None:
+        self.pending = 0
 
     def idle(self) -> bool:
         """True when every task woken by the runtime has run since."""
         return self.pending <= 0
 
 
-#: the one count of this process's threads (a thread-local: each thread sees its own)
-IN_FLIGHT = WakeCount()
+class _Counts(threading.local):
+    """Each thread's own :class:`WakeCount`."""
+
+    def __init__(self) -> None:
+        self.count = WakeCount()
+
+
+_COUNTS = _Counts()
+
+
+def thread_count() -> WakeCount:
+    """This thread's count, for a path that counts per message to keep (every read of a
+    thread-local attribute looks the thread up first: a channel keeps its thread's count, a
+    replay its own)."""
+    return _COUNTS.count
+
+
+class ThisThreadCount:
+    """The count of the thread that reads it (:data:`IN_FLIGHT`), looked up on each use."""
+
+    __slots__ = ()
+
+    @property
+    def pending(self) -> int:
+        """Wake-ups in flight in this thread."""
+        return _COUNTS.count.pending
+
+    @pending.setter
+    def pending(self, value: int) -> None:
+        _COUNTS.count.pending = value
+
+    def idle(self) -> bool:
+        """True when every task woken by the runtime in this thread has run since."""
+        return _COUNTS.count.pending <= 0
+
+
+#: the count of the thread that reads it (each thread sees its own)
+IN_FLIGHT = ThisThreadCount()
 
 
 def set_counted(event: anyio.Event) -> None:
@@ -42,7 +89,7 @@ def set_counted(event: anyio.Event) -> None:
     wake-up in flight until that task runs (an event already set is left alone)."""
     if not event.is_set():
         event.set()
-        IN_FLIGHT.pending += 1
+        _COUNTS.count.pending += 1
 
 
 async def wait_counted(event: anyio.Event) -> None:
@@ -55,15 +102,16 @@ async def wait_counted(event: anyio.Event) -> None:
         await event.wait()
     finally:
         if event.is_set():
-            IN_FLIGHT.pending -= 1
+            _COUNTS.count.pending -= 1
         else:
             event.set()
 
 
 async def yield_counted() -> None:
     """A checkpoint (a fairness yield) that counts its task in flight until it runs again."""
-    IN_FLIGHT.pending += 1
+    count = _COUNTS.count
+    count.pending += 1
     try:
         await anyio.lowlevel.checkpoint()
     finally:
-        IN_FLIGHT.pending -= 1
+        count.pending -= 1

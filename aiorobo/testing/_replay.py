@@ -25,7 +25,7 @@ import sniffio
 
 from aiorobo._context import Context
 from aiorobo._message import sealed_factory
-from aiorobo._wakeups import IN_FLIGHT
+from aiorobo._wakeups import IN_FLIGHT, thread_count
 from aiorobo.clock import VirtualClock
 from aiorobo.qos import QoS
 
@@ -142,7 +142,7 @@ async def _replay(
     instant: int | None = None
     # looked up once: the loop below runs once per message
     in_flight, now_ns, next_deadline_ns, set_ns = (
-        IN_FLIGHT,
+        thread_count(),
         clock.now_ns,
         clock.next_deadline_ns,
         clock.set_ns,
