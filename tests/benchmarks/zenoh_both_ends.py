@@ -29,6 +29,8 @@ Also: the CPU seconds one publisher spends per 100 k 64 B messages with no subsc
 (aiorobo KEEP_LAST against rosbags serialize + DROP put).
 
 Run: python tests/benchmarks/bench_zenoh.py --both-ends [--quick]
+Services alone (about 45 s): cd tests/benchmarks && python -c "import sys; sys.argv=['x'];
+import zenoh_both_ends as z; z.services(9)"
 """
 
 from __future__ import annotations
@@ -47,6 +49,9 @@ TAIL = 20
 _FLOOR_PREFIX = 16
 #: 1 MB runs: at least this many, of this many times bench_zenoh's count of 1 MB messages
 LARGE_RUNS, LARGE_SCALE = 5, 3
+#: service round trips: at least this many interleaved runs (a run's median swings with the
+#: load by a third)
+SERVICE_RUNS = 9
 
 
 def _session(endpoint: str) -> Any:
@@ -674,7 +679,7 @@ def run(runs: int, small_n: int, large_n: int) -> None:
         f"aiorobo {med['aiorobo']:.2f} ({min(cpu['aiorobo']):.2f}-{max(cpu['aiorobo']):.2f}) "
         f"-> {med['aiorobo'] / med['hand-drop']:.2f}x hand-written"
     )
-    services(runs)
+    services(1 if runs == 1 else max(runs, SERVICE_RUNS))
 
 
 if __name__ == "__main__":

@@ -14,10 +14,11 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Awaitable, Callable
 from typing import Any
 
 import anyio
+import sniffio
 import zenoh
 
 from aiorobo.transport._cores import yield_core
@@ -26,6 +27,21 @@ __all__ = ["TIMED_OUT", "first_reply"]
 
 #: what :func:`first_reply` returns when its deadline passed first
 TIMED_OUT: Any = object()
+
+
+def _sleeper() -> Callable[[float], Awaitable[Any]]:
+    """The running library's own ``sleep`` (``sleep(0)`` is a checkpoint; anyio's goes through
+    its backend lookup on every call)."""
+    library = sniffio.current_async_library()
+    if library == "asyncio":
+        import asyncio
+
+        return asyncio.sleep
+    if library == "trio":
+        import trio
+
+        return trio.sleep
+    return anyio.sleep
 
 
 def _wait(replies: Any) -> Any:
@@ -47,7 +63,7 @@ async def first_reply(
     :data:`TIMED_OUT` once ``time.monotonic()`` reached ``deadline``. After ``busy_poll``
     seconds it waits in a worker thread, one of ``waiters`` (so that long calls, an action's
     result, do not take the threads of the default pool)."""
-    try_recv = replies.try_recv
+    try_recv, sleep = replies.try_recv, _sleeper()
     polling_ends = time.monotonic() + busy_poll
     while True:
         try:
@@ -68,4 +84,4 @@ async def first_reply(
                 )
             return TIMED_OUT
         yield_core()
-        await anyio.sleep(0)
+        await sleep(0)
