@@ -248,8 +248,18 @@ class Channel(Generic[T]):
             self.evicted += 1
             items.append(item)
             return True
-        if self._reader is not None:  # the queue is empty: wake the reader, then add
-            self._wake_reader()  # (which gives limit back unless closed)
+        reader = self._reader
+        if reader is not None:  # the queue is empty: wake the reader, then add
+            # _wake_reader(), inline (a pipeline's every item comes here)
+            self._reader = None
+            if not self._closed:
+                self.limit = self._depth
+                self.evicting = not self._keep_all
+            if not reader.done():
+                reader.set_result(None)
+                if type(reader) is not _EventSignal or not reader.abandoned:
+                    self._count.pending += 1
+                    self._wakes += 1
             if len(items) < self.limit:
                 items.append(item)
                 return True
@@ -354,7 +364,11 @@ class Channel(Generic[T]):
                 # the reader's signal; offers take their slow path (which fires it) meanwhile
                 signal = self._reader
                 if signal is None or signal.done():  # done: an asyncio waiter's, cancelled
-                    signal = self._reader = _new_signal()
+                    loop = _RUNNING.loop  # _new_signal(), inline
+                    if loop is not None and loop.is_running():
+                        signal = self._reader = loop.create_future()
+                    else:
+                        signal = self._reader = _new_signal()
                     self.limit = 0
                     self.evicting = False
                 elif type(signal) is _EventSignal:
