@@ -62,6 +62,9 @@ class _Dec(Emitter):
         self.run_k = 0
         #: the statements that build the messages read so far (emitted after the reads)
         self.builds: list[str] = []
+        #: fixed arrays of 8-byte elements read from bytes, not emitted yet: (variable, dtype
+        #: name, count, offset ``k`` from the current ``pos``) (see :meth:`emit_arrays`)
+        self.arrays: list[tuple[str, str, int, int]] = []
 
     def off(self, k: int | None = None) -> str:
         k = self.k if k is None else k
@@ -79,6 +82,7 @@ class _Dec(Emitter):
             self.skip(pad)
             return
         self.flush()
+        self.emit_arrays()
         if size == 8:
             self.line(f"pos = ((pos + {self.k + 3}) & -8) + 4")
         else:
@@ -118,6 +122,7 @@ class _Dec(Emitter):
 
     def sync(self, expr: str | None = None) -> None:
         """Set ``pos`` to the current offset (or to ``expr``)."""
+        self.emit_arrays()
         self.line(f"pos = {expr if expr is not None else self.off()}")
         self.pos_defined = True
         self.k = 0
@@ -147,6 +152,24 @@ class _Dec(Emitter):
         self.builds.append(f"{m} = _new({cls}); _sd({m}, {{{', '.join(values)}}}); _sp({m}, _SEAL)")
         return m
 
+    def emit_arrays(self) -> None:
+        """Emit the pending fixed 8-byte arrays (before ``pos`` changes): each from a slice
+        of its own, or, for several, views of one slice spanning them all (8-byte elements
+        keep their alignment within it), copied only if that slice is misaligned."""
+        pending, self.arrays = self.arrays, []
+        if len(pending) == 1:
+            a, dt, count, k = pending[0]
+            self.line(f"{a} = _fb(buf[{self.off(k)}:{self.off(k + count * 8)}], {dt}, {count})")
+            self.line(f"if not {a}.flags.aligned: {a} = {a}.copy()")
+        elif pending:  # in increasing order of offset
+            start, end = pending[0][3], pending[-1][3] + pending[-1][2] * 8
+            block = self.fresh("b")
+            self.line(f"{block} = buf[{self.off(start)}:{self.off(end)}]")
+            for a, dt, count, k in pending:
+                self.line(f"{a} = _fb({block}, {dt}, {count}, {k - start})")
+            copies = "; ".join(f"{a} = {a}.copy()" for a, *_ in pending)
+            self.line(f"if not {pending[0][0]}.flags.aligned: {copies}")
+
     def emit_builds(self) -> None:
         """Emit the statements that build the messages read so far (their reads are done)."""
         for build in self.builds:
@@ -172,6 +195,7 @@ class _Dec(Emitter):
             self.align(4)
             self.flush()
             w = self.fresh("w")
+            self.emit_arrays()
             self.line(f"{w}, pos = _wstr(buf, {self.off()})")
             self.pos_defined, self.k, self.know = True, 0, Know(4, 0)
             if fld.string_bound is not None:  # in UTF-16 code units, as the wire counts
@@ -215,7 +239,12 @@ class _Dec(Emitter):
             if prim.size == 8 and not self.view:
                 # From bytes, CDR puts 8-byte elements 4 bytes off an 8-byte boundary (the
                 # header) of a buffer CPython aligns: a view would be misaligned, so take a
-                # slice at once (a new, aligned buffer; cheaper than copying the array)
+                # slice at once (a new, aligned buffer; cheaper than copying the array); the
+                # fixed arrays of a run without a variable-length field between them share
+                # one slice (emit_arrays)
+                if count.isdigit():  # a fixed array, at offset ``pos`` + k
+                    self.arrays.append((a, dt, int(count), self.k))
+                    return a
                 self.line(f"{a} = _fb({piece}, {dt}, {count})")
                 self.line(f"if not {a}.flags.aligned: {a} = {a}.copy()")
                 return a
@@ -276,6 +305,7 @@ class _Dec(Emitter):
             body.depth = self.depth + 1
             expr = body.element(fld)
             body.flush()
+            body.emit_arrays()
             body.emit_builds()
             body.line(f"{lst}.append({expr})")
             if body.k:
@@ -308,6 +338,7 @@ def build_decoder(plan: MessagePlan, *, view: bool) -> tuple[Callable[[Any], Any
     dec = _Dec(ns, [0], START, False, view)
     expr = dec.message(plan)
     dec.flush()
+    dec.emit_arrays()
     dec.line(f"if not 0 <= len(buf) - ({dec.off()}) <= 3: raise Bad")
     dec.emit_builds()  # built sealed, bottom-up
     dec.line(f"return {expr}")
