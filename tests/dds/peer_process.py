@@ -105,12 +105,16 @@ async def run_peer(
         await process.aclose()
 
 
-async def talk_to_listener(peer: Peer, node: Any, count: int = 3, wait: float = 15.0) -> list[str]:
-    """Once a peer listener is ready and matched, publish ``aiorobo says N`` (N < ``count``) on
-    /chatter from ``node``; the lines the peer printed for them."""
+async def talk_to_listener(
+    peer: Peer, node: Any, count: int = 3, wait: float = 15.0, *, ready_seen: bool = False
+) -> list[str]:
+    """Once a peer listener is ready (its ``ready`` line read here, or already by the caller
+    with ``ready_seen``) and matched, publish ``aiorobo says N`` (N < ``count``) on /chatter
+    from ``node``; the lines the peer printed for them (it exits after the last one)."""
     from interfaces.std_msgs.msg import String
 
-    await peer.expect("ready", timeout=wait)
+    if not ready_seen:
+        await peer.expect("ready", timeout=wait)
     pub = node.create_publisher(String, "chatter", qos=10)
     assert await pub.wait_for_subscribers(1, timeout=wait)
     for n in range(count):

@@ -66,8 +66,12 @@ async def test_aiorobo_talker_reaches_the_peer_listener(peer_binary: Path) -> No
         Context("dds", **dds_options()) as ctx,
         Node("talker", context=ctx) as node,
     ):
-        assert await talk_to_listener(peer, node) == [f"aiorobo says {n}" for n in range(3)]
+        await peer.expect("ready", timeout=WAIT)
+        # the peer deletes its participant right after the last message it prints: its node
+        # is looked for in the graph while it certainly runs, before anything is sent to it
         assert await node.graph.wait_for_node("/c_listener", timeout=WAIT)
+        lines = await talk_to_listener(peer, node, ready_seen=True)
+        assert lines == [f"aiorobo says {n}" for n in range(3)]
 
 
 async def test_images_both_ways(peer_binary: Path) -> None:
