@@ -20,7 +20,7 @@ from aiorobo import AioroboError, Context, Node
 from aiorobo.qos import History, QoS, Reliability
 from aiorobo.tools.reliability._metrics import settled_rss, task_count
 
-__all__ = ["QOS_CLASSES", "SoakPlan", "TopicPlan", "run_part"]
+__all__ = ["FINISH_WITHIN", "QOS_CLASSES", "SoakPlan", "TopicPlan", "run_part"]
 
 #: the QoS classes a soak mixes, by name
 QOS_CLASSES: dict[str, QoS] = {
@@ -29,6 +29,8 @@ QOS_CLASSES: dict[str, QoS] = {
     "best_effort_keep_last": QoS(depth=5, reliability=Reliability.BEST_EFFORT),
 }
 _CLASS_NAMES = list(QOS_CLASSES)
+#: how long after the end of a run's traffic its senders may take to finish what they owe
+FINISH_WITHIN = 30.0
 
 
 @dataclasses.dataclass(frozen=True)
@@ -178,12 +180,19 @@ async def run_part(
     drain: float = 1.0,
     ready: Callable[[], Awaitable[None]] | None = None,
     match_timeout: float = 15.0,
+    finish_within: float = FINISH_WITHIN,
 ) -> dict[str, Any]:
     """Run this part's nodes of ``plan`` for ``duration`` s of traffic; return the counts.
 
     ``context_options`` go to :class:`aiorobo.Context`. Once every endpoint of the part has
     matched its peers, ``ready()`` is awaited (a start barrier across processes); then traffic
-    runs for ``duration`` s, subscriptions keep reading ``drain`` s more, and everything closes.
+    runs for ``duration`` s, subscriptions keep reading until every sender has finished and
+    ``drain`` s more, and everything closes.
+
+    A sender that fell behind (a machine slower than the plan) finishes what it owes before
+    the subscriptions stop, so that a RELIABLE KEEP_ALL publisher never waits for room in a
+    queue nobody reads any more; senders still running ``finish_within`` s after the end of
+    the traffic are stopped, and the part says so (``cut_short``) instead of hanging.
     """
     from interfaces.action_tutorials_interfaces.action import Fibonacci
     from interfaces.example_interfaces.srv import AddTwoInts
@@ -246,25 +255,38 @@ async def run_part(
         if ready is not None:
             await ready()
         until = anyio.current_time() + duration
+        senders_done = anyio.Event()
+        cut_short = False
+
+        async def send() -> None:
+            nonlocal cut_short
+            with anyio.move_on_after(duration + finish_within) as bound:
+                async with anyio.create_task_group() as senders:
+                    for pub, t in pubs:
+                        senders.start_soon(
+                            _publish, pub, String(data=t.name), t.rate_hz, duration, sent
+                        )
+                    for client in clients:
+                        request = AddTwoInts.Request(a=len(clients), b=7)
+                        senders.start_soon(_call, client, request, plan.call_hz, until, calls)
+                    for action in action_clients:
+                        senders.start_soon(_goals, action, Fibonacci.Goal(order=3), until, goals)
+            cut_short = bound.cancelled_caught
+            senders_done.set()
+
         async with anyio.create_task_group() as tg:
-            for pub, t in pubs:
-                tg.start_soon(_publish, pub, String(data=t.name), t.rate_hz, duration, sent)
-            for client in clients:
-                request = AddTwoInts.Request(a=len(clients), b=7)
-                tg.start_soon(_call, client, request, plan.call_hz, until, calls)
-            for action in action_clients:
-                tg.start_soon(_goals, action, Fibonacci.Goal(order=3), until, goals)
-            with anyio.move_on_after(duration + drain):
-                async with anyio.create_task_group() as readers:
-                    for sub, t in sub_objs:
-                        subs[t.name] = _SubscriberCount()
-                        readers.start_soon(_consume, sub, subs[t.name])
-                    await anyio.sleep(duration / 2)
-                    memory["rss_mid"] = settled_rss()
-                    await anyio.sleep(duration / 2)
-                    memory["rss_end"] = settled_rss()
-                    await anyio.sleep(drain)
-                    readers.cancel_scope.cancel()
+            tg.start_soon(send)
+            async with anyio.create_task_group() as readers:
+                for sub, t in sub_objs:
+                    subs[t.name] = _SubscriberCount()
+                    readers.start_soon(_consume, sub, subs[t.name])
+                await anyio.sleep(duration / 2)
+                memory["rss_mid"] = settled_rss()
+                await anyio.sleep(duration / 2)
+                memory["rss_end"] = settled_rss()
+                await senders_done.wait()  # a KEEP_ALL publisher behind waits for its reader
+                await anyio.sleep(drain)
+                readers.cancel_scope.cancel()
         for sub, t in sub_objs:
             s = sub.statistics()
             stats[t.name] = {"received": s.received, "dropped": s.dropped}
@@ -290,4 +312,5 @@ async def run_part(
         "rss_end": memory.get("rss_end", 0),
         "tasks_before": tasks_before,
         "tasks_after": tasks_after,
+        "cut_short": cut_short,
     }

@@ -20,16 +20,20 @@ import anyio
 
 from aiorobo.testing.processes import free_port, stop_process
 from aiorobo.testing.zenoh_router import router_environment, router_process, zenoh_options
-from aiorobo.tools.reliability._workload import QOS_CLASSES, SoakPlan, run_part
+from aiorobo.tools.reliability._workload import FINISH_WITHIN, QOS_CLASSES, SoakPlan, run_part
 
 __all__ = [
+    "FINISH_WITHIN",
+    "QOS_CLASSES",
     "RSS_GROWTH_LIMIT",
     "ZENOH_RSS_GROWTH_LIMIT",
     "ClassCounts",
+    "SoakPlan",
     "SoakResult",
     "free_port",
     "measure_capacity",
     "router_process",
+    "run_part",
     "run_soak",
     "zenoh_options",
 ]
@@ -102,6 +106,9 @@ class SoakResult:
     rss_growth: list[int]
     peak_rss: int
     tasks: list[tuple[int, int]]
+    #: processes whose senders had not finished ``FINISH_WITHIN`` s after the traffic's end
+    #: (stopped then: a machine too slow for the plan, or a sender that never got its wake-up)
+    cut_short: int = 0
 
     @property
     def rss_limit(self) -> int:
@@ -125,6 +132,11 @@ class SoakResult:
         for before, after in self.tasks:
             if after > before:
                 found.append(f"task leak: {before} tasks before, {after} after")
+        if self.cut_short:
+            found.append(
+                f"senders of {self.cut_short} process(es) had not finished {FINISH_WITHIN:g} s "
+                "after the end of the traffic and were stopped"
+            )
         if self.calls["failed"] or self.calls["wrong"]:
             found.append(f"service calls failed: {self.calls}")
         if self.goals["failed"]:
@@ -190,6 +202,7 @@ def _combine(
         rss_growth=[p["rss_end"] - p["rss_mid"] for p in parts],
         peak_rss=max(p["rss_end"] for p in parts),
         tasks=[(p["tasks_before"], p["tasks_after"]) for p in parts],
+        cut_short=sum(1 for p in parts if p.get("cut_short")),
     )
 
 
@@ -273,7 +286,7 @@ def _soak_zenoh(plan: SoakPlan, duration: float, drain: float, processes: int) -
                 assert proc.stdin is not None
                 proc.stdin.write("go\n")
                 proc.stdin.flush()
-            parts = [_read_result(p, duration + drain + 30) for p in workers]
+            parts = [_read_result(p, duration + FINISH_WITHIN + drain + 30) for p in workers]
         finally:
             for proc in workers:
                 stop_process(proc)
