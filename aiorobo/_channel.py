@@ -53,7 +53,16 @@ import anyio.lowlevel
 from aiorobo._errors import ClosedError, WouldBlock
 from aiorobo._wakeups import IN_FLIGHT, thread_count, yield_counted
 
-__all__ = ["CHECKPOINT_EVERY", "Channel", "FanOut", "SampleReader"]
+__all__ = [
+    "CHECKPOINT_EVERY",
+    "Channel",
+    "FanOut",
+    "SampleReader",
+    "Signal",
+    "fire_signal",
+    "new_signal",
+    "wait_signal",
+]
 
 T = TypeVar("T")
 
@@ -130,6 +139,37 @@ def _was_fired(signal: _Signal) -> bool:
     if type(signal) is _EventSignal:
         return signal.done()
     return signal.done() and not signal.cancelled()  # type: ignore[union-attr]
+
+
+#: a one-shot wake-up for one waiting task (:func:`new_signal`)
+Signal = _Signal
+
+
+def new_signal() -> Signal:
+    """A one-shot wake-up for one task on this thread's running loop, for the runtime's other
+    waits: made as the channel makes its own (on asyncio a bare future of the loop kept per
+    thread, which saves the system call of looking the running loop up)."""
+    return _new_signal()
+
+
+def fire_signal(signal: Signal) -> bool:
+    """Wake the waiter of ``signal``, counted in flight until it runs; False if it was
+    already woken or its waiter was cancelled (nothing is counted then)."""
+    return _fire(signal)
+
+
+async def wait_signal(signal: Signal) -> None:
+    """Wait for ``signal`` (its one waiter), taking the wake-up :func:`fire_signal` counted.
+
+    A waiter cancelled before it was woken leaves the signal so that a later
+    :func:`fire_signal` counts nothing."""
+    try:
+        await signal
+    finally:
+        if _was_fired(signal):
+            IN_FLIGHT.pending -= 1
+        elif type(signal) is _EventSignal:
+            signal.abandoned = True
 
 
 class Channel(Generic[T]):

@@ -18,10 +18,10 @@ from typing import Any, Generic, Protocol, TypeVar
 
 import anyio
 
+from aiorobo._channel import Signal, fire_signal, new_signal, wait_signal
 from aiorobo._endpoint import Endpoint, EndpointOwner, message_codec, type_name_of
 from aiorobo._errors import ServiceTimeout, ServiceUnavailable
 from aiorobo._message import Message
-from aiorobo._wakeups import set_counted, wait_counted
 from aiorobo.events import (
     EndpointEvent,
     EndpointInfo,
@@ -102,12 +102,12 @@ def _service_spec(
 
 
 class _Idle:
-    """A worker waiting for a request."""
+    """A worker waiting for a request (woken by ``signal``)."""
 
-    __slots__ = ("event", "request")
+    __slots__ = ("request", "signal")
 
     def __init__(self) -> None:
-        self.event = anyio.Event()
+        self.signal: Signal = new_signal()
         self.request: IncomingRequest | None = None
 
 
@@ -164,7 +164,7 @@ class ServiceServer(Endpoint, Generic[S]):
         if self._idle:
             idle = self._idle.pop()
             idle.request = request
-            set_counted(idle.event)  # in flight until the worker runs
+            fire_signal(idle.signal)  # in flight until the worker runs
         elif self._workers < self.concurrency:
             self._workers += 1
             self.owner.spawn_monitor(self._work(request), f"service {self.service_name}")
@@ -207,7 +207,7 @@ class ServiceServer(Endpoint, Generic[S]):
                             break
                         idle = _Idle()
                         self._idle.append(idle)
-                        await wait_counted(idle.event)
+                        await wait_signal(idle.signal)
                         current, idle = idle.request, None
                 if scope.cancel_called:  # the request in hand (if any) was withdrawn
                     current, idle = self._next_after_cancel(idle), None
@@ -296,7 +296,7 @@ class ServiceServer(Endpoint, Generic[S]):
             scope.cancel()
         self._link.close()
         for idle in self._idle:
-            set_counted(idle.event)  # its request is None: the worker ends
+            fire_signal(idle.signal)  # its request is None: the worker ends
         self.owner.forget(self)
 
     def __repr__(self) -> str:
