@@ -94,9 +94,10 @@ class _EventSignal:
         return self._event.wait().__await__()
 
 
-#: a one-shot wake-up: a bare future on asyncio (much cheaper than an ``anyio.Event``, and no
-#: wrapper to create or call), an :class:`_EventSignal` elsewhere. Cancelling a waiter is safe.
-_Signal = asyncio.Future[None] | _EventSignal
+#: a one-shot wake-up for one waiting task: a bare future on asyncio (much cheaper than an
+#: ``anyio.Event``, and no wrapper to create or call), an :class:`_EventSignal` elsewhere.
+#: Cancelling a waiter is safe.
+Signal = asyncio.Future[None] | _EventSignal
 
 
 class _RunningLoop(threading.local):
@@ -112,7 +113,9 @@ _RUNNING = _RunningLoop()
 os.register_at_fork(after_in_child=lambda: setattr(_RUNNING, "loop", None))
 
 
-def _new_signal() -> _Signal:
+def new_signal() -> Signal:
+    """A one-shot wake-up for one task on this thread's running loop (on asyncio a bare
+    future of the loop kept per thread, which saves the system call of looking it up)."""
     loop = _RUNNING.loop
     if loop is None or not loop.is_running():
         try:
@@ -122,9 +125,9 @@ def _new_signal() -> _Signal:
     return loop.create_future()
 
 
-def _fire(signal: _Signal) -> bool:
-    """Wake the waiter of ``signal`` (counted in flight until it runs); False if it was
-    already woken or cancelled."""
+def fire_signal(signal: Signal) -> bool:
+    """Wake the waiter of ``signal``, counted in flight until it runs; False if it was
+    already woken or its waiter was cancelled (nothing is counted then)."""
     if signal.done():  # a cancelled waiter's future is done
         return False
     signal.set_result(None)
@@ -134,28 +137,11 @@ def _fire(signal: _Signal) -> bool:
     return True
 
 
-def _was_fired(signal: _Signal) -> bool:
-    """True when ``signal`` was woken by :func:`_fire` (not cancelled)."""
+def _was_fired(signal: Signal) -> bool:
+    """True when ``signal`` was woken by :func:`fire_signal` (not cancelled)."""
     if type(signal) is _EventSignal:
         return signal.done()
     return signal.done() and not signal.cancelled()  # type: ignore[union-attr]
-
-
-#: a one-shot wake-up for one waiting task (:func:`new_signal`)
-Signal = _Signal
-
-
-def new_signal() -> Signal:
-    """A one-shot wake-up for one task on this thread's running loop, for the runtime's other
-    waits: made as the channel makes its own (on asyncio a bare future of the loop kept per
-    thread, which saves the system call of looking the running loop up)."""
-    return _new_signal()
-
-
-def fire_signal(signal: Signal) -> bool:
-    """Wake the waiter of ``signal``, counted in flight until it runs; False if it was
-    already woken or its waiter was cancelled (nothing is counted then)."""
-    return _fire(signal)
 
 
 async def wait_signal(signal: Signal) -> None:
@@ -211,13 +197,13 @@ class Channel(Generic[T]):
         self.limit = depth
         #: a full queue takes the item and drops its oldest (open KEEP_LAST, no reader waiting)
         self.evicting = not keep_all
-        self._reader: _Signal | None = None
+        self._reader: Signal | None = None
         #: reader wake-ups fired whose reader has not run yet (counted in flight meanwhile)
         self._wakes = 0
         #: where they are counted: the count of this thread (the loop's, where channels are
         #: made and read), kept (a per-message look-up of the thread costs more than the rest)
         self._count = thread_count()
-        self._room_waiters: deque[_Signal] = deque()
+        self._room_waiters: deque[Signal] = deque()
         self._closed = False
         #: items a reader takes between checkpoints (adapts to its pace, see the docstring)
         self._budget = 1
@@ -290,7 +276,7 @@ class Channel(Generic[T]):
             return True
         reader = self._reader
         if reader is not None:  # the queue is empty: wake the reader, then add
-            # _wake_reader(), inline (a pipeline's every item comes here)
+            # wake it (fire_signal, inline: a pipeline's every item comes here)
             self._reader = None
             if not self._closed:
                 self.limit = self._depth
@@ -323,41 +309,23 @@ class Channel(Generic[T]):
     async def put(self, item: T) -> None:
         """Add ``item``, waiting for room under KEEP_ALL (a closed channel discards it)."""
         while not self.offer(item):
-            event = _new_signal()
+            event = new_signal()
             self._room_waiters.append(event)
             self._checkpoint_at = 0  # the reader's next take goes through get(), which wakes us
             try:
-                try:
-                    await event
-                finally:
-                    if _was_fired(event):
-                        IN_FLIGHT.pending -= 1
+                await wait_signal(event)
             except BaseException:
                 if event in self._room_waiters:
                     self._room_waiters.remove(event)
                 elif self._room_waiters:
                     # we were woken but leave: hand the wake-up on to the next waiter
-                    _fire(self._room_waiters.popleft())
+                    fire_signal(self._room_waiters.popleft())
                 self._waiters_changed()
                 raise
 
     def count_lost(self, n: int = 1) -> None:
         """Count items lost before reaching the queue (bridges, gaps in sequence numbers)."""
         self.lost += n
-
-    def _wake_reader(self) -> None:
-        reader = self._reader
-        if reader is not None:
-            self._reader = None
-            if not self._closed:
-                self.limit = self._depth
-                self.evicting = not self._keep_all
-            # _fire(reader), inline: a pipeline's reader waits for every item
-            if not reader.done():
-                reader.set_result(None)
-                if type(reader) is not _EventSignal or not reader.abandoned:
-                    self._count.pending += 1
-                    self._wakes += 1
 
     # -- consumer side: _take() is the one read path ------------------------------------------
 
@@ -366,7 +334,7 @@ class Channel(Generic[T]):
         self.taken += 1
         item = self._last_taken = self.items.popleft()
         if self._room_waiters:
-            _fire(self._room_waiters.popleft())
+            fire_signal(self._room_waiters.popleft())
             self._waiters_changed()
         return item
 
@@ -404,11 +372,11 @@ class Channel(Generic[T]):
                 # the reader's signal; offers take their slow path (which fires it) meanwhile
                 signal = self._reader
                 if signal is None or signal.done():  # done: an asyncio waiter's, cancelled
-                    loop = _RUNNING.loop  # _new_signal(), inline
+                    loop = _RUNNING.loop  # new_signal(), inline
                     if loop is not None and loop.is_running():
                         signal = self._reader = loop.create_future()
                     else:
-                        signal = self._reader = _new_signal()
+                        signal = self._reader = new_signal()
                     self.limit = 0
                     self.evicting = False
                 elif type(signal) is _EventSignal:
@@ -422,7 +390,7 @@ class Channel(Generic[T]):
                     elif type(signal) is _EventSignal and not signal.done():
                         signal.abandoned = True  # cancelled (an asyncio future is then done)
                     raise
-                if self._wakes:  # woken by _wake_reader: this task took the wake-up
+                if self._wakes:  # woken by an offer or close: this task took the wake-up
                     self._wakes -= 1
                     self._count.pending -= 1
             # we suspended: the fairness budget starts again
@@ -437,7 +405,7 @@ class Channel(Generic[T]):
         self.taken += 1
         item = self._last_taken = items.popleft()
         if self._room_waiters:
-            _fire(self._room_waiters.popleft())
+            fire_signal(self._room_waiters.popleft())
         self._checkpoint_at = 0 if self._room_waiters else self._budget_end
         return item
 
@@ -447,7 +415,7 @@ class Channel(Generic[T]):
         while self.items:
             taken.append(self._take())
         while self._room_waiters:
-            _fire(self._room_waiters.popleft())
+            fire_signal(self._room_waiters.popleft())
         self._waiters_changed()
         return taken
 
@@ -456,9 +424,14 @@ class Channel(Generic[T]):
         self._closed = True
         self.limit = 0
         self.evicting = False
-        self._wake_reader()
+        reader, self._reader = self._reader, None
+        if reader is not None and not reader.done():  # wake it, counted as an offer counts
+            reader.set_result(None)
+            if type(reader) is not _EventSignal or not reader.abandoned:
+                self._count.pending += 1
+                self._wakes += 1
         while self._room_waiters:
-            _fire(self._room_waiters.popleft())
+            fire_signal(self._room_waiters.popleft())
         self._waiters_changed()
 
 
