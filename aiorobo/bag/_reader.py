@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import logging
 import re
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -19,7 +19,7 @@ from aiorobo._errors import AioroboError
 from aiorobo.bag._errors import BagError
 from aiorobo.bag._metadata import METADATA_FILE, BagMetadata, read_metadata_yaml
 from aiorobo.bag._qos_yaml import parse_qos_profiles
-from aiorobo.bag._scan import ChannelRecord, MessageRecord, ScanReport, SchemaRecord, scan
+from aiorobo.bag._scan import ChannelRecord, MessageRecord, ScanReport, SchemaRecord, scan_batches
 from aiorobo.qos import QoS
 
 __all__ = ["Bag", "BagMessage", "TopicSchema", "bag_files", "read", "read_raw"]
@@ -121,44 +121,35 @@ class Bag:
     ) -> Iterator[BagMessage]:
         """Stored messages in log-time order per file, optionally only ``topics`` and log times
         in ``[start, end)`` (ns since the epoch)."""
-        for record, schema in self._records(topics, start, end):
-            yield BagMessage(
-                schema.topic, schema, record.data, record.log_time, record.publish_time
-            )
+        for batch, schemas in self._batches(topics, start, end):
+            for record in batch:
+                schema = schemas[record.channel_id]
+                if schema is not None:
+                    yield BagMessage(
+                        schema.topic, schema, record.data, record.log_time, record.publish_time
+                    )
 
-    def _records(
+    def _batches(
         self, topics: Iterable[str] | None, start: int | None, end: int | None
-    ) -> Iterator[tuple[MessageRecord, TopicSchema]]:
-        """The records wanted, each with its topic's schema (read once per channel and file)."""
+    ) -> Iterator[tuple[list[MessageRecord], _Schemas]]:
+        """The records in ``[start, end)``, a chunk at a time, each batch with the schemas of
+        its file by channel (None for a topic not asked for; read once per channel and file).
+        Batches, so that the readers' loops per message have no generator in between."""
         wanted = None if topics is None else set(topics)
         for path in self.files:
-            # per channel: its schema, or None for a topic not asked for
-            schemas: dict[int, TopicSchema | None] = {}
             report = self.reports[path] = ScanReport(path)
-            for record in scan(report, start=start, end=end):
-                log_time = record.log_time
-                if (start is not None and log_time < start) or (
-                    end is not None and log_time >= end
-                ):
-                    continue
-                channel_id = record.channel_id
-                if channel_id in schemas:
-                    schema = schemas[channel_id]
-                else:
-                    schema = schemas[channel_id] = self._schema_of(report, channel_id, wanted)
-                if schema is not None:
-                    yield record, schema
+            schemas = _Schemas(report, wanted)
+            for batch in scan_batches(report, start=start, end=end):
+                if start is not None or end is not None:
+                    batch = [
+                        r
+                        for r in batch
+                        if (start is None or r.log_time >= start)
+                        and (end is None or r.log_time < end)
+                    ]
+                yield batch, schemas
             for problem in report.problems:
                 logger.warning("bag file %s: %s", path, problem)
-
-    @staticmethod
-    def _schema_of(
-        report: ScanReport, channel_id: int, wanted: set[str] | None
-    ) -> TopicSchema | None:
-        channel = report.channels[channel_id]
-        if wanted is not None and channel.topic not in wanted:
-            return None
-        return TopicSchema.of(channel, report.schemas.get(channel.schema_id))
 
     def message_class(self, schema: TopicSchema) -> type[Any]:
         """The class that decodes a topic: the shipped one when its hash matches, else one
@@ -176,15 +167,45 @@ class Bag:
         end: int | None = None,
     ) -> Iterator[tuple[str, Any, int]]:
         """``(topic, message, log_time)`` decoded (see :meth:`raw_messages` for filters)."""
-        from aiorobo.codec import deserialize
+        from aiorobo.codec import deserializer
 
-        # per schema (kept alive here, so that its id names it): its class
-        classes: dict[int, tuple[TopicSchema, type[Any]]] = {}
-        for record, schema in self._records(topics, start, end):
-            known = classes.get(id(schema))
-            if known is None:
-                known = classes[id(schema)] = (schema, self.message_class(schema))
-            yield schema.topic, deserialize(record.data, known[1]), record.log_time
+        current: _Schemas | None = None
+        # the current file's channels: (topic, decode), or None for a topic not asked for
+        decoders: dict[int, tuple[str, Callable[[bytes], Any]] | None] = {}
+        for batch, schemas in self._batches(topics, start, end):
+            if schemas is not current:
+                current, decoders = schemas, {}
+            for record in batch:
+                channel_id = record.channel_id
+                entry = decoders.get(channel_id)
+                if entry is None:
+                    if channel_id in decoders:
+                        continue  # not asked for
+                    schema = schemas[channel_id]
+                    if schema is None:
+                        decoders[channel_id] = None
+                        continue
+                    decode = deserializer(self.message_class(schema))
+                    entry = decoders[channel_id] = (schema.topic, decode)
+                yield entry[0], entry[1](record.data), record.log_time
+
+
+class _Schemas(dict[int, TopicSchema | None]):
+    """The schemas of one file's channels, each read when first asked for (None for a topic
+    not wanted)."""
+
+    def __init__(self, report: ScanReport, wanted: set[str] | None) -> None:
+        super().__init__()
+        self._report = report
+        self._wanted = wanted
+
+    def __missing__(self, channel_id: int) -> TopicSchema | None:
+        channel = self._report.channels[channel_id]
+        schema = None
+        if self._wanted is None or channel.topic in self._wanted:
+            schema = TopicSchema.of(channel, self._report.schemas.get(channel.schema_id))
+        self[channel_id] = schema
+        return schema
 
 
 def _class_for(schema: TopicSchema) -> type[Any]:

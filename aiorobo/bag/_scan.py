@@ -28,6 +28,7 @@ __all__ = [
     "SchemaRecord",
     "scan",
     "scan_all",
+    "scan_batches",
 ]
 
 MAGIC = b"\x89MCAP0\r\n"
@@ -243,6 +244,15 @@ def scan(
     order (within a chunk, sorted by log time) and filling ``report`` as it goes.
     ``start``/``end`` (ns, half open) skip chunks outside the range (messages themselves are
     not filtered here). Raises BagError only if it is not an MCAP file at all."""
+    for batch in scan_batches(report, start=start, end=end):
+        yield from batch
+
+
+def scan_batches(
+    report: ScanReport, *, start: int | None = None, end: int | None = None
+) -> Iterator[list[MessageRecord]]:
+    """:func:`scan`, a list at a time: the messages of each chunk (or of each record outside
+    chunks), for readers whose loop per message is the hot path."""
     path = report.path
     try:
         f = open(path, "rb")  # noqa: SIM115 (closed below, also when the caller stops early)
@@ -255,7 +265,7 @@ def scan(
         with mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as buf:
             walker = _Walker(buf, report, start, end)
             for batch in _walk(walker):
-                yield from batch
+                yield batch
                 del batch
 
 

@@ -27,7 +27,7 @@ from ._gen_decode import build_decoder
 from ._gen_encode import build_encoder
 from ._plan import MessagePlan, plan_for
 
-__all__ = ["decoder_source", "deserialize", "encoder_source", "serialize"]
+__all__ = ["decoder_source", "deserialize", "deserializer", "encoder_source", "serialize"]
 
 M = TypeVar("M")
 
@@ -122,6 +122,24 @@ def deserialize(data: bytes | bytearray | memoryview, cls: type[M]) -> M:
     reader.finish()
     msg._seal()
     return msg  # type: ignore[no-any-return]
+
+
+def deserializer(cls: type[M]) -> Callable[[bytes | bytearray | memoryview], M]:
+    """``deserialize(data, cls)`` as a function of ``data`` alone, for a loop over many
+    messages of one class (a bag's topic): the same results and errors, with the class's
+    compiled decoder looked up once instead of per message."""
+    fast = _DECODERS.get(cls) or _decoder(cls, view=False)
+
+    def deserialize_one(data: bytes | bytearray | memoryview) -> M:
+        if type(data) is bytes and data[:4] == _LE_HEADER:
+            try:
+                result: M = fast(data)
+                return result
+            except Exception:
+                pass  # deserialize() says what is wrong
+        return deserialize(data, cls)
+
+    return deserialize_one
 
 
 def encoder_source(cls: type) -> str:

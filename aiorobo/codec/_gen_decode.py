@@ -65,6 +65,10 @@ class _Dec(Emitter):
         #: fixed arrays of 8-byte elements read from bytes, not emitted yet: (variable, dtype
         #: name, count, offset ``k`` from the current ``pos``) (see :meth:`emit_arrays`)
         self.arrays: list[tuple[str, str, int, int]] = []
+        #: the arrays of message fields to make read-only before the messages are built
+        self.to_freeze: list[str] = []
+        #: the arrays already read-only when made (views of one read-only block)
+        self.frozen: set[str] = set()
 
     def off(self, k: int | None = None) -> str:
         k = self.k if k is None else k
@@ -143,8 +147,8 @@ class _Dec(Emitter):
         values = []
         for fld in plan.fields:
             expr = self.field(fld)
-            if fld.name in arrays:  # what the sealed factory does, here
-                self.builds.append(f"if {expr}.flags.writeable: {expr}.flags.writeable = False")
+            if fld.name in arrays:  # what the sealed factory does, here (see emit_builds)
+                self.to_freeze.append(expr)
             elif fld.name in lists:
                 expr = f"_SL({expr})"
             values.append(f"{fld.name!r}: {expr}")
@@ -153,15 +157,28 @@ class _Dec(Emitter):
         return m
 
     def emit_arrays(self) -> None:
-        """Emit the pending fixed 8-byte arrays (before ``pos`` changes): each from a slice
-        of its own, or, for several, views of one slice spanning them all (8-byte elements
-        keep their alignment within it), copied only if that slice is misaligned."""
+        """Emit the pending fixed 8-byte arrays (before ``pos`` changes): one from a slice of
+        its own; several of one dtype, views of one array over a slice spanning them all (made
+        read-only once, so that the views are); several of mixed dtypes, each its own array
+        over one shared slice (8-byte elements keep their alignment within it). A misaligned
+        slice is copied."""
         pending, self.arrays = self.arrays, []
         if len(pending) == 1:
             a, dt, count, k = pending[0]
             self.line(f"{a} = _fb(buf[{self.off(k)}:{self.off(k + count * 8)}], {dt}, {count})")
             self.line(f"if not {a}.flags.aligned: {a} = {a}.copy()")
-        elif pending:  # in increasing order of offset
+        elif pending and len({dt for _, dt, _, _ in pending}) == 1:  # in increasing offsets
+            start, end, dt = pending[0][3], pending[-1][3] + pending[-1][2] * 8, pending[0][1]
+            whole = self.fresh("w")
+            span = f"buf[{self.off(start)}:{self.off(end)}]"
+            self.line(f"{whole} = _fb({span}, {dt}, {(end - start) // 8})")
+            self.line(f"if not {whole}.flags.aligned: {whole} = {whole}.copy()")
+            self.line(f"if {whole}.flags.writeable: {whole}.flags.writeable = False")
+            for a, _, count, k in pending:
+                first = (k - start) // 8
+                self.line(f"{a} = {whole}[{first}:{first + count}]")
+                self.frozen.add(a)
+        elif pending:
             start, end = pending[0][3], pending[-1][3] + pending[-1][2] * 8
             block = self.fresh("b")
             self.line(f"{block} = buf[{self.off(start)}:{self.off(end)}]")
@@ -171,7 +188,12 @@ class _Dec(Emitter):
             self.line(f"if not {pending[0][0]}.flags.aligned: {copies}")
 
     def emit_builds(self) -> None:
-        """Emit the statements that build the messages read so far (their reads are done)."""
+        """Emit the statements that build the messages read so far (their reads are done),
+        after making their arrays read-only (those not read-only already)."""
+        for a in self.to_freeze:
+            if a not in self.frozen:
+                self.line(f"if {a}.flags.writeable: {a}.flags.writeable = False")
+        self.to_freeze = []
         for build in self.builds:
             self.line(build)
         self.builds = []
@@ -263,6 +285,12 @@ class _Dec(Emitter):
         if fld.array is ArrayKind.FIXED:
             assert fld.array_size is not None
             self.align(prim.size)
+            if prim.size == 8 and not self.view:
+                # made later, from its static offset (emit_arrays): the run of fixed-size
+                # values goes on past it, its bytes padding in the struct format
+                a = self._array_at(fld, str(fld.array_size), self.off())
+                self.skip(fld.array_size * 8)
+                return a
             self.flush()
             a = self._array_at(fld, str(fld.array_size), self.off())
             self._advance(fld.array_size * prim.size)

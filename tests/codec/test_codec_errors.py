@@ -232,3 +232,28 @@ def test_fuzz_mutated_samples(data: st.DataObject) -> None:
         elif sample:
             sample[at] = data.draw(st.sampled_from([0, 1, 2, 0x7F, 0x80, 0xFF]))
     _fast_and_checked_agree(bytes(sample), cls)
+
+
+
+def test_deserializer_gives_what_deserialize_gives() -> None:
+    """``deserializer(cls)`` (a bag reader's per-topic function): the same messages for
+    bytes, bytearray, memoryview and big-endian input, and the same DecodeError."""
+    from aiorobo.codec import deserializer
+
+    cls = message_class("geometry_msgs/msg/PoseStamped")
+    msg = cls()
+    msg.header.frame_id, msg.pose.position.x = "map", 1.25
+    data = serialize(msg)
+    decode = deserializer(cls)
+    for wrapped in (data, bytearray(data), memoryview(data)):
+        assert decode(wrapped) == deserialize(wrapped, cls) == msg
+    broken = data[:-9]
+    with pytest.raises(DecodeError) as expected:
+        deserialize(broken, cls)
+    with pytest.raises(DecodeError) as got:
+        decode(broken)
+    assert str(got.value) == str(expected.value)
+    big_cls = adhoc_class("uint8 a\nstring s")
+    big = bytes.fromhex("00 00 00 00 07 00 00 00 00 00 00 03 61 62 00")
+    assert deserializer(big_cls)(big) == deserialize(big, big_cls)
+    assert deserializer(big_cls)(big).s == "ab"
