@@ -72,10 +72,11 @@ async def replay(
 
     if not rate > 0:
         raise ValueError(f"rate must be positive, not {rate!r}")
+    messages = read(bag, topics)
     if isinstance(target, Context):
         async with Node("bag_replay", context=target) as node:
-            return await _replay(read(bag, topics), node, clock, rate, publish_clock)
-    return await _replay(read(bag, topics), target, clock, rate, publish_clock)
+            return await _replay(messages, node, clock, rate, publish_clock)
+    return await _replay(messages, target, clock, rate, publish_clock)
 
 
 def _checkpoint_of_this_loop() -> Callable[[], Awaitable[None]]:
@@ -131,13 +132,13 @@ async def _replay(
     make_time, make_clock = sealed_factory(Time), sealed_factory(ClockMessage)
     summary = ReplaySummary()
     checkpoint = _checkpoint_of_this_loop()
-    publishers: dict[str, Any] = {}
+    #: per topic: [its publisher, messages published]
+    topics: dict[str, list[Any]] = {}
     clock_pub = None
     if publish_clock:
         clock_pub = node.create_publisher(ClockMessage, "/clock", QoS.clock())
     for _ in range(clock.settle):  # tasks started just before the replay reach their first wait
         await checkpoint()
-    published: dict[str, int] = {}
     start_bag = start_virtual = 0
     instant: int | None = None
     # looked up once: the loop below runs once per message
@@ -154,7 +155,7 @@ async def _replay(
                 if now_ns() < log_time:
                     set_ns(log_time)
                 start_virtual = now_ns()
-            else:  # the messages of the previous instant go through (_settle, inline)
+            elif in_flight.pending > 0:  # the previous instant's messages go through (_settle)
                 passes = 0
                 while in_flight.pending > 0 and passes < MAX_PASSES:
                     await checkpoint()
@@ -175,13 +176,13 @@ async def _replay(
                 else:  # past 2038: the validating constructor says what is wrong
                     tick = ClockMessage(clock=Time(sec=sec, nanosec=nanosec))
                 await clock_pub.publish(tick)
-        pub = publishers.get(topic)
-        if pub is None:
-            pub = publishers[topic] = node.create_publisher(type(msg), topic, QoS(depth=1000))
-            published[topic] = 0
-        await pub.publish(msg)
-        published[topic] += 1
-    summary.published = published
+        entry = topics.get(topic)
+        if entry is None:
+            pub = node.create_publisher(type(msg), topic, QoS(depth=1000))
+            entry = topics[topic] = [pub, 0]
+        await entry[0].publish(msg)
+        entry[1] += 1
+    summary.published = {topic: count for topic, (_, count) in topics.items()}
     if instant is not None:
         summary.end_ns = instant
     await _settle(checkpoint)  # let the last messages through
