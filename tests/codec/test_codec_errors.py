@@ -234,7 +234,6 @@ def test_fuzz_mutated_samples(data: st.DataObject) -> None:
     _fast_and_checked_agree(bytes(sample), cls)
 
 
-
 def test_deserializer_gives_what_deserialize_gives() -> None:
     """``deserializer(cls)`` (a bag reader's per-topic function): the same messages for
     bytes, bytearray, memoryview and big-endian input, and the same DecodeError."""
