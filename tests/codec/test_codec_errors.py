@@ -243,7 +243,7 @@ def test_deserializer_gives_what_deserialize_gives() -> None:
     msg = cls()
     msg.header.frame_id, msg.pose.position.x = "map", 1.25
     data = serialize(msg)
-    decode = deserializer(cls)
+    decode: Any = deserializer(cls)
     for wrapped in (data, bytearray(data), memoryview(data)):
         assert decode(wrapped) == deserialize(wrapped, cls) == msg
     broken = data[:-9]
