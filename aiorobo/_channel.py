@@ -14,7 +14,8 @@ There is one write path, :meth:`Channel.offer` (:meth:`~Channel.put` waits for r
 offers; :meth:`~Channel.push` offers or raises :class:`~aiorobo.WouldBlock`), and one read path,
 :meth:`Channel._take` (behind :meth:`~Channel.get_nowait` and :meth:`~Channel.drain`;
 :meth:`~Channel.get`, a waiting reader's path, and :class:`SampleReader`, a subscription's
-``async for`` taking a ready item, take it themselves: the two copies of the common cases).
+``async for``, take an item themselves, ready or after waiting for it (the two copies of
+the common cases; both wait on :meth:`Channel._reader_signal`).
 Nothing outside this module touches the channel's fields, except the publisher's inline copy
 of :meth:`Channel.offer`'s first branches for its one direct peer (``items``, ``limit``,
 ``evicting``, ``evicted``); :class:`FanOut`, the in-process transport's zero-copy path, lives
@@ -362,33 +363,43 @@ class Channel(Generic[T]):
         """Let a SampleReader take items itself again once no producer waits for room."""
         self._checkpoint_at = 0 if self._room_waiters else self._budget_end
 
+    def _reader_signal(self) -> Signal:
+        """The signal a reader of the empty channel waits on (offers take their slow path,
+        which fires it, meanwhile); ClosedError once closed (and drained)."""
+        if self._closed:
+            raise ClosedError("the subscription is closed")
+        signal = self._reader
+        if signal is None or signal.done():  # done: an asyncio waiter's, cancelled
+            loop = _RUNNING.loop  # new_signal(), inline
+            if loop is not None and loop.is_running():
+                signal = self._reader = loop.create_future()
+            else:
+                signal = self._reader = new_signal()
+            self.limit = 0
+            self.evicting = False
+        elif type(signal) is _EventSignal:
+            signal.abandoned = False  # (a cancelled waiter's) event waited on again
+        return signal
+
+    def _reader_cancelled(self, signal: Signal) -> None:
+        """The reader waiting on ``signal`` was cancelled: a wake-up it was given is taken
+        back, and a later one counts nothing."""
+        if self._wakes and _was_fired(signal):  # woken, then cancelled
+            self._wakes -= 1
+            self._count.pending -= 1
+        elif type(signal) is _EventSignal and not signal.done():
+            signal.abandoned = True  # cancelled (an asyncio future is then done)
+
     async def get(self) -> T:
         """Take the oldest item, waiting for one; ClosedError once closed and drained."""
         items = self.items
         if not items:
             while not items:
-                if self._closed:
-                    raise ClosedError("the subscription is closed")
-                # the reader's signal; offers take their slow path (which fires it) meanwhile
-                signal = self._reader
-                if signal is None or signal.done():  # done: an asyncio waiter's, cancelled
-                    loop = _RUNNING.loop  # new_signal(), inline
-                    if loop is not None and loop.is_running():
-                        signal = self._reader = loop.create_future()
-                    else:
-                        signal = self._reader = new_signal()
-                    self.limit = 0
-                    self.evicting = False
-                elif type(signal) is _EventSignal:
-                    signal.abandoned = False  # (a cancelled waiter's) event waited on again
+                signal = self._reader_signal()
                 try:
                     await signal
                 except BaseException:
-                    if self._wakes and _was_fired(signal):  # woken, then cancelled
-                        self._wakes -= 1
-                        self._count.pending -= 1
-                    elif type(signal) is _EventSignal and not signal.done():
-                        signal.abandoned = True  # cancelled (an asyncio future is then done)
+                    self._reader_cancelled(signal)
                     raise
                 if self._wakes:  # woken by an offer or close: this task took the wake-up
                     self._wakes -= 1
@@ -439,8 +450,9 @@ class SampleReader:
     """A subscription's hot read path: an async iterator over the payloads of a channel of
     transport samples, ``(payload, source_timestamp_ns, sequence_number, origin)``.
 
-    It takes a ready item itself (no call per message) and otherwise waits, or checkpoints,
-    in :meth:`Channel.get`; a closed and drained channel ends the iteration. A sample whose
+    It takes a ready item itself (no call per message), waits for one itself as
+    :meth:`Channel.get` does (no coroutine in between), and checkpoints in
+    :meth:`Channel.get`; a closed and drained channel ends the iteration. A sample whose
     ``origin.lifespan_ns`` is set is first given to ``expired(sample)``, and skipped when that
     says it is stale.
     """
@@ -463,11 +475,34 @@ class SampleReader:
             # producer waits for room, so none waits here
             channel.taken = taken + 1
             sample = channel._last_taken = items.popleft()
-        else:  # empty, a checkpoint due, or a producer waiting for room
+        elif items:  # a checkpoint due, or a producer waiting for room
             try:
                 sample = await channel.get()
             except ClosedError:
                 raise StopAsyncIteration from None
+        else:  # empty: Channel.get()'s wait, here (a pipeline's stage waits once per item:
+            # a coroutine less per message)
+            while not items:
+                try:
+                    signal = channel._reader_signal()
+                except ClosedError:
+                    raise StopAsyncIteration from None
+                try:
+                    await signal
+                except BaseException:
+                    channel._reader_cancelled(signal)
+                    raise
+                if channel._wakes:  # woken by an offer or close: this task took the wake-up
+                    channel._wakes -= 1
+                    channel._count.pending -= 1
+            # as in Channel.get(): the fairness budget starts again, and the item is taken
+            channel._budget_end = channel.taken + channel._budget
+            channel._budget_started = time.perf_counter()
+            channel.taken += 1
+            sample = channel._last_taken = items.popleft()
+            if channel._room_waiters:
+                fire_signal(channel._room_waiters.popleft())
+            channel._checkpoint_at = 0 if channel._room_waiters else channel._budget_end
         if sample[3].lifespan_ns and self._expired(sample):
             return await self.__anext__()
         return sample[0]

@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
+import asyncio
+from types import SimpleNamespace
+from typing import Any
+
 import anyio
 import pytest
 
 from aiorobo import WouldBlock
-from aiorobo._channel import CHECKPOINT_EVERY, Channel
+from aiorobo._channel import CHECKPOINT_EVERY, Channel, SampleReader
 from aiorobo._errors import ClosedError
+from aiorobo._wakeups import IN_FLIGHT
 
 pytestmark = pytest.mark.anyio
 
@@ -137,3 +142,64 @@ def test_waits_on_loops_run_one_after_another() -> None:
 
     for backend in ("asyncio", "trio", "asyncio", "asyncio"):
         assert anyio.run(one_wait, backend=backend) == 7
+
+
+def _sample(payload: int) -> tuple[int, int, int, Any]:
+    """A transport sample as a subscription's channel holds it (no lifespan)."""
+    return (payload, 0, payload, SimpleNamespace(lifespan_ns=0))
+
+
+async def test_sample_reader_waits_for_each_item_and_ends_when_closed() -> None:
+    """A subscription's ``async for`` waits on the empty channel itself: each offer wakes it
+    (counted in flight until it runs), and closing ends the iteration once drained."""
+    channel: Channel[Any] = Channel(4)
+    reader = SampleReader(channel, lambda sample: False)
+    got: list[int] = []
+    woken: list[bool] = []
+
+    async def read() -> None:
+        async for payload in reader:
+            got.append(payload)
+
+    async with anyio.create_task_group() as tg:
+        tg.start_soon(read)
+        for i in range(3):
+            await anyio.wait_all_tasks_blocked()  # the reader waits on the empty channel
+            channel.push(_sample(i))
+            woken.append(not IN_FLIGHT.idle())  # its wake-up is in flight until it runs
+        await anyio.wait_all_tasks_blocked()
+        channel.push(_sample(3))
+        channel.close()
+    assert got == [0, 1, 2, 3] and woken == [True, True, True]
+    assert IN_FLIGHT.idle()
+
+
+def test_sample_reader_cancelled_after_its_wake_up_gives_it_back() -> None:
+    """A reader woken by an offer, then cancelled before it ran (asyncio's task.cancel():
+    anyio's scopes wait for a woken task to run), leaves nothing in flight (a replay would
+    wait for it forever), and the item stays for the next read."""
+
+    async def woken_then_cancelled() -> None:
+        channel: Channel[Any] = Channel(4)
+        reader = SampleReader(channel, lambda sample: False)
+        task = asyncio.ensure_future(reader.__anext__())
+        await asyncio.sleep(0)  # it waits on the empty channel
+        channel.push(_sample(5))  # wakes it...
+        assert not IN_FLIGHT.idle()
+        task.cancel()  # ...and it is cancelled before it runs
+        with pytest.raises(asyncio.CancelledError):
+            await task
+        assert IN_FLIGHT.idle()
+        assert await reader.__anext__() == 5
+
+    asyncio.run(woken_then_cancelled())
+
+
+async def test_sample_reader_cancelled_while_waiting_counts_no_later_offer() -> None:
+    channel: Channel[Any] = Channel(4)
+    reader = SampleReader(channel, lambda sample: False)
+    with anyio.move_on_after(0.01):
+        await reader.__anext__()
+    channel.push(_sample(6))  # nobody waits: nothing is counted in flight
+    assert IN_FLIGHT.idle()
+    assert await reader.__anext__() == 6
