@@ -39,7 +39,8 @@ _U16 = struct.Struct("<H")
 _U32 = struct.Struct("<I")
 _U64 = struct.Struct("<Q")
 _RECORD = struct.Struct("<BQ")
-_MESSAGE_HEAD = struct.Struct("<HIQQ")
+#: a record's opcode and length, then a message record's channel, sequence and times
+_MESSAGE_RECORD = struct.Struct("<BQHIQQ")
 _CHUNK_HEAD = struct.Struct("<QQQI")
 _LOG_TIME = operator.attrgetter("log_time")
 
@@ -167,16 +168,18 @@ class _Walker:
 
     def records(self, buf: Any, pos: int, end: int, out: list[MessageRecord]) -> int:
         """Handle the records in ``buf[pos:end]``; return where parsing stopped."""
-        record, message_head, append = _RECORD.unpack_from, _MESSAGE_HEAD.unpack_from, out.append
+        record, message, append = _RECORD.unpack_from, _MESSAGE_RECORD.unpack_from, out.append
         while pos + 9 <= end:
-            opcode, length = record(buf, pos)
+            if pos + 31 <= end:  # read as a message record (the common one) at once
+                opcode, length, channel_id, sequence, log_time, publish_time = message(buf, pos)
+            else:
+                opcode, length = record(buf, pos)
             body = pos + 9
             if body + length > end:
                 return pos
             if opcode == _MESSAGE:  # the common record: no cursor
                 if length < 22:
                     raise ValueError("a field runs past the end of its record")
-                channel_id, sequence, log_time, publish_time = message_head(buf, body)
                 append(
                     MessageRecord(
                         channel_id, sequence, log_time, publish_time, buf[body + 22 : body + length]

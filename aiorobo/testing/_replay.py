@@ -68,11 +68,11 @@ async def replay(
     is started for the replay). ``rate`` > 1 replays faster in virtual time; ``topics`` keeps
     some topics only. The virtual clock is first moved forward to the bag's start time."""
     from aiorobo._node import Node
-    from aiorobo.bag import read
+    from aiorobo.bag import Bag
 
     if not rate > 0:
         raise ValueError(f"rate must be positive, not {rate!r}")
-    messages = read(bag, topics)
+    messages = Bag(bag).messages(topics)  # (read(), without its generator in between)
     if isinstance(target, Context):
         async with Node("bag_replay", context=target) as node:
             return await _replay(messages, node, clock, rate, publish_clock)
