@@ -133,7 +133,7 @@ async def _replay(
     summary = ReplaySummary()
     checkpoint = _checkpoint_of_this_loop()
     #: per topic: [its publisher, messages published]
-    topics: dict[str, list[Any]] = {}
+    per_topic: dict[str, list[Any]] = {}
     clock_pub = None
     if publish_clock:
         clock_pub = node.create_publisher(ClockMessage, "/clock", QoS.clock())
@@ -176,13 +176,13 @@ async def _replay(
                 else:  # past 2038: the validating constructor says what is wrong
                     tick = ClockMessage(clock=Time(sec=sec, nanosec=nanosec))
                 await clock_pub.publish(tick)
-        entry = topics.get(topic)
+        entry = per_topic.get(topic)
         if entry is None:
             pub = node.create_publisher(type(msg), topic, QoS(depth=1000))
-            entry = topics[topic] = [pub, 0]
+            entry = per_topic[topic] = [pub, 0]
         await entry[0].publish(msg)
         entry[1] += 1
-    summary.published = {topic: count for topic, (_, count) in topics.items()}
+    summary.published = {topic: count for topic, (_, count) in per_topic.items()}
     if instant is not None:
         summary.end_ns = instant
     await _settle(checkpoint)  # let the last messages through

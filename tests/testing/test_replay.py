@@ -169,3 +169,21 @@ async def test_replay_waits_for_a_service_call_per_message(tmp_path: Path) -> No
         await replay(bag, ctx, clock=clock)
     assert answers == [(START + n * NS // 1000, n + 1000) for n in range(50)]
     assert IN_FLIGHT.idle()
+
+
+async def test_replay_of_a_missing_bag_or_a_bad_rate_fails_before_anything_starts(
+    tmp_path: Path,
+) -> None:
+    """A typed error, and nothing left behind: no replay node in the graph, the clock where
+    it was."""
+    from aiorobo.bag import BagError
+
+    clock = VirtualClock()
+    async with Context(clock=clock) as ctx, Node("observer", context=ctx) as observer:
+        before = clock.now_ns()
+        with pytest.raises(BagError, match="nowhere"):
+            await replay(tmp_path / "nowhere", ctx, clock=clock)
+        with pytest.raises(ValueError, match="rate must be positive"):
+            await replay(_bag(tmp_path / "imu", seconds=0.1), ctx, clock=clock, rate=0)
+        assert "/bag_replay" not in observer.graph.node_names()
+        assert clock.now_ns() == before
